@@ -1,0 +1,61 @@
+"""Input checks shared by all layers (internal).
+
+Each check returns the value as a float ``numpy`` array (or float) and raises
+:class:`~wavegrity.errors.InputError` naming the parameter, its unit and the
+first offending value.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InputError
+
+
+def _first_bad(arr: np.ndarray, bad: np.ndarray) -> float:
+    return float(np.asarray(arr)[bad].flat[0])
+
+
+def _fmt(value: float) -> str:
+    return f"{value:.6g}"
+
+
+def as_finite(name: str, value, unit: str = "") -> np.ndarray | float:
+    """Return ``value`` as float array/scalar; raise if any element is not finite."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be a number, got {value!r}") from exc
+    bad = ~np.isfinite(arr)
+    if np.any(bad):
+        raise InputError(f"{name} must be finite, got {_first_bad(arr, bad)}")
+    return float(arr) if arr.ndim == 0 else arr
+
+
+def positive(name: str, value, unit: str = "") -> np.ndarray | float:
+    """Finite and strictly positive."""
+    arr = np.asarray(as_finite(name, value, unit))
+    bad = arr <= 0
+    if np.any(bad):
+        u = f" {unit}" if unit else ""
+        raise InputError(f"{name} must be > 0{u}, got {_fmt(_first_bad(arr, bad))}")
+    return float(arr) if arr.ndim == 0 else arr
+
+
+def non_negative(name: str, value, unit: str = "") -> np.ndarray | float:
+    """Finite and >= 0."""
+    arr = np.asarray(as_finite(name, value, unit))
+    bad = arr < 0
+    if np.any(bad):
+        u = f" {unit}" if unit else ""
+        raise InputError(f"{name} must be >= 0{u}, got {_fmt(_first_bad(arr, bad))}")
+    return float(arr) if arr.ndim == 0 else arr
+
+
+def check_no_nan(name: str, value) -> None:
+    """Last line of defence: a computed output must not carry NaN silently."""
+    arr = np.asarray(value, dtype=float)
+    if np.any(np.isnan(arr)):
+        from .errors import SolutionError
+
+        raise SolutionError(f"{name} came out NaN; the inputs are outside the model's domain")

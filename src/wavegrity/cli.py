@@ -1,0 +1,303 @@
+"""Command-line interface: a thin layer over the public API.
+
+Every command prints a readable table by default and one JSON object with
+``--json``. Inputs are SI (m, s, kg, N) unless an option says otherwise
+(angles in degrees). Bad input exits with code 2 and one line on stderr.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import warnings
+from typing import Any
+
+import click
+import numpy as np
+
+from .constants import GRAVITY, RHO_SEAWATER
+from .errors import WavegrityError
+
+# ----------------------------------------------------------------- output
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, (np.floating, float)):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+def emit(result: dict[str, Any], as_json: bool, units: dict[str, str] | None = None, title: str | None = None) -> None:
+    """Print ``result`` as one JSON object or as an aligned table with units."""
+    units = units or {}
+    if as_json:
+        payload = dict(result)
+        if units:
+            payload["units"] = {k: v for k, v in units.items() if k in result}
+        click.echo(json.dumps(_jsonable(payload), indent=2))
+        return
+    if title:
+        click.echo(title)
+    width = max(len(k) for k in result)
+    for key, value in result.items():
+        if isinstance(value, float):
+            text = f"{value:.6g}"
+        elif isinstance(value, (list, tuple, np.ndarray)):
+            text = ", ".join(f"{v:.6g}" if isinstance(v, float) else str(v) for v in value)
+        else:
+            text = str(value)
+        unit = units.get(key, "")
+        click.echo(f"  {key:<{width}}  {text} {unit}".rstrip())
+
+
+# ----------------------------------------------------------------- shared options
+
+
+def physics_options(f):
+    """--rho, --g and --allow-breaking, shared by the wave commands."""
+    f = click.option("--allow-breaking", is_flag=True, help="Accept waves past the breaking limits (H/λ > 1/7, H > 0.78 h), with a warning.")(f)
+    f = click.option("--g", "g", type=float, default=GRAVITY, show_default=True, help="Gravitational acceleration [m/s²].")(f)
+    f = click.option("--rho", type=float, default=RHO_SEAWATER, show_default=True, help="Water density [kg/m³].")(f)
+    return f
+
+
+json_option = click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
+@click.version_option(package_name="wavegrity")
+def cli() -> None:
+    """wavegrity: wave energy converters on tensegrity mechanisms.
+
+    Linear waves, float hydrodynamics, the X-frame mechanism and the thesis
+    "Analysis of a tensegrity system for ocean wave energy harvesting" (2011).
+    SI units throughout (m, s, kg, N, W); angles in degrees at this interface.
+    """
+
+
+# ----------------------------------------------------------------- wave
+
+WAVE_UNITS = {
+    "height": "m",
+    "period": "s",
+    "depth": "m",
+    "wavelength": "m",
+    "wavelength_deep": "m",
+    "wavenumber": "rad/m",
+    "celerity": "m/s",
+    "angular_frequency": "rad/s",
+    "group_velocity": "m/s",
+    "depth_to_wavelength": "-",
+    "regime": "",
+    "steepness": "-",
+    "energy": "J/m",
+    "energy_deep": "J/m",
+    "power": "W/m",
+    "power_deep": "W/m",
+}
+
+
+def wave_summary(height: float, period: float, depth: float, rho: float, g: float, allow_breaking: bool) -> dict[str, Any]:
+    """Everything `wavegrity wave` reports, as a dict of SI values."""
+    from .waves import RegularWave, deep_water_wavelength, wave_energy, wave_energy_deep, wave_power, wave_power_deep
+
+    w = RegularWave(height, period, depth, rho, g, allow_breaking=allow_breaking)
+    return {
+        "height": w.height,
+        "period": w.period,
+        "depth": w.depth,
+        "wavelength": w.wavelength,
+        "wavelength_deep": float(deep_water_wavelength(period, g)),
+        "wavenumber": w.wavenumber,
+        "celerity": w.celerity,
+        "angular_frequency": w.angular_frequency,
+        "group_velocity": w.group_velocity,
+        "depth_to_wavelength": w.depth / w.wavelength,
+        "regime": w.regime,
+        "steepness": w.steepness,
+        "energy": float(wave_energy(height, w.wavelength, rho, g)),
+        "energy_deep": float(wave_energy_deep(height, period, rho, g)),
+        "power": float(wave_power(height, period, depth, rho, g)),
+        "power_deep": float(wave_power_deep(height, period, rho, g)),
+    }
+
+
+@cli.command()
+@click.option("--height", type=float, required=True, help="Wave height H, trough to crest [m].")
+@click.option("--period", type=float, required=True, help="Wave period T [s].")
+@click.option("--depth", type=float, required=True, help="Water depth h [m].")
+@physics_options
+@json_option
+def wave(height, period, depth, rho, g, allow_breaking, as_json):
+    """Properties of a regular Airy wave (thesis ch. 2).
+
+    Wavelength, wavenumber, celerity from the exact dispersion relation
+    (2-24, 2-25); the regime by h/λ; energy per metre of crest in one
+    wavelength (2-42 exact, 2-43 deep) [J/m]; power per metre of crest
+    (2-47 exact, 2-48 deep) [W/m].
+    """
+    emit(wave_summary(height, period, depth, rho, g, allow_breaking), as_json, WAVE_UNITS)
+
+
+# ----------------------------------------------------------------- float
+
+FLOAT_UNITS = {
+    "mass": "kg",
+    "waterplane_area": "m^2",
+    "km": "-",
+    "ki": "-",
+    "added_mass_heave": "kg",
+    "added_mass_surge": "kg",
+    "added_inertia_pitch": "kg*m^2",
+    "pitch_inertia": "kg*m^2",
+    "restoring_heave": "N/m",
+    "restoring_pitch": "N*m/rad",
+    "radiation_damping_heave": "N*s/m",
+    "radiation_damping_pitch": "N*m*s/rad",
+    "drag_coefficient_heave": "N*s^2/m^2",
+    "viscous_damping_heave": "N*s/m",
+    "heave_force_amplitude": "N",
+    "pitch_moment_amplitude": "N*m",
+    "wavelength": "m",
+    "natural_frequency_heave": "rad/s",
+    "critical_damping_heave": "N*s/m",
+    "phase_heave": "rad",
+    "heave_amplitude": "m",
+    "pto_damping": "N*s/m",
+    "mean_power": "W",
+    "power_radiated": "W",
+    "power_viscous": "W",
+    "power_dissipated": "W",
+    "power_pto": "W",
+    "wave_power": "W",
+    "wave_power_deep": "W",
+    "available_power": "W",
+    "max_pto_damping": "N*s/m",
+}
+
+
+def float_summary(length, beam, height, draft, wave_height, period, depth, km=None, ki=None, pto_damping=0.0, rho=RHO_SEAWATER, g=GRAVITY, allow_breaking=False) -> dict[str, Any]:
+    """Everything `wavegrity float` reports, as a dict of SI values."""
+    from .dynamics import heave_steady_state
+    from .hydro import RectangularFloat, float_coefficients
+    from .waves import RegularWave
+
+    body = RectangularFloat(length, beam, height, draft)
+    w = RegularWave(wave_height, period, depth, rho, g, allow_breaking=allow_breaking)
+    c = float_coefficients(body, w, km=km, ki=ki)
+    s = heave_steady_state(c, wave_height, depth, beam, pto_damping=pto_damping, rho=rho, g=g)
+    out = {k: v for k, v in c.as_dict().items() if k not in ("omega",)}
+    out.update(
+        viscous_damping_heave=s.viscous_damping,
+        natural_frequency_heave=s.natural_frequency,
+        critical_damping_heave=s.critical_damping,
+        phase_heave=s.phase,
+        heave_amplitude=s.amplitude,
+        pto_damping=s.pto_damping,
+        mean_power=s.power_input,
+        power_radiated=s.power_radiated,
+        power_viscous=s.power_viscous,
+        power_dissipated=s.power_dissipated,
+        power_pto=s.power_pto,
+        wave_power=s.wave_power,
+        wave_power_deep=s.wave_power_deep,
+        available_power=s.available_power,
+        max_pto_damping=s.max_pto_damping,
+    )
+    return out
+
+
+@cli.command("float")
+@click.option("--length", type=float, required=True, help="Float length L, along the wave [m].")
+@click.option("--beam", type=float, required=True, help="Float beam B, along the crest [m].")
+@click.option("--height", type=float, required=True, help="Float height Z [m].")
+@click.option("--draft", type=float, required=True, help="Float draft d [m].")
+@click.option("--wave-height", type=float, required=True, help="Wave height H [m].")
+@click.option("--period", type=float, required=True, help="Wave period T [s].")
+@click.option("--depth", type=float, required=True, help="Water depth h [m].")
+@click.option("--km", type=float, default=None, help="Heave added-mass coefficient Km [-] (default: table of Fig. 2-8A).")
+@click.option("--ki", type=float, default=None, help="Pitch added-inertia coefficient KI [-] (default: table of Fig. 2-8B).")
+@click.option("--pto-damping", type=float, default=0.0, show_default=True, help="Linear PTO damping b_pz [N·s/m].")
+@physics_options
+@json_option
+def float_(length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking, as_json):
+    """Coefficients and heave steady state of a rectangular float (thesis §2.6, §4.3).
+
+    Mass (2-54), added masses (2-56, 3-37, 2-57), radiation damping (2-58,
+    3-53), viscous damping linearised at the solved amplitude (2-60, 2-61),
+    excitation (2-63, 2-65), and the steady heave (2-66 to 2-70).
+    mean_power [W] is the mean power of the wave force on the float, equal to
+    power_dissipated (radiation + viscous) + power_pto (absorbed by b_pz).
+    """
+    emit(float_summary(length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking), as_json, FLOAT_UNITS)
+
+
+# ----------------------------------------------------------------- demo
+
+
+@cli.command()
+@json_option
+def demo(as_json):
+    """Run the thesis's worked examples and print them beside the published numbers.
+
+    §2.5 (h = 10 m, T = 3 s, H = 2 m), §4.2.1 (h = 30 m, T = 6 s, H = 0.6 m),
+    Table 4-1 (the heaving float) and, where the mechanism layer is present,
+    Table 3-2.
+    """
+    from .studies.examples import all_examples
+
+    tables = all_examples()
+    if as_json:
+        click.echo(json.dumps(_jsonable({name: rows for name, rows in tables.items()}), indent=2))
+        return
+    for name, rows in tables.items():
+        click.echo(f"\n{name}")
+        click.echo(f"  {'quantity':<44} {'unit':<8} {'published':>12} {'computed':>12} {'rel. diff':>9}  status")
+        for r in rows:
+            pub = "" if r["published"] is None else f"{r['published']:.6g}"
+            rel = "" if r["relative_difference"] is None else f"{r['relative_difference']:+.2%}"
+            click.echo(f"  {r['quantity']:<44} {r['unit']:<8} {pub:>12} {r['computed']:>12.6g} {rel:>9}  {r['status']}")
+
+
+# ----------------------------------------------------------------- entry point
+
+
+def _register_subcommands() -> None:
+    from .mechanism import cli as mechanism_cli  # noqa: F401  (registers `xframe`)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Console entry point: one line on stderr and exit code 2 for bad input."""
+    _register_subcommands()
+    warnings.simplefilter("default")
+    warnings.showwarning = lambda message, category, *args, **kwargs: click.echo(f"wavegrity: warning: {message}", err=True)
+    try:
+        cli.main(args=argv, prog_name="wavegrity", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        return exc.exit_code
+    except click.UsageError as exc:
+        click.echo(f"wavegrity: error: {exc.format_message()}", err=True)
+        return 2
+    except WavegrityError as exc:
+        click.echo(f"wavegrity: error: {exc}", err=True)
+        return 2
+    except click.Abort:
+        click.echo("wavegrity: aborted", err=True)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

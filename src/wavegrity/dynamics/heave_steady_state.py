@@ -1,0 +1,202 @@
+"""Steady state of the heaving float in a regular wave (thesis §2.6.4, §4.3).
+
+The linearised heave equation (2-53),
+
+    (m + a_wz) z̈ + (b_rz + b_vz + b_pz) ż + (ρ g A_wp + N k_s) z = F_zo cos(ωt),
+
+has the steady solution z = Z_o cos(ωt − ε_z) (2-66) with (2-67) to (2-70).
+The linear viscous damping b_vz = (8/3π) ω Z_o b̂_vz (2-61) depends on the
+amplitude it produces, so Z_o solves
+
+    Z_o² [(K − ω² M)² + ω² (b_0 + c Z_o)²] = F_zo²,   c = (8/3π) ω b̂_vz,  b_0 = b_rz + b_pz,
+
+whose left side increases strictly with Z_o ≥ 0: the root is unique when
+it exists, and is bracketed and found with :func:`scipy.optimize.brentq`.
+There is no finite solution only for an undamped system driven at resonance.
+
+Phase: (2-70) as printed, arctan[ratio/(1 − ω²/ω_n²)], is ambiguous above
+resonance; we use the two-argument arctangent, identical below resonance and
+in (0, π) always.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .._validation import non_negative
+from ..errors import SolutionError
+from ..hydro.coefficients import FloatCoefficients
+from ..waves.energy import wave_power, wave_power_deep
+
+__all__ = ["HeaveSteadyState", "heave_steady_state", "natural_frequency", "critical_damping", "max_pto_damping"]
+
+
+def natural_frequency(stiffness: float, inertia: float) -> float:
+    """ω_nz = √(K / (m + a_wz)) [rad/s] (thesis eq. 2-68); K [N/m], m + a_wz [kg]."""
+    return math.sqrt(stiffness / inertia)  # (2-68)
+
+
+def critical_damping(stiffness: float, inertia: float) -> float:
+    """b_cz = 2 √((m + a_wz) K) [N·s/m] (thesis eq. 2-69)."""
+    return 2.0 * math.sqrt(inertia * stiffness)  # (2-69)
+
+
+def max_pto_damping(available_power: float, omega: float, amplitude: float) -> float:
+    """Rough maximum PTO damping b_pz = 2 P_pz / (ω² Z_o²) [N·s/m] (thesis eq. 4-4).
+
+    ``available_power`` P_pz [W] = wave power − radiated − viscous (4-3),
+    ``omega`` [rad/s], ``amplitude`` Z_o [m].
+    """
+    return 2.0 * available_power / (omega**2 * amplitude**2)  # (4-4)
+
+
+@dataclass(frozen=True)
+class HeaveSteadyState:
+    """The heaving float's steady state in a regular wave. SI units throughout.
+
+    Attributes
+    ----------
+    amplitude : heave amplitude Z_o [m] (2-67 with 2-61)
+    phase : ε_z, lag of the motion behind the force [rad] (2-70)
+    natural_frequency : ω_nz [rad/s] (2-68)
+    critical_damping : b_cz [N·s/m] (2-69)
+    viscous_damping : linearised b_vz at Z_o [N·s/m] (2-61)
+    radiation_damping, pto_damping : b_rz, b_pz [N·s/m]
+    power_radiated, power_viscous, power_pto : mean powers ½ω²bZ_o² [W] (4-3)
+    power_dissipated : radiated + viscous [W]
+    power_input : mean power of the wave force ½ F_zo ω Z_o sin ε_z [W] (4-1, 4-2)
+    wave_power, wave_power_deep : incident power over the beam [W] (2-47, 2-48)
+    available_power : wave_power_deep − power_dissipated [W] (4-3, as the thesis)
+    max_pto_damping : 2·available_power/(ω² Z_o²) [N·s/m] (4-4)
+    """
+
+    amplitude: float
+    phase: float
+    natural_frequency: float
+    critical_damping: float
+    viscous_damping: float
+    radiation_damping: float
+    pto_damping: float
+    power_radiated: float
+    power_viscous: float
+    power_pto: float
+    power_dissipated: float
+    power_input: float
+    wave_power: float
+    wave_power_deep: float
+    available_power: float
+    max_pto_damping: float
+
+    def as_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+
+def heave_steady_state(
+    coeffs: FloatCoefficients,
+    wave_height: float,
+    depth: float,
+    beam: float,
+    pto_damping: float = 0.0,
+    n_lines: int = 0,
+    mooring_stiffness: float = 0.0,
+    viscous_damping: float | None = None,
+    rho: float | None = None,
+    g: float | None = None,
+) -> HeaveSteadyState:
+    """Solve the heaving float's steady state (thesis §2.6.4, eqs. 2-66 to 2-70, 4-3, 4-4).
+
+    Parameters
+    ----------
+    coeffs : FloatCoefficients
+        From :func:`wavegrity.hydro.float_coefficients`.
+    wave_height : float
+        H [m] (for the incident wave power).
+    depth : float
+        h [m] (for the incident wave power, 2-47).
+    beam : float
+        B [m], the crest width the float intercepts.
+    pto_damping : float
+        Linear PTO damping b_pz [N·s/m], ≥ 0.
+    n_lines, mooring_stiffness : int, float
+        N mooring lines of stiffness k_s [N/m] each (2-53).
+    viscous_damping : float, optional
+        Impose the linear viscous damping b_vz [N·s/m] instead of solving (2-61)
+        self-consistently (for auditing published values).
+    rho, g : float, optional
+        Only for the wave power; default the thesis's 1030 kg/m³, 9.8 m/s².
+
+    Raises
+    ------
+    SolutionError
+        When no finite amplitude exists (undamped and at resonance).
+    """
+    from ..constants import GRAVITY, RHO_SEAWATER
+
+    rho = RHO_SEAWATER if rho is None else rho
+    g = GRAVITY if g is None else g
+    pto_damping = float(non_negative("pto_damping", pto_damping, "N*s/m"))
+    mooring_stiffness = float(non_negative("mooring_stiffness", mooring_stiffness, "N/m"))
+    n_lines = int(non_negative("n_lines", n_lines))
+    omega = coeffs.omega
+    inertia = coeffs.mass + coeffs.added_mass_heave
+    stiffness = coeffs.restoring_heave + n_lines * mooring_stiffness  # (2-53)
+    force = coeffs.heave_force_amplitude
+    b0 = coeffs.radiation_damping_heave + pto_damping
+    reactance = stiffness - omega**2 * inertia
+
+    if viscous_damping is None:
+        c = 8.0 / (3.0 * math.pi) * omega * coeffs.drag_coefficient_heave  # (2-61): b_vz = c·Z_o
+    else:
+        c = 0.0
+        b0 += float(non_negative("viscous_damping", viscous_damping, "N*s/m"))
+
+    def residual(z: float) -> float:
+        return z * z * (reactance**2 + omega**2 * (b0 + c * z) ** 2) - force**2  # (2-67) squared
+
+    if force == 0.0:
+        amplitude = 0.0
+    else:
+        bounds = []
+        if reactance**2 + (omega * b0) ** 2 > 0:
+            bounds.append(abs(force) / math.sqrt(reactance**2 + (omega * b0) ** 2))
+        if c > 0:
+            bounds.append(math.sqrt(abs(force) / (omega * c)))
+        if not bounds:
+            raise SolutionError(
+                f"heave amplitude has no finite solution: undamped float driven at resonance (omega = {omega:.6g} rad/s)"
+            )
+        upper = min(bounds)
+        amplitude = upper if residual(upper) <= 0 else brentq(residual, 0.0, upper, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=500)
+
+    b_visc = c * amplitude if viscous_damping is None else float(viscous_damping)
+    b_total = coeffs.radiation_damping_heave + b_visc + pto_damping
+    phase = math.atan2(omega * b_total, reactance)  # (2-70), quadrant-correct
+    half_w2z2 = 0.5 * omega**2 * amplitude**2
+    p_rad = half_w2z2 * coeffs.radiation_damping_heave  # (4-3)
+    p_visc = half_w2z2 * b_visc
+    p_pto = half_w2z2 * pto_damping  # (4-3)
+    p_wave = float(wave_power(wave_height, 2 * math.pi / omega, depth, rho, g, crest_width=beam))  # (2-47)
+    p_wave_deep = float(wave_power_deep(wave_height, 2 * math.pi / omega, rho, g, crest_width=beam))  # (2-48)
+    available = p_wave_deep - p_rad - p_visc  # (4-3), as §4.3 computes it
+    return HeaveSteadyState(
+        amplitude=amplitude,
+        phase=phase,
+        natural_frequency=natural_frequency(stiffness, inertia),
+        critical_damping=critical_damping(stiffness, inertia),
+        viscous_damping=b_visc,
+        radiation_damping=coeffs.radiation_damping_heave,
+        pto_damping=pto_damping,
+        power_radiated=p_rad,
+        power_viscous=p_visc,
+        power_pto=p_pto,
+        power_dissipated=p_rad + p_visc,
+        power_input=0.5 * force * omega * amplitude * math.sin(phase),  # (4-1), (4-2) in steady state
+        wave_power=p_wave,
+        wave_power_deep=p_wave_deep,
+        available_power=available,
+        max_pto_damping=max_pto_damping(available, omega, amplitude) if amplitude > 0 else math.inf,
+    )

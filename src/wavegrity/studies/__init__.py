@@ -1,0 +1,1 @@
+"""Orchestration only (no physics): worked examples, reproductions, sweeps."""

@@ -1,0 +1,138 @@
+"""A regular (monochromatic) Airy wave: its parameters, checked once.
+
+:class:`RegularWave` holds H, T, h, ρ, g and derives ω, k, λ, c and c_g from
+the exact dispersion relation (thesis §2.2). It adds no physics of its own:
+every property is one call of :mod:`wavegrity.waves.dispersion`.
+
+Breaking limits (checked at construction): the steepness limit H/λ ≤ 1/7
+(Michell 1893) and the depth limit H ≤ 0.78 h (McCowan 1894). Past either,
+:class:`~wavegrity.errors.InputError` is raised unless ``allow_breaking=True``,
+in which case a :class:`~wavegrity.errors.BreakingWaveWarning` is issued.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cached_property
+import warnings
+from dataclasses import dataclass, field
+
+from .._validation import positive
+from ..constants import GRAVITY, RHO_SEAWATER
+from ..errors import BreakingWaveWarning, InputError
+from . import dispersion
+
+__all__ = ["RegularWave", "check_breaking", "MAX_STEEPNESS", "MAX_HEIGHT_TO_DEPTH"]
+
+#: Limiting steepness H/λ of a progressive wave (Michell 1893).
+MAX_STEEPNESS = 1.0 / 7.0
+#: Limiting ratio H/h of a solitary/shallow wave (McCowan 1894).
+MAX_HEIGHT_TO_DEPTH = 0.78
+
+
+def check_breaking(height: float, wavelength: float, depth: float, allow_breaking: bool = False) -> None:
+    """Raise (or warn, with ``allow_breaking``) if the wave is past a breaking limit.
+
+    ``height`` H [m], ``wavelength`` λ [m], ``depth`` h [m].
+    """
+    problems = []
+    if height / wavelength > MAX_STEEPNESS:
+        problems.append(
+            f"wave steepness H/λ = {height / wavelength:.4g} exceeds the breaking limit 1/7 "
+            f"(height {height:g} m, wavelength {wavelength:.4g} m)"
+        )
+    if math.isfinite(depth) and height > MAX_HEIGHT_TO_DEPTH * depth:
+        problems.append(
+            f"height must be <= 0.78·depth = {MAX_HEIGHT_TO_DEPTH * depth:.4g} m (depth-induced breaking), got {height:g} m"
+        )
+    if not problems:
+        return
+    message = "; ".join(problems)
+    if allow_breaking:
+        warnings.warn(message + " (accepted: allow_breaking)", BreakingWaveWarning, stacklevel=3)
+    else:
+        raise InputError(message + "; pass allow_breaking (CLI: --allow-breaking) to go past this check")
+
+
+@dataclass(frozen=True)
+class RegularWave:
+    """A regular, right-travelling Airy wave (thesis §2.1-2.2).
+
+    Parameters
+    ----------
+    height : float
+        Wave height H, trough to crest [m].
+    period : float
+        Wave period T [s].
+    depth : float
+        Water depth h [m]; ``math.inf`` for deep water.
+    rho : float
+        Water density ρ [kg/m³] (thesis: 1030).
+    g : float
+        Gravitational acceleration [m/s²] (thesis: 9.8).
+    allow_breaking : bool
+        Accept a wave past the breaking limits, with a warning.
+    """
+
+    height: float
+    period: float
+    depth: float
+    rho: float = RHO_SEAWATER
+    g: float = GRAVITY
+    allow_breaking: bool = field(default=False, compare=False)
+
+    def __post_init__(self) -> None:
+        positive("height", self.height, "m")
+        positive("period", self.period, "s")
+        if not (isinstance(self.depth, (int, float)) and self.depth == math.inf):
+            positive("depth", self.depth, "m")
+        positive("rho", self.rho, "kg/m^3")
+        positive("g", self.g, "m/s^2")
+        for name in ("height", "period", "depth", "rho", "g"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        check_breaking(self.height, self.wavelength, self.depth, self.allow_breaking)
+
+    @property
+    def angular_frequency(self) -> float:
+        """ω = 2π/T [rad/s] (2-21)."""
+        return 2.0 * math.pi / self.period
+
+    @property
+    def frequency(self) -> float:
+        """f = 1/T [Hz]."""
+        return 1.0 / self.period
+
+    @property
+    def amplitude(self) -> float:
+        """H/2 [m]."""
+        return 0.5 * self.height
+
+    @cached_property
+    def wavenumber(self) -> float:
+        """k [rad/m] from the exact dispersion relation (2-24)."""
+        return float(dispersion.wavenumber(self.angular_frequency, self.depth, self.g))
+
+    @property
+    def wavelength(self) -> float:
+        """λ = 2π/k [m] (2-20, 2-25)."""
+        return 2.0 * math.pi / self.wavenumber
+
+    @property
+    def celerity(self) -> float:
+        """c = λ/T [m/s] (2-22)."""
+        return self.wavelength / self.period
+
+    @property
+    def group_velocity(self) -> float:
+        """c_g = n·c [m/s]."""
+        return float(dispersion.group_velocity(self.angular_frequency, self.depth, self.g))
+
+    @property
+    def regime(self) -> str:
+        """'shallow', 'intermediate' or 'deep' by h/λ (§2.2)."""
+        return dispersion.depth_regime(self.depth, self.wavelength)
+
+    @property
+    def steepness(self) -> float:
+        """H/λ [-]."""
+        return self.height / self.wavelength
