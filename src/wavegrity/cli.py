@@ -275,6 +275,7 @@ def demo(as_json):
 
 
 def _register_subcommands() -> None:
+    from .dynamics import cli as dynamics_cli  # noqa: F401  (registers `simulate`, `sweep`, `plot`)
     from .mechanism import cli as mechanism_cli  # noqa: F401  (registers `xframe`)
 
 

@@ -1,0 +1,251 @@
+"""Case files: the validated description of a scenario (TOML).
+
+A case names the system (``heave`` or ``tensegrity``), the sea state, the
+float, the mechanism and its ties, the PTO and the solver settings. Every key
+is checked: an unknown section or key, a wrong type or an out-of-range value
+raises :class:`~wavegrity.errors.InputError` naming the key and the value.
+Coefficients are computed from geometry and sea state by the core functions;
+``[coefficients]`` may override any of them explicitly.
+
+Units are SI throughout the file (m, s, kg, N); see ``examples/*.toml``.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .errors import InputError
+
+__all__ = ["SCHEMA", "Case", "load_case", "case_from_dict", "apply_override", "parse_override"]
+
+_POS = "positive"
+_NONNEG = "non-negative"
+_ANY = "finite"
+
+# section -> key -> (type, default, check, unit, help). default None = optional, REQUIRED = must be given.
+REQUIRED = object()
+
+SCHEMA: dict[str, dict[str, tuple]] = {
+    "case": {
+        "system": (str, REQUIRED, ("heave", "tensegrity"), "", "which equations of motion: heave (2-53) or tensegrity (3-55)"),
+        "name": (str, "", None, "", "a label"),
+        "description": (str, "", None, "", "free text"),
+    },
+    "wave": {
+        "type": (str, "regular", ("regular",), "", "regular (Airy) wave"),
+        "height": (float, REQUIRED, _POS, "m", "wave height H"),
+        "period": (float, REQUIRED, _POS, "s", "wave period T"),
+        "depth": (float, REQUIRED, _POS, "m", "water depth h"),
+        "rho": (float, 1030.0, _POS, "kg/m^3", "water density"),
+        "g": (float, 9.8, _POS, "m/s^2", "gravitational acceleration"),
+        "ramp": (float, 0.0, _NONNEG, "s", "duration of a cosine start-up ramp of the wave forces"),
+        "allow_breaking": (bool, False, None, "", "accept a wave past the breaking limits"),
+    },
+    "float": {
+        "length": (float, REQUIRED, _POS, "m", "L, along the wave"),
+        "beam": (float, REQUIRED, _POS, "m", "B, along the crest"),
+        "height": (float, REQUIRED, _POS, "m", "Z"),
+        "draft": (float, REQUIRED, _POS, "m", "d"),
+        "km": (float, None, _POS, "-", "heave added-mass coefficient Km (default: Fig. 2-8A table)"),
+        "ki": (float, None, _POS, "-", "pitch added-inertia coefficient KI (default: Fig. 2-8B table)"),
+        "cd": (float, 1.2, _POS, "-", "drag coefficient in heave (2-60)"),
+    },
+    "mechanism": {
+        "base_length": (float, None, _POS, "m", "L0 = a6"),
+        "point_offset": (float, None, _POS, "m", "Lpxz (default: L/2)"),
+        "base_depth": (float, None, _POS, "m", "hm, depth of the base below still water"),
+    },
+    "ties": {
+        "stiffness": (float, None, _NONNEG, "N/m", "sets both kA and kB"),
+        "stiffness_a": (float, None, _NONNEG, "N/m", "kA"),
+        "stiffness_b": (float, None, _NONNEG, "N/m", "kB"),
+        "free_length_a": (float, None, _POS, "m", "LA0"),
+        "free_length_b": (float, None, _POS, "m", "LB0"),
+    },
+    "pto": {
+        "damping": (float, 0.0, _NONNEG, "N*s/m", "heave: b_pz; tensegrity: each generator's damping"),
+        "damping_2": (float, None, _NONNEG, "N*s/m", "tensegrity: damping of generator 1S2"),
+        "damping_5": (float, None, _NONNEG, "N*s/m", "tensegrity: damping of generator 4S5"),
+    },
+    "mooring": {
+        "lines": (int, 0, _NONNEG, "-", "N mooring lines (heave, 2-53)"),
+        "stiffness": (float, 0.0, _NONNEG, "N/m", "k_s of each line"),
+    },
+    "coefficients": {
+        "mass": (float, None, _POS, "kg", "m (2-54)"),
+        "added_mass_heave": (float, None, _NONNEG, "kg", "a_wz (2-56)"),
+        "added_mass_surge": (float, None, _NONNEG, "kg", "a_wx (3-37)"),
+        "added_inertia_pitch": (float, None, _NONNEG, "kg*m^2", "A_w (2-57)"),
+        "pitch_inertia": (float, None, _POS, "kg*m^2", "I_y (3-37)"),
+        "restoring_heave": (float, None, _NONNEG, "N/m", "rho g A_wp (2-53)"),
+        "restoring_pitch": (float, None, _NONNEG, "N*m/rad", "C (3-44)"),
+        "radiation_damping_heave": (float, None, _NONNEG, "N*s/m", "b_rz (2-58)"),
+        "radiation_damping_pitch": (float, None, _NONNEG, "N*m*s/rad", "b_rtheta (3-53)"),
+        "viscous_damping_heave": (float, None, _NONNEG, "N*s/m", "b_vz (2-61)"),
+        "viscous_damping_surge": (float, None, _NONNEG, "N*s/m", "b_vx (2-61)"),
+        "heave_force_amplitude": (float, None, _ANY, "N", "F_zo (2-63)"),
+        "pitch_moment_amplitude": (float, None, _ANY, "N*m", "M_theta_o (2-65)"),
+    },
+    "simulation": {
+        "duration": (float, 120.0, _POS, "s", "simulated time"),
+        "time_step": (float, 0.01, _POS, "s", "requested RK4 step (shortened so a wave period holds a whole number of steps)"),
+        "output_interval": (float, 0.05, _POS, "s", "spacing of the stored time series (rounded to whole steps)"),
+        "start": (str, "rest", ("rest", "equilibrium"), "", "initial state: the rest pose, or the static equilibrium without waves"),
+        "settle_periods": (int, 3, _POS, "-", "periods whose mean powers must agree for 'settled'"),
+        "settle_tolerance": (float, 0.01, _POS, "-", "relative spread allowed among those periods"),
+    },
+}
+
+
+@dataclass(frozen=True)
+class Case:
+    """A validated case: ``data[section][key]`` with defaults filled in; ``source`` the file (if any)."""
+
+    data: dict
+    source: str = ""
+
+    def __getitem__(self, section: str) -> dict:
+        return self.data[section]
+
+    @property
+    def system(self) -> str:
+        return self.data["case"]["system"]
+
+    def with_overrides(self, overrides: dict[str, Any]) -> "Case":
+        """A copy with ``{"section.key": value}`` applied and validated."""
+        raw = copy.deepcopy(self._raw())
+        for dotted, value in overrides.items():
+            apply_override(raw, dotted, value)
+        return case_from_dict(raw, self.source)
+
+    def _raw(self) -> dict:
+        return {sec: {k: v for k, v in keys.items() if v is not None and not _is_default(sec, k, v)} for sec, keys in self.data.items()}
+
+
+def _is_default(section: str, key: str, value) -> bool:
+    default = SCHEMA[section][key][1]
+    return default is not REQUIRED and default is not None and value == default
+
+
+def _check_value(section: str, key: str, value):
+    typ, _default, check, unit, _help = SCHEMA[section][key]
+    name = f"{section}.{key}"
+    u = f" {unit}" if unit and unit != "-" else ""
+    if typ is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise InputError(f"{name} must be a number{u}, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise InputError(f"{name} must be finite, got {value}")
+    elif typ is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise InputError(f"{name} must be an integer, got {value!r}")
+    elif typ is bool:
+        if not isinstance(value, bool):
+            raise InputError(f"{name} must be true or false, got {value!r}")
+    elif typ is str:
+        if not isinstance(value, str):
+            raise InputError(f"{name} must be a string, got {value!r}")
+    if isinstance(check, tuple) and value not in check:
+        raise InputError(f"{name} must be one of {', '.join(map(repr, check))}, got {value!r}")
+    if check == _POS and not value > 0:
+        raise InputError(f"{name} must be > 0{u}, got {value!r}")
+    if check == _NONNEG and not value >= 0:
+        raise InputError(f"{name} must be >= 0{u}, got {value!r}")
+    return value
+
+
+def case_from_dict(raw: dict, source: str = "") -> Case:
+    """Validate a parsed TOML document and fill in defaults."""
+    if not isinstance(raw, dict):
+        raise InputError(f"a case must be a table of sections, got {type(raw).__name__}")
+    data: dict[str, dict] = {}
+    for section, keys in raw.items():
+        if section not in SCHEMA:
+            raise InputError(f"unknown section [{section}] (known: {', '.join(SCHEMA)})")
+        if not isinstance(keys, dict):
+            raise InputError(f"[{section}] must be a table, got {keys!r}")
+        for key in keys:
+            if key not in SCHEMA[section]:
+                raise InputError(f"unknown key {section}.{key} (known in [{section}]: {', '.join(SCHEMA[section])})")
+    for section, spec in SCHEMA.items():
+        given = raw.get(section, {})
+        out = {}
+        for key, (typ, default, *_rest) in spec.items():
+            if key in given:
+                out[key] = _check_value(section, key, given[key])
+            elif default is REQUIRED:
+                if section in ("case", "wave", "float") or (section in raw):
+                    raise InputError(f"missing required key {section}.{key}")
+                out[key] = None
+            else:
+                out[key] = default
+        data[section] = out
+    _check_system(data)
+    return Case(data, source)
+
+
+def _check_system(data: dict) -> None:
+    if data["float"]["draft"] > data["float"]["height"]:
+        raise InputError(f"float.draft must be <= float.height = {data['float']['height']:g} m, got {data['float']['draft']:g} m")
+    if data["case"]["system"] != "tensegrity":
+        return
+    mech, ties = data["mechanism"], data["ties"]
+    for key in ("base_length", "base_depth"):
+        if mech[key] is None:
+            raise InputError(f"missing required key mechanism.{key} for a tensegrity case")
+    if mech["base_depth"] >= data["wave"]["depth"]:
+        raise InputError(f"mechanism.base_depth must be < wave.depth = {data['wave']['depth']:g} m (the base sits above the sea floor), got {mech['base_depth']:g} m")
+    length = data["float"]["length"]
+    if mech["point_offset"] is not None and not mech["point_offset"] < length:
+        raise InputError(f"mechanism.point_offset must be < float.length = {length:g} m, got {mech['point_offset']:g} m")
+    for side in ("a", "b"):
+        if ties[f"stiffness_{side}"] is not None and ties["stiffness"] is not None:
+            raise InputError(f"ties.stiffness (both ties) and ties.stiffness_{side} are both given; keep one")
+        if ties[f"stiffness_{side}"] is None and ties["stiffness"] is None:
+            raise InputError(f"missing ties.stiffness_{side} (or ties.stiffness for both) for a tensegrity case")
+        if ties[f"free_length_{side}"] is None:
+            raise InputError(f"missing required key ties.free_length_{side} for a tensegrity case")
+
+
+def load_case(path: str | Path, overrides: dict[str, Any] | None = None) -> Case:
+    """Read and validate a TOML case file; apply ``{"section.key": value}`` overrides."""
+    path = Path(path)
+    try:
+        raw = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise InputError(f"case file not found: {path}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"case file {path} is not valid TOML: {exc}") from None
+    for dotted, value in (overrides or {}).items():
+        apply_override(raw, dotted, value)
+    return case_from_dict(raw, str(path))
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Parse ``section.key=value`` (value in TOML syntax; a bare word is a string)."""
+    if "=" not in text:
+        raise InputError(f"--set expects section.key=value, got {text!r}")
+    dotted, value_text = (part.strip() for part in text.split("=", 1))
+    try:
+        value = tomllib.loads(f"v = {value_text}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = value_text
+    return dotted, value
+
+
+def apply_override(raw: dict, dotted: str, value) -> None:
+    """Set ``raw[section][key] = value`` for ``dotted = "section.key"``, checking the names."""
+    if dotted.count(".") != 1:
+        raise InputError(f"override key must be section.key, got {dotted!r}")
+    section, key = dotted.split(".")
+    if section not in SCHEMA:
+        raise InputError(f"unknown section [{section}] in override {dotted!r}")
+    if key not in SCHEMA[section]:
+        raise InputError(f"unknown key {dotted} (known in [{section}]: {', '.join(SCHEMA[section])})")
+    raw.setdefault(section, {})[key] = value

@@ -1,0 +1,334 @@
+"""Time-domain simulation of a case, one configuration or a sweep (thesis §4.3, §4.4).
+
+:func:`simulate` runs one case and returns an :class:`xarray.Dataset` with
+the motion, the wave forces, the instantaneous power (4-1), the mean power
+per wave period (4-2), the energy integrals and, for the tensegrity, the
+joint-space motion (generators 1S2, 4S5, their rates, tie lengths LA, LB;
+Figure 4-8). :func:`sweep` runs every combination of varied case keys in one
+batch on the same compiled integrator.
+
+A run that diverges raises :class:`SimulationError`; the part of the result
+already computed is in its ``partial`` attribute (the CLI writes it to
+``--out``).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from ..cases import Case
+from ..errors import InputError, SolutionError
+from ..mechanism import XFrame, reverse_position, reverse_velocity
+from ..waves import wave_power
+from . import heave, tensegrity
+from .integrators import FAIL_LIMITS, rk4_batch
+from .model import DOFS, ModelParameters, initial_state, system_parameters
+
+__all__ = ["SimulationError", "NotSettledWarning", "simulate", "sweep", "time_grid", "check_stability", "parse_vary"]
+
+#: RK4 is stable for ω·dt up to about 2.8 on the imaginary axis; we keep a margin.
+MAX_OMEGA_DT = 2.0
+
+
+class SimulationError(SolutionError):
+    """A run diverged; ``partial`` holds the result up to the failure."""
+
+    def __init__(self, message: str, partial: xr.Dataset | None = None):
+        super().__init__(message)
+        self.partial = partial
+
+
+class NotSettledWarning(UserWarning):
+    """The per-period mean power has not settled by the end of the run."""
+
+
+def time_grid(period: float, time_step: float, duration: float) -> tuple[float, int, int]:
+    """(dt, steps per period, total steps): dt ≤ the requested step, dividing the wave period.
+
+    The run is extended to a whole number of steps covering ``duration``.
+    """
+    spp = max(1, math.ceil(period / time_step - 1e-9))
+    dt = period / spp
+    return dt, spp, max(1, math.ceil(duration / dt - 1e-9))
+
+
+def _linear_stiffness(params: ModelParameters, q0: np.ndarray) -> np.ndarray:
+    if params.system == "heave":
+        return np.array([[params.named()["stiffness"]]])
+    h = 1e-6
+    k = np.empty((3, 3))
+    for j in range(3):
+        dq = np.zeros(3)
+        dq[j] = h
+        k[:, j] = (tensegrity.gravity_vector(q0 + dq, params.vector) - tensegrity.gravity_vector(q0 - dq, params.vector)) / (2 * h)
+    return k
+
+
+def check_stability(params: ModelParameters, q0: np.ndarray, dt: float) -> float:
+    """Raise InputError when dt is too large for RK4; return the highest rate ω_max [rad/s]."""
+    n = params.named()
+    if params.system == "heave":
+        mass = np.array([n["inertia"]])
+        damping = np.array([n["damping"] + n["pto"]])
+    else:
+        mass = np.array([n["m_surge"], n["m_heave"], n["m_pitch"]])
+        damping = np.array([n["b_surge"], n["b_heave"], n["b_pitch"]])
+    k = _linear_stiffness(params, q0)
+    m_inv_sqrt = 1.0 / np.sqrt(mass)
+    eig = np.linalg.eigvals(m_inv_sqrt[:, None] * k * m_inv_sqrt[None, :]).real
+    omega_max = float(np.sqrt(max(float(eig.max()), 0.0)))
+    rate = max(omega_max, float((damping / mass).max()), n.get("omega", 0.0))
+    if params.system == "tensegrity":
+        # Generator dampers act through the Jacobian; bound their rate by c/m_min.
+        rate = max(rate, (n["pto_2"] + n["pto_5"]) / float(mass.min()))
+    if rate * dt > MAX_OMEGA_DT:
+        raise InputError(
+            f"simulation.time_step too large for stability: dt = {dt:.4g} s with a highest rate of {rate:.4g} rad/s "
+            f"needs dt <= {MAX_OMEGA_DT / rate:.4g} s"
+        )
+    return rate
+
+
+def _settled(per_period: np.ndarray, ranges: np.ndarray, n: int, tol: float) -> bool:
+    """Settled: over the last ``n`` periods the mean power spreads by ≤ ``tol`` (relative) and
+    every coordinate's peak-to-peak excursion changes by ≤ ``tol`` (relative to the largest)."""
+    ok = np.isfinite(per_period)
+    per_period, ranges = per_period[ok], ranges[ok]
+    if per_period.size < n:
+        return False
+    tail = per_period[-n:]
+    scale = max(abs(float(np.mean(tail))), 1e-12)
+    if (tail.max() - tail.min()) / scale > tol:
+        return False
+    r = ranges[-n:]
+    spread = r.max(axis=0) - r.min(axis=0)
+    return bool(np.all(spread <= tol * np.maximum(r.max(axis=0), 1e-12)))
+
+
+def _fail_message(code: int, t: float, system: str) -> str:
+    what = "a non-finite state (NaN or Inf)" if code != FAIL_LIMITS else (
+        "motion beyond physical limits (|heave| > 1 km)" if system == "heave" else "motion beyond physical limits (|pitch| > 90°, platform at or below the base, or surge beyond 10 base lengths)"
+    )
+    return f"the run diverged: {what} at t = {t:.4g} s"
+
+
+def _prepare(case: Case):
+    params = system_parameters(case)
+    sim = case["simulation"]
+    dt, spp, n_steps = time_grid(params.wave.period, sim["time_step"], sim["duration"])
+    y0 = initial_state(params, sim["start"])
+    n_dof = len(DOFS[params.system])
+    check_stability(params, y0[:n_dof], dt)
+    return params, y0, dt, spp, n_steps
+
+
+def simulate(case: Case) -> xr.Dataset:
+    """Run one case. Returns the Dataset described in the module docstring.
+
+    Raises
+    ------
+    SimulationError
+        If the run diverges (``.partial`` keeps what was computed).
+    """
+    params, y0, dt, spp, n_steps = _prepare(case)
+    sim = case["simulation"]
+    stride = max(1, round(sim["output_interval"] / dt))
+    out = rk4_batch(params.system, y0[None, :], params.vector[None, :], dt, n_steps, stride, spp, store=True)
+    ds = _single_dataset(case, params, out, dt, spp, n_steps, stride)
+    fail = int(out["fail_step"][0])
+    if fail >= 0:
+        t_fail = fail * dt
+        keep = fail // stride + 1
+        partial = ds.isel(time=slice(0, keep))
+        partial.attrs["failure"] = _fail_message(int(out["fail_code"][0]), t_fail, params.system)
+        raise SimulationError(partial.attrs["failure"], partial)
+    if not bool(ds["settled"]):
+        warnings.warn(
+            f"the per-period mean power has not settled within {sim['duration']:g} s "
+            f"(over the last {sim['settle_periods']} periods the mean power or an excursion changes by more than {sim['settle_tolerance']:.0%})",
+            NotSettledWarning,
+            stacklevel=2,
+        )
+    return ds
+
+
+def _attrs(units: str, long_name: str, **extra) -> dict:
+    return {"units": units, "long_name": long_name, **extra}
+
+
+def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, spp: int, n_steps: int, stride: int) -> xr.Dataset:
+    system = params.system
+    dofs = DOFS[system]
+    n_dof = len(dofs)
+    traj = out["traj"][0]
+    time = np.arange(traj.shape[0]) * stride * dt
+    valid = np.all(np.isfinite(traj), axis=1)
+    q = traj[:, :n_dof]
+    v = traj[:, n_dof : 2 * n_dof]
+    n = params.named()
+    omega, ramp = params.wave.angular_frequency, case["wave"]["ramp"]
+    r = np.where((ramp > 0) & (time < ramp), 0.5 * (1 - np.cos(np.pi * time / max(ramp, 1e-300))), 1.0)
+    forces = np.zeros_like(q)
+    if system == "heave":
+        forces[:, 0] = n["force"] * np.cos(omega * time) * r  # (2-62)
+    else:
+        forces[:, 1] = n["force_heave"] * np.cos(omega * time) * r  # (3-54)
+        forces[:, 2] = n["moment_pitch"] * np.sin(omega * time) * r
+    power = np.sum(forces * v, axis=1)  # (4-1)
+    period = params.wave.period
+    b = out["boundaries"][0]
+    per_period = np.diff(b[:, 0]) / period  # (4-2), exact from the integrated work
+    dissipated_pp = np.diff(b[:, 1]) / period
+    absorbed_pp = np.diff(b[:, 2]) / period
+    sim = case["simulation"]
+    ok = per_period[np.isfinite(per_period)]
+    mean_power = float(ok[-1]) if ok.size else float("nan")
+    settled = _settled(per_period, out["ranges"][0], sim["settle_periods"], sim["settle_tolerance"])
+    stored = np.full(time.shape, np.nan)
+    mod = heave if system == "heave" else tensegrity
+    work = np.zeros(16)
+    for i in np.flatnonzero(valid):
+        stored[i] = mod.stored_energy(traj[i], params.vector, work)
+    balance = traj[:, -3] - traj[:, -2] - traj[:, -1] - (stored - stored[0])
+    dof_units = ["m"] * n_dof if system == "heave" else ["m", "m", "rad"]
+    data = {
+        "position": (("time", "dof"), q, _attrs("m or rad", "generalized coordinates q (surge xm, heave zm [m]; pitch θ [rad])" if system == "tensegrity" else "heave displacement z", dof_units=" ".join(dof_units))),
+        "velocity": (("time", "dof"), v, _attrs("m/s or rad/s", "generalized velocities")),
+        "wave_force": (("time", "dof"), forces, _attrs("N or N*m", "wave-induced force and moment Q(t) (2-62, 2-64)")),
+        "power": (("time",), power, _attrs("W", "instantaneous power of the wave forces P(t) = Q·q̇ (4-1)")),
+        "work": (("time",), traj[:, -3], _attrs("J", "work done by the wave forces since t = 0")),
+        "dissipated": (("time",), traj[:, -2], _attrs("J", "energy dissipated by radiation and viscous damping since t = 0")),
+        "absorbed": (("time",), traj[:, -1], _attrs("J", "energy absorbed by the PTO since t = 0")),
+        "stored_energy": (("time",), stored, _attrs("J", "kinetic + potential energy (3-37, 3-47)")),
+        "energy_balance_error": (("time",), balance, _attrs("J", "work − dissipated − absorbed − Δ stored energy")),
+        "mean_power_per_period": (("period_index",), per_period, _attrs("W", "mean power of the wave forces over each wave period from t = 0 (4-2)")),
+        "mean_dissipated_per_period": (("period_index",), dissipated_pp, _attrs("W", "mean dissipated power over each wave period")),
+        "mean_absorbed_per_period": (("period_index",), absorbed_pp, _attrs("W", "mean PTO power over each wave period")),
+        "excursion_per_period": (("period_index", "dof"), out["ranges"][0], _attrs("m or rad", "peak-to-peak excursion of each coordinate within each wave period")),
+        "mean_power": ((), mean_power, _attrs("W", "mean power over the last full wave period (4-2)")),
+        "settled": ((), settled, _attrs("1", f"last {sim['settle_periods']} periods: mean power and excursions within {sim['settle_tolerance']:.0%}")),
+        "wave_power": ((), float(wave_power(params.wave.height, period, params.wave.depth, params.wave.rho, params.wave.g)), _attrs("W/m", "incident wave power per metre of crest (2-47)")),
+    }
+    slack = out["slack"][0]
+    if system == "tensegrity":
+        frame = XFrame(n["platform_length"], n["base_length"], n["point_offset"])
+        idx = np.flatnonzero(valid)
+        joints = {k: np.full(time.shape, np.nan) for k in ("s2", "s5", "v2", "v5", "la", "lb")}
+        if idx.size:
+            st = reverse_position(frame, q[idx, 0], q[idx, 1], q[idx, 2] + np.pi)  # φ = θ + π
+            jr = reverse_velocity(frame, st, v[idx, 0], v[idx, 1], v[idx, 2])
+            for key, val in (("s2", st.s2), ("s5", st.s5), ("v2", jr.v2), ("v5", jr.v5), ("la", st.la), ("lb", st.lb)):
+                joints[key][idx] = val
+        names = {"s2": ("m", "generator 1S2"), "s5": ("m", "generator 4S5"), "v2": ("m/s", "generator rate 1v2"), "v5": ("m/s", "generator rate 4v5"), "la": ("m", "tie length LA"), "lb": ("m", "tie length LB")}
+        for key, (u, ln) in names.items():
+            data[key] = (("time",), joints[key], _attrs(u, ln))
+        data["slack_time_a"] = ((), float(slack[0]), _attrs("s", "first time tie A went slack (NaN: never)"))
+        data["slack_time_b"] = ((), float(slack[1]), _attrs("s", "first time tie B went slack (NaN: never)"))
+    coords = {
+        "time": ("time", time, _attrs("s", "time")),
+        "dof": ("dof", list(dofs)),
+        "period_index": ("period_index", np.arange(per_period.size), _attrs("1", "index of the wave period from t = 0")),
+    }
+    attrs = {
+        "system": system,
+        "case": case.source,
+        "time_step": dt,
+        "time_step_units": "s",
+        "steps_per_period": spp,
+        "integrator": "classical RK4, fixed step (wavegrity.dynamics.integrators)",
+        "wave_period": period,
+        "overridden_coefficients": ", ".join(params.overridden) or "none",
+    }
+    for key, val in params.coefficients.items():
+        attrs[f"coefficient_{key}"] = float(val)
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def parse_vary(text: str) -> tuple[str, np.ndarray]:
+    """``section.key=START:STOP:N`` → (key, N values from START to STOP inclusive)."""
+    if "=" not in text:
+        raise InputError(f"--vary expects section.key=START:STOP:N, got {text!r}")
+    key, spec = text.split("=", 1)
+    parts = spec.split(":")
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise InputError(f"--vary {key}: expected START:STOP:N with N a whole number, got {spec!r}") from None
+    if count < 1:
+        raise InputError(f"--vary {key}: N must be >= 1, got {count}")
+    return key.strip(), np.linspace(start, stop, count)
+
+
+def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr.Dataset:
+    """Every combination of the varied keys (C order over ``varies``), integrated as one batch.
+
+    Returns a Dataset with one dimension per varied key (named ``section.key``)
+    holding ``mean_power``, ``mean_power_per_period``, ``settled`` and, for the
+    tensegrity, the slack times. ``progress``: optional callable(n_done, n_total).
+    """
+    if not varies:
+        raise InputError("sweep needs at least one --vary")
+    keys = [k for k, _ in varies]
+    if len(set(keys)) != len(keys):
+        raise InputError(f"--vary names a key twice: {keys}")
+    grids = [vals for _, vals in varies]
+    combos = list(itertools.product(*grids))
+    prepared = []
+    for i, combo in enumerate(combos):
+        c = case.with_overrides({k: (int(v) if case_is_int(k) else float(v)) for k, v in zip(keys, combo)})
+        prepared.append(_prepare(c))
+        if progress:
+            progress(i + 1, len(combos), "prepare")
+    system = prepared[0][0].system
+    y0 = np.stack([p[1] for p in prepared])
+    params = np.stack([p[0].vector for p in prepared])
+    dts = np.array([p[2] for p in prepared])
+    spps = np.array([p[3] for p in prepared])
+    steps = np.array([p[4] for p in prepared])
+    out = rk4_batch(system, y0, params, dts, steps, 1, spps, store=False)
+    if progress:
+        progress(len(combos), len(combos), "integrate")
+    periods = np.array([p[0].wave.period for p in prepared])
+    per_period = np.diff(out["boundaries"][:, :, 0], axis=1) / periods[:, None]
+    sim = case["simulation"]
+    mean_power = np.array([row[np.isfinite(row)][-1] if np.isfinite(row).any() else np.nan for row in per_period])
+    settled = np.array([_settled(row, rng, sim["settle_periods"], sim["settle_tolerance"]) for row, rng in zip(per_period, out["ranges"])])
+    shape = tuple(len(g) for g in grids)
+    dims = tuple(keys)
+    coords = {k: (k, g) for k, g in zip(keys, grids)}
+    data = {
+        "mean_power": (dims, mean_power.reshape(shape), _attrs("W", "mean power of the wave forces over the last full wave period (4-2)")),
+        "mean_power_per_period": (dims + ("period_index",), per_period.reshape(shape + (per_period.shape[1],)), _attrs("W", "mean power over each wave period (4-2)")),
+        "settled": (dims, settled.reshape(shape), _attrs("1", "per-period mean power settled")),
+    }
+    if system == "tensegrity":
+        data["slack_time_a"] = (dims, out["slack"][:, 0].reshape(shape), _attrs("s", "first slack time of tie A (NaN: never)"))
+        data["slack_time_b"] = (dims, out["slack"][:, 1].reshape(shape), _attrs("s", "first slack time of tie B (NaN: never)"))
+    wp = [float(wave_power(p[0].wave.height, p[0].wave.period, p[0].wave.depth, p[0].wave.rho, p[0].wave.g)) for p in prepared]
+    data["wave_power"] = (dims, np.array(wp).reshape(shape), _attrs("W/m", "incident wave power per metre of crest (2-47)"))
+    attrs = {"system": system, "case": case.source, "grid_order": "C order over " + ", ".join(keys)}
+    if np.ptp(wp) == 0:
+        attrs["wave_power"] = wp[0]
+    ds = xr.Dataset(data, coords={**coords, "period_index": np.arange(per_period.shape[1])}, attrs=attrs)
+    failed = np.flatnonzero(out["fail_step"] >= 0)
+    if failed.size:
+        i = int(failed[0])
+        combo = dict(zip(keys, map(float, combos[i])))
+        msg = _fail_message(int(out["fail_code"][i]), out["fail_step"][i] * dts[i], system) + f" in configuration {combo} ({failed.size} of {len(combos)} failed)"
+        ds.attrs["failure"] = msg
+        raise SimulationError(msg, ds)
+    return ds
+
+
+def case_is_int(dotted: str) -> bool:
+    from ..cases import SCHEMA
+
+    section, key = dotted.split(".") if dotted.count(".") == 1 else ("", "")
+    return section in SCHEMA and key in SCHEMA[section] and SCHEMA[section][key][0] is int
