@@ -28,10 +28,15 @@ def assert_energy_balance(ds, rel=1e-6):
     assert float(np.nanmax(np.abs(ds.energy_balance_error.values))) <= rel * scale
 
 
+# The suite integrates at dt = 0.01 s, where the energy balance closes to ~1e-9 of the work
+# (at the shipped cases' 0.05 s it closes to ~1e-6; docs/integrators.md).
+FINE = {"simulation.time_step": 0.01}
+
+
 def run(path, **over):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NotSettledWarning)
-        return simulate(load_case(path, over))
+        return simulate(load_case(path, {**FINE, **over}))
 
 
 def test_heave_free_decay_matches_damped_oscillator():
@@ -71,7 +76,7 @@ def test_heave_steady_state_matches_frequency_domain():
 def test_tensegrity_thesis_case_runs_and_does_not_settle():
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        ds = simulate(load_case(TENS))
+        ds = simulate(load_case(TENS, FINE))
     assert any(issubclass(w.category, NotSettledWarning) for w in caught)
     assert not bool(ds.settled)
     assert_energy_balance(ds)

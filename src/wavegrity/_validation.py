@@ -7,6 +7,8 @@ first offending value.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .errors import InputError
@@ -22,6 +24,10 @@ def _fmt(value: float) -> str:
 
 def as_finite(name: str, value, unit: str = "") -> np.ndarray | float:
     """Return ``value`` as float array/scalar; raise if any element is not finite."""
+    if type(value) in (float, int):  # fast path for plain Python numbers
+        if not math.isfinite(value):
+            raise InputError(f"{name} must be finite, got {float(value)}")
+        return float(value)
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -34,6 +40,8 @@ def as_finite(name: str, value, unit: str = "") -> np.ndarray | float:
 
 def positive(name: str, value, unit: str = "") -> np.ndarray | float:
     """Finite and strictly positive."""
+    if type(value) in (float, int) and math.isfinite(value) and value > 0:
+        return float(value)
     arr = np.asarray(as_finite(name, value, unit))
     bad = arr <= 0
     if np.any(bad):
@@ -44,6 +52,8 @@ def positive(name: str, value, unit: str = "") -> np.ndarray | float:
 
 def non_negative(name: str, value, unit: str = "") -> np.ndarray | float:
     """Finite and >= 0."""
+    if type(value) in (float, int) and math.isfinite(value) and value >= 0:
+        return float(value)
     arr = np.asarray(as_finite(name, value, unit))
     bad = arr < 0
     if np.any(bad):

@@ -51,6 +51,25 @@ class ModelParameters:
 
 
 def _hydro(case: Case):
+    """Hydrodynamic coefficients of the case, memoised on the sections they depend on.
+
+    A sweep over mechanism, tie or solver keys reuses one computation.
+    """
+    pto_damping = case["pto"]["damping"] if case.system == "heave" else 0.0
+    key = tuple(tuple(sorted(case[s].items())) for s in ("wave", "float", "coefficients", "mooring")) + (pto_damping,)
+    cached = _HYDRO_CACHE.get(key)
+    if cached is None:
+        if len(_HYDRO_CACHE) > 4096:
+            _HYDRO_CACHE.clear()
+        cached = _HYDRO_CACHE[key] = _compute_hydro(case, pto_damping)
+    wave, body, coeffs, over = cached
+    return wave, body, dict(coeffs), over
+
+
+_HYDRO_CACHE: dict = {}
+
+
+def _compute_hydro(case: Case, pto_damping: float):
     w, f = case["wave"], case["float"]
     wave = RegularWave(w["height"], w["period"], w["depth"], w["rho"], w["g"], allow_breaking=w["allow_breaking"])
     body = RectangularFloat(f["length"], f["beam"], f["height"], f["draft"])
@@ -62,7 +81,7 @@ def _hydro(case: Case):
         # (2-61) needs the heave amplitude: take the frequency-domain steady state of the float
         # in heave alone (2-67 with 2-61), with the coefficients as overridden.
         fc2 = type(fc)(**{k: coeffs[k] for k in fc.as_dict()})
-        steady = heave_steady_state(fc2, wave.height, wave.depth, body.beam, pto_damping=case["pto"]["damping"] if case.system == "heave" else 0.0, n_lines=case["mooring"]["lines"], mooring_stiffness=case["mooring"]["stiffness"], rho=wave.rho, g=wave.g)
+        steady = heave_steady_state(fc2, wave.height, wave.depth, body.beam, pto_damping=pto_damping, n_lines=case["mooring"]["lines"], mooring_stiffness=case["mooring"]["stiffness"], rho=wave.rho, g=wave.g)
         coeffs["viscous_damping_heave"] = float(linearised_viscous_damping(fc.drag_coefficient_heave, wave.angular_frequency, steady.amplitude))
     if "viscous_damping_surge" not in over:
         coeffs["viscous_damping_surge"] = coeffs["viscous_damping_heave"]  # as Table 4-2 sets b_vx = b_vz

@@ -71,13 +71,15 @@ def ramp_factor(t: float, ramp: float) -> float:
 
 
 @numba.njit(cache=True)
-def generalized_forces(q0, q1, q2, v0, v1, v2, p, out):
+def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     """Tie and PTO generalized forces, and the energies and lengths they depend on.
 
     Writes into ``out`` (length 16): [0:3] −G_ties (the ties' generalized
     force, = −∂E_Pk/∂q, 3-48 to 3-50), [3:6] Q_pto, [6] E_Pk [J],
     [7] PTO power c2ṡ2² + c5ṡ5² [W], [8] L_A, [9] L_B, [10] 1S2, [11] 4S5 [m],
     [12] ṡ2, [13] ṡ5 [m/s], [14] tension A, [15] tension B [N].
+    With ``full=False`` and no PTO the generator quantities [10:14] are
+    skipped (the integrator's fast path).
     """
     c = math.cos(q2)
     s = math.sin(q2)
@@ -111,6 +113,19 @@ def generalized_forces(q0, q1, q2, v0, v1, v2, p, out):
     out[0] = -ta * eax - tb * ebx
     out[1] = -ta * eaz - tb * ebz
     out[2] = -ta * (eax * d2x + eaz * d2z) - tb * (ebx * d1x + ebz * d1z)
+    ea = la - p[LA0]
+    eb = lb - p[LB0]
+    out[6] = 0.5 * (p[KA] * (ea * ea if ea > 0.0 else 0.0) + p[KB] * (eb * eb if eb > 0.0 else 0.0))  # (3-45)
+    out[8] = la
+    out[9] = lb
+    out[14] = ta
+    out[15] = tb
+    if p[C2] == 0.0 and p[C5] == 0.0 and not full:
+        out[3] = 0.0
+        out[4] = 0.0
+        out[5] = 0.0
+        out[7] = 0.0
+        return
     # Generators: 1S2 = |P1| along u2, 4S5 = |R − P2| along u5; rows j = ∂s/∂q.
     s2 = math.sqrt(p1x * p1x + p1z * p1z)
     u2x = p1x / s2
@@ -133,18 +148,11 @@ def generalized_forces(q0, q1, q2, v0, v1, v2, p, out):
     out[3] = j20 * f2 + j50 * f5
     out[4] = j21 * f2 + j51 * f5
     out[5] = j22 * f2 + j52 * f5
-    ea = la - p[LA0]
-    eb = lb - p[LB0]
-    out[6] = 0.5 * (p[KA] * (ea * ea if ea > 0.0 else 0.0) + p[KB] * (eb * eb if eb > 0.0 else 0.0))  # (3-45)
     out[7] = p[C2] * s2dot * s2dot + p[C5] * s5dot * s5dot
-    out[8] = la
-    out[9] = lb
     out[10] = s2
     out[11] = s5
     out[12] = s2dot
     out[13] = s5dot
-    out[14] = ta
-    out[15] = tb
 
 
 @numba.njit(cache=True)
@@ -160,7 +168,7 @@ def rhs(t, y, p, dydt, work):
     v0 = y[3]
     v1 = y[4]
     v2 = y[5]
-    generalized_forces(q0, q1, q2, v0, v1, v2, p, work)
+    generalized_forces(q0, q1, q2, v0, v1, v2, p, work, False)
     r = ramp_factor(t, p[RAMP])
     fz = p[FZ] * math.cos(p[OM] * t) * r  # (3-54)
     mt = p[MT] * math.sin(p[OM] * t) * r
