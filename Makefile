@@ -18,7 +18,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 demo: $(STAMP)
-	$(BIN)/wavegrity demo
+	$(BIN)/wavegrity reproduce --out reproduction
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache

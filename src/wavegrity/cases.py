@@ -54,6 +54,8 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "km": (float, None, _POS, "-", "heave added-mass coefficient Km (default: Fig. 2-8A table)"),
         "ki": (float, None, _POS, "-", "pitch added-inertia coefficient KI (default: Fig. 2-8B table)"),
         "cd": (float, 1.2, _POS, "-", "drag coefficient in heave (2-60)"),
+        "cd_surge": (float, 1.2, _POS, "-", "drag coefficient in surge, on the frontal area B·d (quadratic model)"),
+        "viscous": (str, "linearised", ("linearised", "quadratic"), "", "viscous damping: linearised by (2-61), or the quadratic drag of (2-52) with N = 1"),
     },
     "mechanism": {
         "base_length": (float, None, _POS, "m", "L0 = a6"),
@@ -88,6 +90,8 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "radiation_damping_pitch": (float, None, _NONNEG, "N*m*s/rad", "b_rtheta (3-53)"),
         "viscous_damping_heave": (float, None, _NONNEG, "N*s/m", "b_vz (2-61)"),
         "viscous_damping_surge": (float, None, _NONNEG, "N*s/m", "b_vx (2-61)"),
+        "drag_heave": (float, None, _NONNEG, "N*s^2/m^2", "quadratic drag in heave (2-60), quadratic model"),
+        "drag_surge": (float, None, _NONNEG, "N*s^2/m^2", "quadratic drag in surge, quadratic model"),
         "heave_force_amplitude": (float, None, _ANY, "N", "F_zo (2-63)"),
         "pitch_moment_amplitude": (float, None, _ANY, "N*m", "M_theta_o (2-65)"),
     },

@@ -271,6 +271,43 @@ def demo(as_json):
             click.echo(f"  {r['quantity']:<44} {r['unit']:<8} {pub:>12} {r['computed']:>12.6g} {rel:>9}  {r['status']}")
 
 
+# ----------------------------------------------------------------- reproduce
+
+
+@cli.command()
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="reproduction", show_default=True, help="Output folder.")
+@click.option("--quick", is_flag=True, help="Coarser sweeps and shorter audit runs (every row and figure still written).")
+def reproduce(out_dir, quick):
+    """Regenerate the whole thesis and compare it number by number.
+
+    Writes report.html (self-contained), report.md, every data figure of
+    chapters 2-4 (PNG) and every published number as CSV with the columns
+    quantity, symbol, unit, published, computed, relative_difference,
+    status, note.
+    """
+    import time
+
+    from tqdm import tqdm
+
+    from .studies.reproduce import reproduce as run
+
+    bar = tqdm(total=7, desc="reproduce", unit="step", disable=not sys.stderr.isatty(), file=sys.stderr)
+
+    def progress(name, i, n):
+        bar.set_description(name)
+        bar.n = i
+        bar.refresh()
+
+    start = time.perf_counter()
+    sections = run(out_dir, quick=quick, progress=progress)
+    bar.close()
+    rows = [r for s in sections if s.rows for r in s.rows]
+    n_match = sum(r["status"] == "match" for r in rows)
+    n_diff = sum(r["status"] == "differs" for r in rows)
+    click.echo(f"wrote {out_dir}/report.html and {out_dir}/report.md in {time.perf_counter() - start:.1f} s")
+    click.echo(f"published numbers: {n_match} match, {n_diff} differ (each with a note); see {out_dir}/all_numbers.csv")
+
+
 # ----------------------------------------------------------------- entry point
 
 

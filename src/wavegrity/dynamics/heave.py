@@ -1,6 +1,8 @@
 """Time-domain equation of motion of the heaving float (thesis eq. 2-53).
 
-    (m + a_wz) z̈ + (b_rz + b_vz + b_pz) ż + (ρ g A_wp + N k_s) z = F_zo cos(ωt)·r(t)
+    (m + a_wz) z̈ + (b_rz + b_vz + b_pz) ż + b̂_vz ż|ż| + (ρ g A_wp + N k_s) z = F_zo cos(ωt)·r(t)
+
+with the quadratic drag b̂_vz of (2-52, N = 1) zero in the thesis's linearised model.
 
 z [m] is the heave displacement from rest. Compiled with numba on plain
 floats (see :mod:`.tensegrity` for why).
@@ -25,11 +27,12 @@ PARAMS = (
     "force",       # F_zo [N]
     "omega",       # ω [rad/s]
     "ramp",        # ramp duration [s]
+    "drag",        # quadratic viscous damping b̂_vz [N·s²/m²] (2-52 with N = 1; 0: linearised model)
 )
 N_PARAMS = len(PARAMS)
 # State: z, ż, work of the wave force, hydrodynamic dissipation, PTO absorption [J].
 N_STATE = 5
-(IN, DA, PT, ST, FO, OM, RA) = range(N_PARAMS)
+(IN, DA, PT, ST, FO, OM, RA, DR) = range(N_PARAMS)
 
 
 @numba.njit(cache=True)
@@ -38,9 +41,10 @@ def rhs(t, y, p, dydt, work):
     f = p[FO] * math.cos(p[OM] * t) * ramp_factor(t, p[RA])  # (2-62)
     v = y[1]
     dydt[0] = v
-    dydt[1] = (f - (p[DA] + p[PT]) * v - p[ST] * y[0]) / p[IN]  # (2-53)
+    drag = p[DR] * v * abs(v)  # (2-52), N = 1
+    dydt[1] = (f - (p[DA] + p[PT]) * v - drag - p[ST] * y[0]) / p[IN]  # (2-53)
     dydt[2] = f * v  # (4-1)
-    dydt[3] = p[DA] * v * v
+    dydt[3] = p[DA] * v * v + drag * v
     dydt[4] = p[PT] * v * v
 
 

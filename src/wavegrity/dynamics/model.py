@@ -18,7 +18,7 @@ from scipy.optimize import fsolve
 from ..cases import Case
 from ..errors import InputError, SolutionError
 from ..hydro import RectangularFloat, float_coefficients
-from ..hydro.rectangular_float import linearised_viscous_damping
+from ..hydro.rectangular_float import drag_damping_coefficient, linearised_viscous_damping
 from ..mechanism import XFrame, reverse_position
 from ..waves import RegularWave
 from . import heave, tensegrity
@@ -77,13 +77,20 @@ def _compute_hydro(case: Case, pto_damping: float):
     coeffs = fc.as_dict()
     over = {k: v for k, v in case["coefficients"].items() if v is not None}
     coeffs.update(over)
-    if "viscous_damping_heave" not in over:
+    quadratic = f["viscous"] == "quadratic"
+    coeffs.setdefault("drag_heave", fc.drag_coefficient_heave if quadratic else 0.0)  # (2-60)
+    coeffs.setdefault("drag_surge", drag_damping_coefficient(f["beam"] * f["draft"], f["cd_surge"], w["rho"]) if quadratic else 0.0)
+    if quadratic:
+        # The drag is in the equations themselves (2-52, N = 1): no linearised term on top.
+        coeffs.setdefault("viscous_damping_heave", 0.0)
+        coeffs.setdefault("viscous_damping_surge", 0.0)
+    if "viscous_damping_heave" not in coeffs:
         # (2-61) needs the heave amplitude: take the frequency-domain steady state of the float
         # in heave alone (2-67 with 2-61), with the coefficients as overridden.
         fc2 = type(fc)(**{k: coeffs[k] for k in fc.as_dict()})
         steady = heave_steady_state(fc2, wave.height, wave.depth, body.beam, pto_damping=pto_damping, n_lines=case["mooring"]["lines"], mooring_stiffness=case["mooring"]["stiffness"], rho=wave.rho, g=wave.g)
         coeffs["viscous_damping_heave"] = float(linearised_viscous_damping(fc.drag_coefficient_heave, wave.angular_frequency, steady.amplitude))
-    if "viscous_damping_surge" not in over:
+    if "viscous_damping_surge" not in coeffs:
         coeffs["viscous_damping_surge"] = coeffs["viscous_damping_heave"]  # as Table 4-2 sets b_vx = b_vz
     return wave, body, coeffs, tuple(sorted(over))
 
@@ -102,6 +109,7 @@ def system_parameters(case: Case) -> ModelParameters:
             c["heave_force_amplitude"],
             wave.angular_frequency,
             ramp,
+            c["drag_heave"],
         ])
         return ModelParameters("heave", vec, wave, c, overridden)
     mech, ties, pto = case["mechanism"], case["ties"], case["pto"]
@@ -134,6 +142,8 @@ def system_parameters(case: Case) -> ModelParameters:
         "pto_2": c2,
         "pto_5": c5,
         "ramp": ramp,
+        "drag_surge": c["drag_surge"],
+        "drag_heave": c["drag_heave"],
     }
     vec = np.array([values[name] for name in tensegrity.PARAMS])
     return ModelParameters("tensegrity", vec, wave, c, overridden)

@@ -82,10 +82,17 @@ def check_stability(params: ModelParameters, q0: np.ndarray, dt: float) -> float
     m_inv_sqrt = 1.0 / np.sqrt(mass)
     eig = np.linalg.eigvals(m_inv_sqrt[:, None] * k * m_inv_sqrt[None, :]).real
     omega_max = float(np.sqrt(max(float(eig.max()), 0.0)))
-    rate = max(omega_max, float((damping / mass).max()), n.get("omega", 0.0))
+    c = np.diag(damping)
     if params.system == "tensegrity":
-        # Generator dampers act through the Jacobian; bound their rate by c/m_min.
-        rate = max(rate, (n["pto_2"] + n["pto_5"]) / float(mass.min()))
+        # Generator dampers act through the Jacobian: add their damping matrix at q0 (columns from unit rates).
+        work = np.zeros(16)
+        for j in range(3):
+            v = np.zeros(3)
+            v[j] = 1.0
+            tensegrity.generalized_forces(q0[0], q0[1], q0[2], v[0], v[1], v[2], params.vector, work)
+            c[:, j] -= work[3:6]
+    damp_rate = float(np.abs(np.linalg.eigvals(m_inv_sqrt[:, None] * c * m_inv_sqrt[None, :])).max())
+    rate = max(omega_max, damp_rate, n.get("omega", 0.0))
     if rate * dt > MAX_OMEGA_DT:
         raise InputError(
             f"simulation.time_step too large for stability: dt = {dt:.4g} s with a highest rate of {rate:.4g} rad/s "
@@ -297,8 +304,13 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
         progress(len(combos), len(combos), "integrate")
     periods = np.array([p[0].wave.period for p in prepared])
     per_period = np.diff(out["boundaries"][:, :, 0], axis=1) / periods[:, None]
+    absorbed_pp = np.diff(out["boundaries"][:, :, 2], axis=1) / periods[:, None]
     sim = case["simulation"]
-    mean_power = np.array([row[np.isfinite(row)][-1] if np.isfinite(row).any() else np.nan for row in per_period])
+    def last(rows):
+        return np.array([row[np.isfinite(row)][-1] if np.isfinite(row).any() else np.nan for row in rows])
+
+    mean_power = last(per_period)
+    mean_absorbed = last(absorbed_pp)
     settled = np.array([_settled(row, rng, sim["settle_periods"], sim["settle_tolerance"]) for row, rng in zip(per_period, out["ranges"])])
     shape = tuple(len(g) for g in grids)
     dims = tuple(keys)
@@ -306,6 +318,7 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
     data = {
         "mean_power": (dims, mean_power.reshape(shape), _attrs("W", "mean power of the wave forces over the last full wave period (4-2)")),
         "mean_power_per_period": (dims + ("period_index",), per_period.reshape(shape + (per_period.shape[1],)), _attrs("W", "mean power over each wave period (4-2)")),
+        "mean_absorbed_power": (dims, mean_absorbed.reshape(shape), _attrs("W", "mean power absorbed by the PTO over the last full wave period")),
         "settled": (dims, settled.reshape(shape), _attrs("1", "per-period mean power settled")),
     }
     if system == "tensegrity":

@@ -10,6 +10,7 @@ and θ = 0.
 
 - M = diag(m + a_wx, m + a_wz, I_y + A_w)                              (3-40)
 - F = (b_vx ẋ, (b_rz + b_vz) ż, b_rθ θ̇)                                 (3-52)
+  (optionally plus the quadratic drag (b̂_vx ẋ|ẋ|, b̂_vz ż|ż|, 0) of 2-52 with N = 1)
 - G = ∂E_P/∂q, E_P = ½ρgA_wp (zm − hm)² + ½Cθ² + ½k_A⟨L_A − L_A0⟩² + ½k_B⟨L_B − L_B0⟩²
   (3-42 to 3-47, with the heave term on zm − hm and ⟨x⟩ = max(x, 0): a tie
   pulls only in tension, so a slack tie stores and transmits nothing)
@@ -52,6 +53,7 @@ PARAMS = (
     "force_heave", "moment_pitch", "omega",   # F_zo [N], M_θo [N·m], ω [rad/s]
     "pto_2", "pto_5",                         # generator damping [N·s/m]
     "ramp",                                   # ramp duration [s] (0: none)
+    "drag_surge", "drag_heave",               # quadratic viscous damping [N·s²/m²] (0: linearised model)
 )
 N_PARAMS = len(PARAMS)
 _I = {name: i for i, name in enumerate(PARAMS)}
@@ -59,7 +61,7 @@ _I = {name: i for i, name in enumerate(PARAMS)}
 # energy dissipated by the hydrodynamic damping F, energy absorbed by the PTO.
 N_STATE = 9
 
-(M1, M2, M3, B1, B2, B3, KZ, HM, KT, PL, BL, LP, KA, KB, LA0, LB0, FZ, MT, OM, C2, C5, RAMP) = range(N_PARAMS)
+(M1, M2, M3, B1, B2, B3, KZ, HM, KT, PL, BL, LP, KA, KB, LA0, LB0, FZ, MT, OM, C2, C5, RAMP, DX, DZ) = range(N_PARAMS)
 
 
 @numba.njit(cache=True)
@@ -175,11 +177,13 @@ def rhs(t, y, p, dydt, work):
     dydt[0] = v0
     dydt[1] = v1
     dydt[2] = v2
-    dydt[3] = (work[0] + work[3] - p[B1] * v0) / p[M1]
-    dydt[4] = (fz + work[1] + work[4] - p[B2] * v1 - p[KZ] * (q1 - p[HM])) / p[M2]
+    dx = p[DX] * v0 * abs(v0)  # quadratic drag (2-52 with N = 1), zero in the linearised model
+    dz = p[DZ] * v1 * abs(v1)
+    dydt[3] = (work[0] + work[3] - p[B1] * v0 - dx) / p[M1]
+    dydt[4] = (fz + work[1] + work[4] - p[B2] * v1 - dz - p[KZ] * (q1 - p[HM])) / p[M2]
     dydt[5] = (mt + work[2] + work[5] - p[B3] * v2 - p[KT] * q2) / p[M3]
     dydt[6] = fz * v1 + mt * v2  # power of the wave forces (4-1)
-    dydt[7] = p[B1] * v0 * v0 + p[B2] * v1 * v1 + p[B3] * v2 * v2  # dissipated by F (3-52)
+    dydt[7] = p[B1] * v0 * v0 + p[B2] * v1 * v1 + p[B3] * v2 * v2 + dx * v0 + dz * v1  # dissipated by F (3-52)
     dydt[8] = work[7]  # absorbed by the PTO
 
 

@@ -1,0 +1,492 @@
+"""`wavegrity reproduce`: the thesis regenerated from the models and compared number by number.
+
+Orchestration only: every number comes from :mod:`wavegrity.waves`,
+:mod:`wavegrity.hydro`, :mod:`wavegrity.mechanism` and
+:mod:`wavegrity.dynamics`. The report is honest by construction: a computed
+number is never adjusted toward a published one, a row that differs carries
+a note saying why (:func:`.comparison.compare` refuses one without), and the
+consistency audit reruns the thesis's comparison with the same
+hydrodynamics for both systems.
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..cases import Case, load_case
+from ..dynamics.simulate import NotSettledWarning, simulate, sweep
+from ..plots import save_figure
+from ..waves import wave_power_deep
+from .comparison import COLUMNS, compare
+from .examples import THESIS_SEA_STATE, section_2_5, section_4_2_1, table_4_1
+from .mechanism_examples import table_3_2
+
+__all__ = ["Section", "reproduce", "EXAMPLES_DIR", "thesis_case"]
+
+EXAMPLES_DIR = Path(__file__).resolve().parents[3] / "examples"
+
+
+def _examples_dir() -> Path:
+    """The shipped cases: the repository's examples/ (source checkout) or the packaged copy."""
+    for candidate in (EXAMPLES_DIR, Path(__file__).resolve().parent / "cases"):
+        if (candidate / "thesis_heave.toml").exists():
+            return candidate
+    raise FileNotFoundError("the shipped thesis cases (examples/thesis_*.toml) are not found")
+
+
+def thesis_case(name: str, overrides: dict | None = None) -> Case:
+    """The shipped case ``thesis_heave`` or ``thesis_tensegrity``, with overrides."""
+    return load_case(_examples_dir() / f"{name}.toml", overrides or {})
+
+
+@dataclass
+class Section:
+    """One section of the report: prose (Markdown), optional comparison rows, figures (names of PNG files)."""
+
+    key: str
+    title: str
+    text: str = ""
+    rows: list[dict] | None = None
+    figures: list[str] = field(default_factory=list)
+    after: str = ""
+
+
+def _quiet(fn, *args, **kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NotSettledWarning)
+        return fn(*args, **kwargs)
+
+
+def _fmt(x, digits=4):
+    return f"{x:.{digits}g}"
+
+
+# --------------------------------------------------------------------------- sections
+
+
+def _chapter_2(out: Path) -> list[Section]:
+    from ..plots.waves import figure_2_4, figure_4_2
+
+    save_figure(figure_2_4(), out, "figure_2-4", ("png",))
+    save_figure(figure_4_2(), out, "figure_4-2", ("png",))
+    return [
+        Section("section_2_5", "§2.5 Wave mechanics numerical example", "h = 10 m, T = 3 s, H = 2 m; energy and power per metre of crest from (2-43) and (2-48) as the thesis does.", section_2_5(), ["figure_2-4"]),
+        Section("section_4_2_1", "§4.2.1 Wave power and kinematic properties at Isla Fuerte", "h = 30 m, H = 0.6 m, T = 6 s. Figure 4-2 uses (2-48).", section_4_2_1(), ["figure_4-2"]),
+    ]
+
+
+def _chapter_3(out: Path) -> Section:
+    from ..plots.mechanism import figure_3_4, figure_3_5, figure_3_6
+    from .mechanism_examples import circle_example
+
+    circle = circle_example()
+    save_figure(figure_3_4(), out, "figure_3-4", ("png",))
+    save_figure(figure_3_5(circle), out, "figure_3-5", ("png",))
+    save_figure(figure_3_6(circle), out, "figure_3-6", ("png",))
+    text = (
+        "L = 3 m, L0 = 4.5 m, Lpxz = 1.5 m. Reverse position analysis (3-12 to 3-15) along the path, then forward (3-1 to 3-9). "
+        f"Figures 3-5 and 3-6: the circle of §3.3.3 (radius 0.5 m about (2.5, 3) m in 5 s, φ = 190°) by the reverse position and screw-theory velocity analyses: "
+        f"1S2 spans {float(circle.s2.min()):.3f}–{float(circle.s2.max()):.3f} m, 4S5 {float(circle.s5.min()):.3f}–{float(circle.s5.max()):.3f} m, "
+        f"0θ1 {float(circle.theta1.min()):.2f}°–{float(circle.theta1.max()):.2f}°, |0ω1| ≤ {float(abs(circle.omega1).max()):.3f} rad/s. "
+        "The axis ticks of the thesis's Figure 3-6 (3.5–5.5 m, 35°–50°) suggest a slightly different range for 1S2 and 0θ1; without the figure's data we cannot say more."
+    )
+    return Section("table_3_2", "Table 3-2 and §3.3.3: position and velocity analysis of the X-frame", text, table_3_2(), ["figure_3-4", "figure_3-5", "figure_3-6"])
+
+
+def _table_4_2() -> list[dict]:
+    from ..dynamics.model import system_parameters
+
+    case = thesis_case("thesis_tensegrity")
+    p = system_parameters(case)
+    c, n = p.coefficients, p.named()
+    from ..hydro.rectangular_float import pitch_excitation_amplitude
+
+    m_thesis_lambda = float(pitch_excitation_amplitude(0.6, 56.1081, 2.0, 1.0, 0.25))
+    rest_la = math.hypot(0.5 * n["base_length"] - 0.5 * n["platform_length"], n["base_depth"])
+    lam_note = f"M_θo is a near-cancellation ∝ (πL/λ)²: with the thesis's λ = 56.1081 m (2-65) gives {m_thesis_lambda:.1f} N·m; with the exact λ = {p.wave.wavelength:.4f} m, {c['pitch_moment_amplitude']:.2f} N·m"
+    free_note = (
+        f"an input as published. The thesis says 'reverse kinematics', but at the stated rest pose p = (L0/2, hm), θ = 0 the tie length is {rest_la:.3f} m, "
+        f"so the ties carry a pretension kA (LA − LA0) = {200 * (rest_la - 4.32):.0f} N each; see docs/conventions.md"
+    )
+    visc_note = "overridden to the published value; (2-61) at the float's heave amplitude gives about 702 N·s/m (see the consistency audit)"
+    return [
+        compare("mass (2-54)", "m", "kg", "515", c["mass"]),
+        compare("surge added mass (3-37)", "a_wx", "kg", "50.56", c["added_mass_surge"]),
+        compare("heave added mass (2-56)", "a_wz", "kg", "1.09e3", c["added_mass_heave"], "Km = 0.6737 is set to reproduce this value (an input, not a check)"),
+        compare("pitch added inertia (2-57)", "A_w", "kg·m²", "240.45", c["added_inertia_pitch"], "KI = 0.07431 is set to reproduce this value; the thesis prints the unit as kg"),
+        compare("pitch inertia (3-37)", "I_y", "kg·m²", "182.4", c["pitch_inertia"]),
+        compare("pitch restoring constant (3-44)", "C", "N·m/rad", "7.15e3", c["restoring_pitch"]),
+        compare("free length of tie A", "L_A0", "m", "4.32", n["free_length_a"], free_note),
+        compare("free length of tie B", "L_B0", "m", "4.32", n["free_length_b"], free_note),
+        compare("stiffness of tie A", "k_A", "N/m", "200", n["k_a"], "assumed in the thesis (an input)"),
+        compare("stiffness of tie B", "k_B", "N/m", "200", n["k_b"], "assumed in the thesis (an input)"),
+        compare("heave radiation damping (2-58)", "b_rz", "N·s/m", "2.04e3", c["radiation_damping_heave"]),
+        compare("pitch radiation damping (3-53)", "b_rθ", "N·m·s/rad", "679.24", c["radiation_damping_pitch"]),
+        compare("surge viscous damping (2-61)", "b_vx", "N·s/m", "6.95", c["viscous_damping_surge"], visc_note),
+        compare("heave viscous damping (2-61)", "b_vz", "N·s/m", "6.95", c["viscous_damping_heave"], visc_note),
+        compare("waterplane area (2-55)", "A_wp", "m²", "2", c["waterplane_area"]),
+        compare("heave force amplitude (2-63)", "F_zo", "N", "1.19e4", c["heave_force_amplitude"]),
+        compare("pitch moment amplitude (2-65)", "M_θo", "N·m", "445", c["pitch_moment_amplitude"], lam_note),
+    ]
+
+
+def _runs(out: Path, quick: bool):
+    """The thesis's two simulations in its 12-s window, with figures 4-3 to 4-8."""
+    from ..plots.dynamics import run_figures
+
+    fine = {"simulation.time_step": 0.01}
+    heave12 = _quiet(simulate, thesis_case("thesis_heave", {**fine, "simulation.duration": 12.0}))
+    tens12 = _quiet(simulate, thesis_case("thesis_tensegrity", {**fine, "simulation.duration": 12.0}))
+    for ds in (heave12, tens12):
+        for name, fig in run_figures(ds, 12.0).items():
+            save_figure(fig, out, name, ("png",))
+    heave_long = _quiet(simulate, thesis_case("thesis_heave", {"simulation.duration": 120.0}))
+    tens_long = _quiet(simulate, thesis_case("thesis_tensegrity", {"simulation.duration": 120.0}))
+    return heave12, tens12, heave_long, tens_long
+
+
+def _power_results(heave12, tens12, heave_long, tens_long) -> Section:
+    from ..dynamics.heave_steady_state import heave_steady_state
+    from ..dynamics.model import system_parameters
+    from ..hydro import FloatCoefficients
+
+    pw = float(wave_power_deep(THESIS_SEA_STATE["height"], THESIS_SEA_STATE["period"]))  # 2.125 kW, (2-48), as §4.3
+    p_h = float(heave12.mean_power_per_period[-1])  # last full period of the 12-s window
+    p_t = float(tens12.mean_power_per_period[-1])
+    c = system_parameters(thesis_case("thesis_heave")).coefficients
+    fc = FloatCoefficients(**{k: c[k] for k in FloatCoefficients.__dataclass_fields__})
+    fd = heave_steady_state(fc, 0.6, 30.0, 1.0)
+    p_pub = 0.5 * fc.heave_force_amplitude * fc.omega * 0.6327 * math.sin(0.2090)
+    heave_note = (
+        f"the last full period of our 12-s run (6–12 s) gives {p_h:.1f} W; the steady state (120 s) {float(heave_long.mean_power):.1f} W, equal to the frequency-domain "
+        f"½F_zo ω Z_o sin ε_z = {fd.power_input:.1f} W. The published 0.82 kW is that same formula with the published Z_o = 0.6327 m and ε_z = 0.2090 rad "
+        f"({p_pub:.1f} W), which do not solve (2-67) with the table's own coefficients (see Table 4-1)"
+    )
+    tens_note = (
+        f"the last full period of our 12-s run (6–12 s) gives {p_t:.1f} W, {float(tens_long.mean_power):.1f} W at 120 s (not settled: see the audit). "
+        "Not reproduced, and we found no input that gives it: starting at the static equilibrium, removing the tie pretension, removing the ties or ramping the waves in "
+        "all give 431–457 W in the same window. The tensegrity's heave damping, b_rz + 6.95 ≈ 2045 N·s/m, is well below the heaving float's ≈ 2740 N·s/m, "
+        "which is why it dissipates less"
+    )
+    follows_h = "follows from the mean power above (the thesis's arithmetic is reproduced; the input differs)"
+    adv_pub = 70.69 - 61.4
+    adv = 100 * (p_h - p_t) / pw
+    rows = [
+        compare("heaving float: mean power over one period (4-2)", "P_ave", "kW", "0.82", p_h / 1e3, heave_note),
+        compare("heaving float: share of wave power dissipated", "P_ave/P", "%", "38.6", 100 * p_h / pw, follows_h),
+        compare("heaving float: power available for take-off (4-3)", "P_pz", "kW", "1.3", (pw - p_h) / 1e3, follows_h),
+        compare("heaving float: share available", "P_pz/P", "%", "61.4", 100 * (pw - p_h) / pw, follows_h),
+        compare("tensegrity: mean power over one period (4-2)", "P_ave", "kW", "0.6231", p_t / 1e3, tens_note),
+        compare("tensegrity: share of wave power dissipated", "P_ave/P", "%", "29.31", 100 * p_t / pw, "follows from the tensegrity's mean power above"),
+        compare("tensegrity: power available for take-off", "P_pz", "kW", "1.5", (pw - p_t) / 1e3, "follows from the tensegrity's mean power above"),
+        compare("tensegrity: share available", "P_pz/P", "%", "70.69", 100 * (pw - p_t) / pw, "follows from the tensegrity's mean power above"),
+        compare("advantage of the tensegrity, share available (points)", "Δ", "points of P", f"{adv_pub:.2f}", adv,
+                f"the thesis's 70.69 − 61.4 = {adv_pub:.2f} points, 'about 10 %' in §4.5; ours, from the same 12-s window: {adv:.2f} points. Whether any advantage survives consistent hydrodynamics: see the audit"),
+    ]
+    text = (
+        f"The wave power is P = {pw / 1e3:.4f} kW per metre of crest from (2-48), as §4.3 uses it (2.125 kW); the float's beam is 1 m. "
+        "As in the thesis, 'mean power' is the mean power of the wave forces over one period (4-2) with no PTO, which equals the power dissipated by radiation and "
+        "viscous damping once the motion is periodic, and 'available for take-off' is the wave power minus it (4-3). Both runs start at rest with the waves on at t = 0 "
+        "(docs/conventions.md); the figures show the thesis's 12-s window."
+    )
+    return Section("power_results", "§4.3–4.5 Power results", text, rows, ["figure_4-3", "figure_4-4", "figure_4-5", "figure_4-6", "figure_4-7", "figure_4-8"])
+
+
+def _figure_4_9(out: Path, quick: bool) -> Section:
+    from matplotlib.figure import Figure
+
+    pw = float(wave_power_deep(0.6, 6.0))
+    n = 5 if quick else 9
+    base = thesis_case("thesis_tensegrity", {"simulation.duration": 12.0, "simulation.time_step": 0.01})
+    l0 = _quiet(sweep, base, [("mechanism.base_length", np.linspace(2.0, 10.0, n))])
+    kk = _quiet(sweep, base, [("ties.stiffness", np.linspace(200.0, 2000.0, n))])
+    long_base = thesis_case("thesis_tensegrity", {"simulation.duration": 120.0})
+    l0_long = _quiet(sweep, long_base, [("mechanism.base_length", np.linspace(2.0, 10.0, n))])
+    kk_long = _quiet(sweep, long_base, [("ties.stiffness", np.linspace(200.0, 2000.0, n))])
+    for name, ds, ds_long, key, label, pub in (
+        ("figure_4-9A", l0, l0_long, "mechanism.base_length", "L0 (m)", (28, 32)),
+        ("figure_4-9B", kk, kk_long, "ties.stiffness", "kA, kB (N/m)", (29, 36)),
+    ):
+        fig = Figure(figsize=(5.5, 4))
+        ax = fig.add_subplot()
+        ax.plot(ds[key], 100 * ds.mean_power / pw, "o-", label="last period of a 12-s run (the thesis's window)")
+        ax.plot(ds_long[key], 100 * ds_long.mean_power / pw, "s--", label="last period of a 120-s run")
+        ax.axhspan(*pub, color="0.9", label="range of the thesis's axis")
+        ax.set(xlabel=label, ylabel="$P_{ave}$ (%)", title=f"{name.replace('figure_', 'Figure ')}. Variation of $P_{{ave}}$ with {label.split(' (')[0]}")
+        ax.grid(True, lw=0.3)
+        ax.legend(fontsize=7)
+        save_figure(fig, out, name, ("png",))
+    v = 100 * l0.mean_power.values / pw
+    w = 100 * kk.mean_power.values / pw
+    text = (
+        "P_ave is the mean power of the wave forces (no PTO) as a percentage of the wave power per metre, 2.125 kW. "
+        f"Over L0 = 2–10 m we find {v.min():.1f}–{v.max():.1f} % (thesis axis: 28–32 %); over kA = kB = 200–2000 N/m, {w.min():.1f}–{w.max():.1f} % (thesis axis: 29–36 %). "
+        "Our level is lower, as for the single run of §4.4 (20.4 % against 29.31 %), and the trend with the tie stiffness has the opposite sign: "
+        "stiffer ties lower the dissipated share here, where the thesis's axis rises to 36 %. The 120-s values differ little from the 12-s ones except where surge grows."
+    )
+    return Section("figure_4_9", "Figure 4-9: dissipated share against mechanism parameters", text, None, ["figure_4-9A", "figure_4-9B"])
+
+
+def _iterate_linearised(case_name: str, base: dict, duration: float, iterations: int):
+    """Linear viscous dampings from (2-61) at the system's own amplitudes, iterated to consistency."""
+    from ..hydro.rectangular_float import drag_damping_coefficient
+
+    rho, cd = 1030.0, 1.2
+    omega = 2 * math.pi / 6.0
+    bz_hat = drag_damping_coefficient(2.0, cd, rho)  # on A_wp (2-60)
+    bx_hat = drag_damping_coefficient(0.25, cd, rho)  # on the frontal area B·d
+    bz, bx = 702.0, 702.0
+    history = []
+    for _ in range(iterations):
+        over = {**base, "coefficients.viscous_damping_heave": bz, "simulation.duration": duration}
+        if case_name == "thesis_tensegrity":
+            over["coefficients.viscous_damping_surge"] = bx
+        ds = _quiet(simulate, thesis_case(case_name, over))
+        ex = ds.excursion_per_period.isel(period_index=-1)
+        zo = 0.5 * float(ex.sel(dof="heave"))
+        new_bz = 8 / (3 * math.pi) * omega * zo * bz_hat  # (2-61)
+        new_bx = bx
+        if case_name == "thesis_tensegrity":
+            xo = 0.5 * float(ex.sel(dof="surge"))
+            new_bx = 8 / (3 * math.pi) * omega * xo * bx_hat
+        history.append((bz, bx, float(ds.mean_power)))
+        converged = abs(new_bz - bz) <= 1e-3 * bz and abs(new_bx - bx) <= 1e-2 * max(bx, 1.0)
+        bz, bx = new_bz, new_bx
+        if converged:
+            break
+    return ds, bz, bx, history
+
+
+def _audit(out: Path, quick: bool, heave_long, tens_long) -> Section:
+    from matplotlib.figure import Figure
+
+    pw = float(wave_power_deep(0.6, 6.0))
+    dur = 300.0 if quick else 600.0
+    quad = {"float.viscous": "quadratic", "coefficients.viscous_damping_heave": 0.0, "coefficients.viscous_damping_surge": 0.0}
+    heave_q = _quiet(simulate, thesis_case("thesis_heave", {**quad, "simulation.duration": dur}))
+    tens_q = _quiet(simulate, thesis_case("thesis_tensegrity", {**quad, "simulation.duration": dur}))
+    tens_l, bz_t, bx_t, hist = _iterate_linearised("thesis_tensegrity", {}, dur, 4 if quick else 8)
+    heave_l = heave_long  # (2-61) at its own amplitude is already the default of the heave case
+    variants = [
+        ("as published (b_vz = 702 / 6.95 N·s/m), 120 s", heave_long, tens_long),
+        (f"(2-61) at each system's own amplitude, {dur:g} s", heave_l, tens_l),
+        (f"quadratic drag (2-52, N = 1) in both, {dur:g} s", heave_q, tens_q),
+    ]
+    rows = []
+    for label, h, t in variants:
+        ph, pt = float(h.mean_power), float(t.mean_power)
+        rows.append(compare(f"{label}: heaving float dissipated", "P_ave", "% of P", None, 100 * ph / pw, f"settled: {bool(h.settled)}"))
+        rows.append(compare(f"{label}: tensegrity dissipated", "P_ave", "% of P", None, 100 * pt / pw, f"settled: {bool(t.settled)}"))
+        rows.append(compare(f"{label}: tensegrity advantage in share available", "Δ", "points", None, 100 * (ph - pt) / pw, ""))
+    rows.append(compare("tensegrity b_vz from (2-61) at its own heave amplitude", "b_vz", "N·s/m", None, bz_t, f"{len(hist)} iterations of {dur:g}-s runs"))
+    rows.append(compare("tensegrity b_vx from (2-61) at its own surge amplitude (frontal area B·d)", "b_vx", "N·s/m", None, bx_t, "the published 6.95 N·s/m is 1/100 of the heave value"))
+
+    # Absorbed power with a PTO: what a generator could take, in the quadratic-drag model.
+    n = 8 if quick else 14
+    damp = np.geomspace(300.0, 3.0e4, n)
+    heave_pto = _quiet(sweep, thesis_case("thesis_heave", {**quad, "simulation.duration": 120.0, "simulation.time_step": 0.01}), [("pto.damping", damp)])
+    tens_pto = _quiet(sweep, thesis_case("thesis_tensegrity", {**quad, "simulation.duration": 120.0 if quick else 240.0, "simulation.time_step": 0.01}), [("pto.damping", damp)])
+    ih, it = int(np.nanargmax(heave_pto.mean_absorbed_power.values)), int(np.nanargmax(tens_pto.mean_absorbed_power.values))
+    best_h, best_t = float(heave_pto.mean_absorbed_power[ih]), float(tens_pto.mean_absorbed_power[it])
+    rows.append(compare("heaving float: best absorbed power over the PTO sweep (quadratic drag)", "P_pto", "W", None, best_h, f"at b_pz = {damp[ih]:.3g} N·s/m"))
+    rows.append(compare("tensegrity: best absorbed power over the PTO sweep (quadratic drag)", "P_pto", "W", None, best_t, f"at c = {damp[it]:.3g} N·s/m on each generator"))
+    fig = Figure(figsize=(6, 4))
+    ax = fig.add_subplot()
+    ax.semilogx(damp, heave_pto.mean_absorbed_power, "o-", label="heaving float, PTO b_pz")
+    ax.semilogx(damp, tens_pto.mean_absorbed_power, "s-", label="tensegrity, each generator c")
+    ax.axhline(pw - float(heave_q.mean_power), color="tab:blue", ls=":", lw=1, label="'available' (4-3), heave")
+    ax.axhline(pw - float(tens_q.mean_power), color="tab:orange", ls=":", lw=1, label="'available' (4-3), tensegrity")
+    ax.set(xlabel="PTO damping (N·s/m)", ylabel="mean absorbed power (W)", title="Absorbed power against PTO damping (quadratic drag)")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=7)
+    save_figure(fig, out, "audit_pto", ("png",))
+
+    fig = Figure(figsize=(7, 4))
+    ax = fig.add_subplot()
+    for label, ds, style in (("heave, as published", heave_long, "-"), ("tensegrity, as published", tens_long, "-"), ("heave, quadratic drag", heave_q, "--"), ("tensegrity, quadratic drag", tens_q, "--")):
+        k = ds.period_index.values + 1
+        ax.plot(k * 6.0, 100 * ds.mean_power_per_period / pw, style, label=label)
+    ax.set(xlabel="end of wave period (s)", ylabel="dissipated, % of wave power", ylim=(0, 60), title="Per-period mean power of the wave forces")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=7)
+    save_figure(fig, out, "audit_settling", ("png",))
+
+    adv = [100 * (float(h.mean_power) - float(t.mean_power)) / pw for _, h, t in variants]
+
+    def drift(ds, n=10):
+        pp = ds.mean_power_per_period.values[-n:]
+        return 100 * (pp.max() - pp.min()) / abs(pp.mean())
+
+    unsettled = [t for _, _, t in variants[1:] if not bool(t.settled)]
+    settle_note = (
+        f" At {dur:g} s the tensegrity runs of variants 2 and 3 are still flagged not settled (a slow change of the surge excursion), but their per-period mean power "
+        f"changes by only {drift(variants[1][2]):.2f} % and {drift(variants[2][2]):.2f} % over the last ten periods, so the figures below stand to that precision."
+        if unsettled else ""
+    )
+    if adv[1] > 0.5 and adv[2] > 0.5 and max(adv[1], adv[2]) < 0.5 * adv[0]:
+        verdict_core = "The thesis's conclusion survives in direction but not in size: most of its advantage came from the different viscous damping."
+    elif adv[1] <= 0.5 and adv[2] <= 0.5:
+        verdict_core = "The thesis's conclusion does not survive: with the same hydrodynamics the tensegrity dissipates no less than the heaving float."
+    else:
+        verdict_core = "The thesis's conclusion survives."
+    verdict = (
+        f"With the same hydrodynamics for both systems the tensegrity's advantage in 'share available' is {adv[1]:.1f} points ((2-61) at each system's own amplitude) "
+        f"and {adv[2]:.1f} points (quadratic drag in both), against {adv[0]:.1f} points with the published inputs (and 9.29 in the thesis). {verdict_core}{settle_note}"
+    )
+    a_h, a_t = pw - float(heave_q.mean_power), pw - float(tens_q.mean_power)
+    ranking = (
+        f"With a PTO the ranking reverses: the heaving float absorbs more than the tensegrity ({best_h:.0f} W against {best_t:.0f} W)."
+        if best_h > best_t else f"With a PTO the tensegrity absorbs more ({best_t:.0f} W against {best_h:.0f} W)."
+    )
+    text = f"""The thesis compares the two systems with different viscous damping: b_vz = 695.09 N·s/m for the heaving float and 6.95 N·s/m (in heave and surge) for the tensegrity, although both come from (2-61) for the same float in the same sea. Most of the 'advantage' of §4.5 is this hundredfold difference: the tensegrity's heave damping is b_rz + 6.95 ≈ 2045 N·s/m against ≈ 2740 N·s/m. We rerun the comparison with the same hydrodynamics for both, long enough to be past the start-up transient ({dur:g} s; the tensegrity with the published 6.95 N·s/m never settles, its surge growing by parametric resonance, docs/tensegrity-settling.md):
+
+1. as published (120 s);
+2. b_vz (and, for the tensegrity, b_vx on the frontal area B·d) from (2-61) at each system's own amplitude, iterated to consistency (b_vz = {bz_t:.1f} N·s/m, b_vx = {bx_t:.2f} N·s/m for the tensegrity);
+3. the quadratic drag of (2-52) with N = 1 in both, C_d = 1.2, no linearisation.
+
+{verdict}
+
+**What 'dissipated' and 'available for take-off' mean here.** With no PTO, the mean power of the wave forces on the float is exactly what the float returns to the water as radiated waves (b_rz, b_rθ) and as viscous losses; in steady state nothing is stored. It is not a loss taken from a budget that a generator could otherwise have: a floating body absorbs wave power only by moving, and the motion, its radiation and its viscous losses all change when a PTO is added. 'Available for take-off' = wave power − dissipated power (4-3) is therefore not the power a generator can take. The PTO sweep below shows it (same quadratic-drag model, a linear damper b_pz on the heaving float, a damper c on each generator of the tensegrity): the best absorbed power is {best_h:.0f} W for the heaving float and {best_t:.0f} W for the tensegrity, against 'available' estimates of {a_h:.0f} W and {a_t:.0f} W, so the estimate neither bounds nor predicts what a generator takes. {ranking} The inference of §4.3, that 61.4 % of the wave power can be harvested because 38.6 % is dissipated, does not hold, and the comparison of §4.5 has to be made on absorbed power with the PTO in the equations of motion (the PTO issue does this with optimal damping and the physical bounds of absorption). Note too that (2-63), as printed, tends to twice the Froude–Krylov force in long waves (docs/thesis-audit.md), which inflates every absorbed power of this model."""
+    return Section("audit", "Consistency audit: the §4.5 comparison with the same hydrodynamics", text, rows, ["audit_settling", "audit_pto"])
+
+
+# --------------------------------------------------------------------------- writing
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLUMNS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if r[k] is None else r[k]) for k in COLUMNS})
+
+
+def _cell(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
+
+
+def _rows_markdown(rows: list[dict]) -> str:
+    head = "| quantity | symbol | unit | published | computed | rel. diff. | status | note |\n|---|---|---|---|---|---|---|---|\n"
+    body = []
+    for r in rows:
+        rel = "" if r["relative_difference"] is None else f"{r['relative_difference']:+.2%}"
+        note = (r["note"] or "").replace("|", "/")
+        body.append(f"| {r['quantity']} | {r['symbol']} | {r['unit']} | {_cell(r['published'])} | {_cell(r['computed'])} | {rel} | {r['status']} | {note} |")
+    return head + "\n".join(body) + "\n"
+
+
+def _rows_html(rows: list[dict]) -> str:
+    out = ["<table><thead><tr>" + "".join(f"<th>{c}</th>" for c in ("quantity", "symbol", "unit", "published", "computed", "rel. diff.", "status", "note")) + "</tr></thead><tbody>"]
+    for r in rows:
+        rel = "" if r["relative_difference"] is None else f"{r['relative_difference']:+.2%}"
+        cls = html.escape(r["status"])
+        out.append(
+            f"<tr class='{cls}'><td>{html.escape(r['quantity'])}</td><td>{html.escape(r['symbol'])}</td><td>{html.escape(r['unit'])}</td>"
+            f"<td>{_cell(r['published'])}</td><td>{_cell(r['computed'])}</td><td>{rel}</td><td>{cls}</td><td>{html.escape(r['note'] or '')}</td></tr>"
+        )
+    out.append("</tbody></table>")
+    return "\n".join(out)
+
+
+def _md_to_html(text: str) -> str:
+    import re
+
+    parts = []
+    for para in text.strip().split("\n\n"):
+        p = html.escape(para)
+        p = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", p)
+        lines = p.split("\n")
+        if all(re.match(r"^\d+\. ", ln) for ln in lines if ln):
+            parts.append("<ol>" + "".join(f"<li>{re.sub(r'^[0-9]+. ', '', ln)}</li>" for ln in lines if ln) + "</ol>")
+        else:
+            parts.append(f"<p>{p}</p>")
+    return "\n".join(parts)
+
+
+_CSS = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;line-height:1.45;color:#222}
+table{border-collapse:collapse;font-size:0.85em;margin:1em 0}th,td{border:1px solid #ccc;padding:3px 6px;vertical-align:top}
+th{background:#f0f0f0}tr.differs td:nth-child(7){color:#b00;font-weight:bold}tr.match td:nth-child(7){color:#070}
+img{max-width:100%;border:1px solid #ddd;margin:0.5em 0}figure{margin:1em 0}figcaption{font-size:0.85em;color:#555}"""
+
+
+def _write_report(out: Path, sections: list[Section], header: str, elapsed: float) -> None:
+    md = [f"# wavegrity: reproduction of the thesis\n\n{header}\n"]
+    body = [f"<h1>wavegrity: reproduction of the thesis</h1>{_md_to_html(header)}"]
+    for s in sections:
+        md.append(f"\n## {s.title}\n\n{s.text}\n")
+        body.append(f"<h2>{html.escape(s.title)}</h2>{_md_to_html(s.text)}")
+        if s.rows:
+            md.append(f"\nCSV: `{s.key}.csv`\n\n" + _rows_markdown(s.rows))
+            body.append(_rows_html(s.rows))
+        for fig in s.figures:
+            md.append(f"\n![{fig}]({fig}.png)\n")
+            data = base64.b64encode((out / f"{fig}.png").read_bytes()).decode("ascii")
+            body.append(f"<figure><img alt='{fig}' src='data:image/png;base64,{data}'><figcaption>{fig}.png</figcaption></figure>")
+    foot = f"Generated by wavegrity in {elapsed:.1f} s on {time.strftime('%Y-%m-%d')}."
+    md.append(f"\n---\n{foot}\n")
+    body.append(f"<hr><p>{foot}</p>")
+    (out / "report.md").write_text("\n".join(md))
+    (out / "report.html").write_text(f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>wavegrity: reproduction</title><style>{_CSS}</style></head><body>{''.join(body)}</body></html>")
+
+
+def reproduce(out_dir: str | Path = "reproduction", quick: bool = False, progress=None) -> list[Section]:
+    """Regenerate the thesis into ``out_dir``: report.html (self-contained), report.md, figures (PNG), tables (CSV).
+
+    ``quick``: coarser sweeps and shorter audit runs (all rows and figures still written).
+    ``progress``: optional callable(step_name, i, n).
+    """
+    start = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    steps = 7
+    sections: list[Section] = []
+
+    def tick(i, name):
+        if progress:
+            progress(name, i, steps)
+
+    tick(0, "chapter 2: waves")
+    sections += _chapter_2(out)
+    tick(1, "chapter 3: mechanism")
+    sections.append(_chapter_3(out))
+    tick(2, "tables 4-1 and 4-2")
+    sections.append(Section("table_4_1", "Table 4-1: the direct-drive heaving float", "Km = 0.6737 from a_wz = 1.09e3 kg through (2-56); everything else computed.", table_4_1()))
+    sections.append(Section("table_4_2", "Table 4-2: the tensegrity harvester", "The coefficients of (3-55) for the float of §4.3 on the X-frame (L0 = 6 m, Lpxz = L/2, hm = 6 m).", _table_4_2()))
+    tick(3, "simulations of §4.3 and §4.4")
+    runs = _runs(out, quick)
+    sections.append(_power_results(*runs))
+    tick(4, "Figure 4-9 sweeps")
+    sections.append(_figure_4_9(out, quick))
+    tick(5, "consistency audit")
+    sections.append(_audit(out, quick, runs[2], runs[3]))
+    tick(6, "writing the report")
+    all_rows = []
+    for s in sections:
+        if s.rows:
+            _write_csv(out / f"{s.key}.csv", s.rows)
+            all_rows += s.rows
+    _write_csv(out / "all_numbers.csv", all_rows)
+    n_match = sum(r["status"] == "match" for r in all_rows)
+    n_diff = sum(r["status"] == "differs" for r in all_rows)
+    header = (
+        "Every table and number of chapters 2–4 of *Analysis of a tensegrity system for ocean wave energy harvesting* (2011), recomputed from wavegrity's models. "
+        f"Of {n_match + n_diff} published numbers, **{n_match} match** within the thesis's printed rounding and **{n_diff} differ**; each that differs says why. "
+        "Computed numbers are never adjusted toward published ones. "
+        + ("This is the quick version (coarser sweeps, shorter audit runs)." if quick else "")
+    )
+    _write_report(out, sections, header, time.perf_counter() - start)
+    tick(7, "done")
+    return sections
