@@ -73,7 +73,17 @@ def test_html_is_self_contained_and_markdown_twin(report):
     assert "does not hold" in md  # the audit states whether the inference of §4.3 holds
 
 
+def test_absorbed_power_section(report):
+    rows = read(report / "absorbed_power.csv")
+    names = " ".join(r["quantity"] for r in rows)
+    assert "heaving float (b_pz): mean absorbed power" in names and "one damping per generator" in names
+    assert "Budal" in names
+    assert (report / "absorbed_power_vs_damping.png").stat().st_size > 10_000
+    md = (report / "report.md").read_text()
+    assert md.index("Consistency audit") < md.index("§4.5 redone on absorbed power")
+
+
 def test_audit_rows(report):
     rows = read(report / "audit.csv")
     names = " ".join(r["quantity"] for r in rows)
-    assert "quadratic drag" in names and "own amplitude" in names and "best absorbed power" in names
+    assert "quadratic drag" in names and "own amplitude" in names and "b_vx" in " ".join(r["symbol"] for r in rows)

@@ -73,6 +73,11 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "damping": (float, 0.0, _NONNEG, "N*s/m", "heave: b_pz; tensegrity: each generator's damping"),
         "damping_2": (float, None, _NONNEG, "N*s/m", "tensegrity: damping of generator 1S2"),
         "damping_5": (float, None, _NONNEG, "N*s/m", "tensegrity: damping of generator 4S5"),
+        "stiffness": (float, 0.0, _NONNEG, "N/m", "heave: PTO stiffness; tensegrity: each generator's spring (relaxed at the rest pose)"),
+        "stiffness_2": (float, None, _NONNEG, "N/m", "tensegrity: spring of generator 1S2"),
+        "stiffness_5": (float, None, _NONNEG, "N/m", "tensegrity: spring of generator 4S5"),
+        "efficiency": (float, 0.8, _POS, "-", "mechanical-to-electrical efficiency of the generators (§4.1: 75-85 %)"),
+        "stroke_limit": (float, 2.0, _POS, "m", "generator stroke (peak-to-peak) above which a result is flagged (§4.4: < 2 m)"),
     },
     "mooring": {
         "lines": (int, 0, _NONNEG, "-", "N mooring lines (heave, 2-53)"),
@@ -197,6 +202,8 @@ def case_from_dict(raw: dict, source: str = "") -> Case:
 def _check_system(data: dict) -> None:
     if data["float"]["draft"] > data["float"]["height"]:
         raise InputError(f"float.draft must be <= float.height = {data['float']['height']:g} m, got {data['float']['draft']:g} m")
+    if data["pto"]["efficiency"] > 1:
+        raise InputError(f"pto.efficiency must be <= 1, got {data['pto']['efficiency']:g}")
     if data["case"]["system"] != "tensegrity":
         return
     mech, ties = data["mechanism"], data["ties"]

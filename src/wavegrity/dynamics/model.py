@@ -105,7 +105,7 @@ def system_parameters(case: Case) -> ModelParameters:
             c["mass"] + c["added_mass_heave"],
             c["radiation_damping_heave"] + c["viscous_damping_heave"],
             case["pto"]["damping"],
-            c["restoring_heave"] + m["lines"] * m["stiffness"],  # (2-53)
+            c["restoring_heave"] + m["lines"] * m["stiffness"] + case["pto"]["stiffness"],  # (2-53), plus a PTO spring
             c["heave_force_amplitude"],
             wave.angular_frequency,
             ramp,
@@ -114,11 +114,14 @@ def system_parameters(case: Case) -> ModelParameters:
         return ModelParameters("heave", vec, wave, c, overridden)
     mech, ties, pto = case["mechanism"], case["ties"], case["pto"]
     lp = mech["point_offset"] if mech["point_offset"] is not None else 0.5 * body.length
-    XFrame(body.length, mech["base_length"], lp)  # validates the mechanism
+    frame = XFrame(body.length, mech["base_length"], lp)  # validates the mechanism
+    rest = reverse_position(frame, 0.5 * mech["base_length"], mech["base_depth"], math.pi)  # p = (L0/2, hm), θ = 0
     ka = ties["stiffness_a"] if ties["stiffness_a"] is not None else ties["stiffness"]
     kb = ties["stiffness_b"] if ties["stiffness_b"] is not None else ties["stiffness"]
     c2 = pto["damping_2"] if pto["damping_2"] is not None else pto["damping"]
     c5 = pto["damping_5"] if pto["damping_5"] is not None else pto["damping"]
+    k2 = pto["stiffness_2"] if pto["stiffness_2"] is not None else pto["stiffness"]
+    k5 = pto["stiffness_5"] if pto["stiffness_5"] is not None else pto["stiffness"]
     values = {
         "m_surge": c["mass"] + c["added_mass_surge"],  # (3-40)
         "m_heave": c["mass"] + c["added_mass_heave"],
@@ -144,6 +147,10 @@ def system_parameters(case: Case) -> ModelParameters:
         "ramp": ramp,
         "drag_surge": c["drag_surge"],
         "drag_heave": c["drag_heave"],
+        "pto_stiffness_2": k2,
+        "pto_stiffness_5": k5,
+        "neutral_2": float(rest.s2),
+        "neutral_5": float(rest.s5),
     }
     vec = np.array([values[name] for name in tensegrity.PARAMS])
     return ModelParameters("tensegrity", vec, wave, c, overridden)

@@ -29,7 +29,7 @@ from . import heave, tensegrity
 from .integrators import FAIL_LIMITS, rk4_batch
 from .model import DOFS, ModelParameters, initial_state, system_parameters
 
-__all__ = ["SimulationError", "NotSettledWarning", "simulate", "sweep", "time_grid", "check_stability", "parse_vary"]
+__all__ = ["SimulationError", "NotSettledWarning", "simulate", "sweep", "time_grid", "check_stability", "stable_time_step", "parse_vary"]
 
 #: RK4 is stable for ω·dt up to about 2.8 on the imaginary axis; we keep a margin.
 MAX_OMEGA_DT = 2.0
@@ -45,6 +45,15 @@ class SimulationError(SolutionError):
 
 class NotSettledWarning(UserWarning):
     """The per-period mean power has not settled by the end of the run."""
+
+
+def stable_time_step(case: Case) -> float:
+    """The case's time step, shortened if needed so that RK4 is stable (ω·dt ≤ 2) at the rest pose."""
+    params = system_parameters(case)
+    y0 = initial_state(params, case["simulation"]["start"])
+    n_dof = len(DOFS[params.system])
+    rate = check_stability(params, y0[:n_dof], 0.0)
+    return min(case["simulation"]["time_step"], 0.95 * MAX_OMEGA_DT / rate)
 
 
 def time_grid(period: float, time_step: float, duration: float) -> tuple[float, int, int]:
@@ -222,6 +231,19 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
         "wave_power": ((), float(wave_power(params.wave.height, period, params.wave.depth, params.wave.rho, params.wave.g)), _attrs("W/m", "incident wave power per metre of crest (2-47)")),
     }
     slack = out["slack"][0]
+    # Motion relative to the wave at the float (for the linear-theory validity check).
+    eta = 0.5 * params.wave.height * np.cos(omega * time)
+    heave_disp = q[:, 0] if system == "heave" else q[:, 1] - n["base_depth"]
+    data["relative_heave"] = (("time",), heave_disp - eta, _attrs("m", "heave displacement relative to the wave elevation at the float, z − η"))
+    last = time >= time[valid][-1] - period - 1e-9 if valid.any() else np.zeros(time.shape, bool)
+    absorbed_last = float(absorbed_pp[np.isfinite(absorbed_pp)][-1]) if np.isfinite(absorbed_pp).any() else float("nan")
+    eff = case["pto"]["efficiency"]
+    data["mean_absorbed_power"] = ((), absorbed_last, _attrs("W", "mean power absorbed by the PTO over the last full wave period"))
+    data["electrical_power"] = ((), eff * absorbed_last, _attrs("W", f"mean electrical power, efficiency {eff:g}"))
+    data["relative_heave_amplitude"] = ((), float(np.nanmax(np.abs(data["relative_heave"][1][last]))) if last.any() else float("nan"), _attrs("m", "max |z − η| over the last full wave period"))
+    if system == "heave":
+        data["generator_power"] = (("time",), n["pto"] * v[:, 0] ** 2, _attrs("W", "instantaneous mechanical power of the PTO b_pz ż²"))
+        data["stroke"] = ((), float(np.ptp(q[last, 0])) if last.any() else float("nan"), _attrs("m", "peak-to-peak PTO stroke over the last full wave period"))
     if system == "tensegrity":
         frame = XFrame(n["platform_length"], n["base_length"], n["point_offset"])
         idx = np.flatnonzero(valid)
@@ -234,6 +256,10 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
         names = {"s2": ("m", "generator 1S2"), "s5": ("m", "generator 4S5"), "v2": ("m/s", "generator rate 1v2"), "v5": ("m/s", "generator rate 4v5"), "la": ("m", "tie length LA"), "lb": ("m", "tie length LB")}
         for key, (u, ln) in names.items():
             data[key] = (("time",), joints[key], _attrs(u, ln))
+        for g, c_key in (("2", "pto_2"), ("5", "pto_5")):
+            rate = joints[f"v{g}"]
+            data[f"generator_power_{g}"] = (("time",), n[c_key] * rate**2, _attrs("W", f"instantaneous mechanical power of generator {'1S2' if g == '2' else '4S5'}, c ṡ²"))
+            data[f"stroke_{g}"] = ((), float(np.ptp(joints[f"s{g}"][last])) if last.any() else float("nan"), _attrs("m", f"peak-to-peak stroke of generator {'1S2' if g == '2' else '4S5'} over the last full wave period"))
         data["slack_time_a"] = ((), float(slack[0]), _attrs("s", "first time tie A went slack (NaN: never)"))
         data["slack_time_b"] = ((), float(slack[1]), _attrs("s", "first time tie B went slack (NaN: never)"))
     coords = {

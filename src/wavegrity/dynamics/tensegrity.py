@@ -15,9 +15,10 @@ and θ = 0.
   (3-42 to 3-47, with the heave term on zm − hm and ⟨x⟩ = max(x, 0): a tie
   pulls only in tension, so a slack tie stores and transmits nothing)
 - Q = (0, F_zo cos ωt, M_θo sin ωt)·r(t), r an optional start-up ramp  (3-54)
-- Q_pto = −Σ_g c_g (j_g·q̇) j_g, j_g = ∂s_g/∂q the generator rows of the
-  Jacobian, the linear dampers on the prismatic joints 1S2 and 4S5 (by
-  virtual work; zero in the thesis, which has no PTO in its equations).
+- Q_pto = −Σ_g [c_g (j_g·q̇) + k_g (s_g − s_g0)] j_g, j_g = ∂s_g/∂q the
+  generator rows of the Jacobian: linear dampers (and optional springs,
+  relaxed at the rest-pose lengths s_g0) on the prismatic joints 1S2 and
+  4S5, by virtual work; zero in the thesis, which has no PTO in its equations.
 
 The per-configuration functions below are compiled with numba and written
 on plain floats, so the same code runs in the batched integrator and, via
@@ -54,6 +55,8 @@ PARAMS = (
     "pto_2", "pto_5",                         # generator damping [N·s/m]
     "ramp",                                   # ramp duration [s] (0: none)
     "drag_surge", "drag_heave",               # quadratic viscous damping [N·s²/m²] (0: linearised model)
+    "pto_stiffness_2", "pto_stiffness_5",     # generator springs [N/m]
+    "neutral_2", "neutral_5",                 # generator lengths where the springs are relaxed [m]
 )
 N_PARAMS = len(PARAMS)
 _I = {name: i for i, name in enumerate(PARAMS)}
@@ -61,7 +64,7 @@ _I = {name: i for i, name in enumerate(PARAMS)}
 # energy dissipated by the hydrodynamic damping F, energy absorbed by the PTO.
 N_STATE = 9
 
-(M1, M2, M3, B1, B2, B3, KZ, HM, KT, PL, BL, LP, KA, KB, LA0, LB0, FZ, MT, OM, C2, C5, RAMP, DX, DZ) = range(N_PARAMS)
+(M1, M2, M3, B1, B2, B3, KZ, HM, KT, PL, BL, LP, KA, KB, LA0, LB0, FZ, MT, OM, C2, C5, RAMP, DX, DZ, K2, K5, S20, S50) = range(N_PARAMS)
 
 
 @numba.njit(cache=True)
@@ -76,8 +79,9 @@ def ramp_factor(t: float, ramp: float) -> float:
 def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     """Tie and PTO generalized forces, and the energies and lengths they depend on.
 
-    Writes into ``out`` (length 16): [0:3] −G_ties (the ties' generalized
-    force, = −∂E_Pk/∂q, 3-48 to 3-50), [3:6] Q_pto, [6] E_Pk [J],
+    Writes into ``out`` (length 16): [0:3] the conservative generalized force
+    of the ties (= −∂E_Pk/∂q, 3-48 to 3-50) and of any generator springs,
+    [3:6] the generator dampers' Q_pto, [6] their elastic energy [J],
     [7] PTO power c2ṡ2² + c5ṡ5² [W], [8] L_A, [9] L_B, [10] 1S2, [11] 4S5 [m],
     [12] ṡ2, [13] ṡ5 [m/s], [14] tension A, [15] tension B [N].
     With ``full=False`` and no PTO the generator quantities [10:14] are
@@ -122,7 +126,7 @@ def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     out[9] = lb
     out[14] = ta
     out[15] = tb
-    if p[C2] == 0.0 and p[C5] == 0.0 and not full:
+    if p[C2] == 0.0 and p[C5] == 0.0 and p[K2] == 0.0 and p[K5] == 0.0 and not full:
         out[3] = 0.0
         out[4] = 0.0
         out[5] = 0.0
@@ -145,12 +149,21 @@ def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     j52 = -(u5x * d2x + u5z * d2z)
     s2dot = j20 * v0 + j21 * v1 + j22 * v2
     s5dot = j50 * v0 + j51 * v1 + j52 * v2
-    f2 = -p[C2] * s2dot  # generator force along its joint (virtual work: Q = j f)
+    f2 = -p[C2] * s2dot  # generator damper force along its joint (virtual work: Q = j f)
     f5 = -p[C5] * s5dot
     out[3] = j20 * f2 + j50 * f5
     out[4] = j21 * f2 + j51 * f5
     out[5] = j22 * f2 + j52 * f5
     out[7] = p[C2] * s2dot * s2dot + p[C5] * s5dot * s5dot
+    # Generator springs (conservative): force −k (s − s0) along the joint, energy ½k(s − s0)².
+    e2 = s2 - p[S20]
+    e5 = s5 - p[S50]
+    g2 = -p[K2] * e2
+    g5 = -p[K5] * e5
+    out[0] += j20 * g2 + j50 * g5
+    out[1] += j21 * g2 + j51 * g5
+    out[2] += j22 * g2 + j52 * g5
+    out[6] += 0.5 * (p[K2] * e2 * e2 + p[K5] * e5 * e5)
     out[10] = s2
     out[11] = s5
     out[12] = s2dot

@@ -266,12 +266,12 @@ def _iterate_linearised(case_name: str, base: dict, duration: float, iterations:
     return ds, bz, bx, history
 
 
-def _audit(out: Path, quick: bool, heave_long, tens_long) -> Section:
+def _audit(out: Path, quick: bool, heave_long, tens_long, pto: dict) -> Section:
     from matplotlib.figure import Figure
 
     pw = float(wave_power_deep(0.6, 6.0))
     dur = 300.0 if quick else 600.0
-    quad = {"float.viscous": "quadratic", "coefficients.viscous_damping_heave": 0.0, "coefficients.viscous_damping_surge": 0.0}
+    quad = QUADRATIC
     heave_q = _quiet(simulate, thesis_case("thesis_heave", {**quad, "simulation.duration": dur}))
     tens_q = _quiet(simulate, thesis_case("thesis_tensegrity", {**quad, "simulation.duration": dur}))
     tens_l, bz_t, bx_t, hist = _iterate_linearised("thesis_tensegrity", {}, dur, 4 if quick else 8)
@@ -290,26 +290,8 @@ def _audit(out: Path, quick: bool, heave_long, tens_long) -> Section:
     rows.append(compare("tensegrity b_vz from (2-61) at its own heave amplitude", "b_vz", "N·s/m", None, bz_t, f"{len(hist)} iterations of {dur:g}-s runs"))
     rows.append(compare("tensegrity b_vx from (2-61) at its own surge amplitude (frontal area B·d)", "b_vx", "N·s/m", None, bx_t, "the published 6.95 N·s/m is 1/100 of the heave value"))
 
-    # Absorbed power with a PTO: what a generator could take, in the quadratic-drag model.
-    n = 8 if quick else 14
-    damp = np.geomspace(300.0, 3.0e4, n)
-    heave_pto = _quiet(sweep, thesis_case("thesis_heave", {**quad, "simulation.duration": 120.0, "simulation.time_step": 0.01}), [("pto.damping", damp)])
-    tens_pto = _quiet(sweep, thesis_case("thesis_tensegrity", {**quad, "simulation.duration": 120.0 if quick else 240.0, "simulation.time_step": 0.01}), [("pto.damping", damp)])
-    ih, it = int(np.nanargmax(heave_pto.mean_absorbed_power.values)), int(np.nanargmax(tens_pto.mean_absorbed_power.values))
-    best_h, best_t = float(heave_pto.mean_absorbed_power[ih]), float(tens_pto.mean_absorbed_power[it])
-    rows.append(compare("heaving float: best absorbed power over the PTO sweep (quadratic drag)", "P_pto", "W", None, best_h, f"at b_pz = {damp[ih]:.3g} N·s/m"))
-    rows.append(compare("tensegrity: best absorbed power over the PTO sweep (quadratic drag)", "P_pto", "W", None, best_t, f"at c = {damp[it]:.3g} N·s/m on each generator"))
-    fig = Figure(figsize=(6, 4))
-    ax = fig.add_subplot()
-    ax.semilogx(damp, heave_pto.mean_absorbed_power, "o-", label="heaving float, PTO b_pz")
-    ax.semilogx(damp, tens_pto.mean_absorbed_power, "s-", label="tensegrity, each generator c")
-    ax.axhline(pw - float(heave_q.mean_power), color="tab:blue", ls=":", lw=1, label="'available' (4-3), heave")
-    ax.axhline(pw - float(tens_q.mean_power), color="tab:orange", ls=":", lw=1, label="'available' (4-3), tensegrity")
-    ax.set(xlabel="PTO damping (N·s/m)", ylabel="mean absorbed power (W)", title="Absorbed power against PTO damping (quadratic drag)")
-    ax.grid(True, lw=0.3)
-    ax.legend(fontsize=7)
-    save_figure(fig, out, "audit_pto", ("png",))
-
+    best_h = pto["heave"].mean_power
+    best_t = max(pto["tensegrity"].mean_power, pto["tensegrity_per_generator"].mean_power)
     fig = Figure(figsize=(7, 4))
     ax = fig.add_subplot()
     for label, ds, style in (("heave, as published", heave_long, "-"), ("tensegrity, as published", tens_long, "-"), ("heave, quadratic drag", heave_q, "--"), ("tensegrity, quadratic drag", tens_q, "--")):
@@ -355,8 +337,69 @@ def _audit(out: Path, quick: bool, heave_long, tens_long) -> Section:
 
 {verdict}
 
-**What 'dissipated' and 'available for take-off' mean here.** With no PTO, the mean power of the wave forces on the float is exactly what the float returns to the water as radiated waves (b_rz, b_rθ) and as viscous losses; in steady state nothing is stored. It is not a loss taken from a budget that a generator could otherwise have: a floating body absorbs wave power only by moving, and the motion, its radiation and its viscous losses all change when a PTO is added. 'Available for take-off' = wave power − dissipated power (4-3) is therefore not the power a generator can take. The PTO sweep below shows it (same quadratic-drag model, a linear damper b_pz on the heaving float, a damper c on each generator of the tensegrity): the best absorbed power is {best_h:.0f} W for the heaving float and {best_t:.0f} W for the tensegrity, against 'available' estimates of {a_h:.0f} W and {a_t:.0f} W, so the estimate neither bounds nor predicts what a generator takes. {ranking} The inference of §4.3, that 61.4 % of the wave power can be harvested because 38.6 % is dissipated, does not hold, and the comparison of §4.5 has to be made on absorbed power with the PTO in the equations of motion (the PTO issue does this with optimal damping and the physical bounds of absorption). Note too that (2-63), as printed, tends to twice the Froude–Krylov force in long waves (docs/thesis-audit.md), which inflates every absorbed power of this model."""
-    return Section("audit", "Consistency audit: the §4.5 comparison with the same hydrodynamics", text, rows, ["audit_settling", "audit_pto"])
+**What 'dissipated' and 'available for take-off' mean here.** With no PTO, the mean power of the wave forces on the float is exactly what the float returns to the water as radiated waves (b_rz, b_rθ) and as viscous losses; in steady state nothing is stored. It is not a loss taken from a budget that a generator could otherwise have: a floating body absorbs wave power only by moving, and the motion, its radiation and its viscous losses all change when a PTO is added. 'Available for take-off' = wave power − dissipated power (4-3) is therefore not the power a generator can take. The next section shows it (same quadratic-drag model, each system with its optimal PTO): the best absorbed power is {best_h:.0f} W for the heaving float and {best_t:.0f} W for the tensegrity (the better of one common and one damping per generator), against 'available' estimates of {a_h:.0f} W and {a_t:.0f} W, so the estimate neither bounds nor predicts what a generator takes. {ranking} The inference of §4.3, that 61.4 % of the wave power can be harvested because 38.6 % is dissipated, does not hold, and the comparison of §4.5 has to be made on absorbed power with the PTO in the equations of motion, as the next section does, with the physical bounds of absorption. Note too that (2-63), as printed, tends to twice the Froude–Krylov force in long waves (docs/thesis-audit.md), which inflates every absorbed power of this model."""
+    return Section("audit", "Consistency audit: the §4.5 comparison with the same hydrodynamics", text, rows, ["audit_settling"])
+
+
+QUADRATIC = {"float.viscous": "quadratic", "coefficients.viscous_damping_heave": 0.0, "coefficients.viscous_damping_surge": 0.0}
+
+
+def _optimal_ptos(quick: bool) -> dict:
+    """Optimal PTO of both systems in the same (quadratic-drag) hydrodynamics."""
+    from ..harvest import optimize_pto
+
+    dur = 120.0 if quick else 240.0
+    n = 9 if quick else 17
+    return {
+        "heave": _quiet(optimize_pto, thesis_case("thesis_heave", {**QUADRATIC, "simulation.duration": dur}), "common", None, n),
+        "tensegrity": _quiet(optimize_pto, thesis_case("thesis_tensegrity", {**QUADRATIC, "simulation.duration": dur}), "common", None, n),
+        "tensegrity_per_generator": _quiet(optimize_pto, thesis_case("thesis_tensegrity", {**QUADRATIC, "simulation.duration": dur}), "per_generator", None, n),
+    }
+
+
+def _absorbed_comparison(out: Path, pto: dict) -> Section:
+    from matplotlib.figure import Figure
+
+    labels = {"heave": "heaving float (b_pz)", "tensegrity": "tensegrity, one damping on both generators", "tensegrity_per_generator": "tensegrity, one damping per generator"}
+    rows = []
+    for key, r in pto.items():
+        lab = labels[key]
+        damping = f"{r.optimal_damping:.4g}" if isinstance(r.optimal_damping, float) else " / ".join(f"{float(x):.4g}" for x in r.optimal_damping)
+        rows.append(compare(f"{lab}: optimal PTO damping", "b_opt", "N·s/m", None, r.optimal_damping if isinstance(r.optimal_damping, float) else float(r.optimal_damping[0]), f"{damping} N·s/m"))
+        rows.append(compare(f"{lab}: mean absorbed power", "P_pto", "W", None, r.mean_power, "; ".join(r.bounds.flags) or "no flag"))
+        rows.append(compare(f"{lab}: electrical power (efficiency 0.8)", "P_el", "W", None, r.electrical_power))
+        rows.append(compare(f"{lab}: capture width", "P/J", "m", None, r.bounds.capture_width, f"capture-width ratio {r.bounds.capture_width_ratio:.3f} (beam 1 m)"))
+        rows.append(compare(f"{lab}: largest generator stroke", "stroke", "m", None, max(r.strokes.values()), ", ".join(f"{k} {v:.3g} m" for k, v in r.strokes.items())))
+    b = pto["heave"].bounds
+    rows.append(compare("incident wave power per metre of crest (2-47)", "J", "W/m", None, b.incident_wave_power))
+    rows.append(compare("point-absorber limit, heave (J λ/2π)", "P_max", "W", None, b.point_absorber_heave))
+    rows.append(compare("point-absorber limit, heave + surge + pitch (3 J λ/2π)", "P_max", "W", None, b.point_absorber_all_modes))
+    rows.append(compare("Budal's upper bound, (π/4) ρ g H V / T, V = L·B·Z", "P_B", "W", None, b.budal))
+    fig = Figure(figsize=(6.5, 4.2))
+    ax = fig.add_subplot()
+    for key, marker in (("heave", "o-"), ("tensegrity", "s-")):
+        r = pto[key]
+        ax.semilogx(r.curve_damping, r.curve_power, marker, ms=4, label=labels[key])
+        od = r.optimal_damping if isinstance(r.optimal_damping, float) else None
+        if od:
+            ax.plot([od], [r.mean_power], "k*", ms=10)
+    ax.axhline(b.budal, color="tab:red", ls="--", lw=1, label="Budal's upper bound")
+    ax.set(xlabel="PTO damping (N·s/m)", ylabel="mean absorbed power (W)", title="Absorbed power against PTO damping (same hydrodynamics)")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=7)
+    save_figure(fig, out, "absorbed_power_vs_damping", ("png",))
+    h, t, tp = pto["heave"].mean_power, pto["tensegrity"].mean_power, pto["tensegrity_per_generator"].mean_power
+    text = (
+        "The comparison of §4.5 made on what a generator takes: each system with the PTO that maximises its mean absorbed power, in the same sea "
+        "(H = 0.6 m, T = 6 s, h = 30 m) and with the same hydrodynamics (quadratic drag, C_d = 1.2, as in the audit), the PTO in the equations of motion "
+        "(a damper b_pz on the heaving float; dampers on the generator joints 1S2 and 4S5 of the tensegrity, through the mechanism's Jacobian). "
+        f"The heaving float absorbs {h:.0f} W; the tensegrity {t:.0f} W with one damping on both generators and {tp:.0f} W with one each. "
+        + ("The tensegrity does not beat the heaving float. " if max(t, tp) < h else "The tensegrity absorbs more than the heaving float. ")
+        + f"Every one of these results is flagged: each exceeds Budal's upper bound for a body of the float's volume ({b.budal:.0f} W), and the float's motion "
+        "relative to the wave exceeds its draft and freeboard, so the linear model is outside its validity. Both point to the excitation (2-63), which in long waves is "
+        "twice the Froude–Krylov force, and to a float too small for this sea; the ranking is a statement about this model, not yet about the devices."
+    )
+    return Section("absorbed_power", "§4.5 redone on absorbed power: both systems with their optimal PTO", text, rows, ["absorbed_power_vs_damping"])
 
 
 # --------------------------------------------------------------------------- writing
@@ -470,8 +513,10 @@ def reproduce(out_dir: str | Path = "reproduction", quick: bool = False, progres
     sections.append(_power_results(*runs))
     tick(4, "Figure 4-9 sweeps")
     sections.append(_figure_4_9(out, quick))
-    tick(5, "consistency audit")
-    sections.append(_audit(out, quick, runs[2], runs[3]))
+    tick(5, "consistency audit and optimal PTO")
+    pto = _optimal_ptos(quick)
+    sections.append(_audit(out, quick, runs[2], runs[3], pto))
+    sections.append(_absorbed_comparison(out, pto))
     tick(6, "writing the report")
     all_rows = []
     for s in sections:

@@ -1,0 +1,201 @@
+"""Optimal PTO damping in a regular sea.
+
+Heaving float: for the linear oscillator (2-53) with mechanical impedance
+Z_i = b + i(ω(m + a) − K/ω), b = b_rz + b_vz, the mean absorbed power
+½ b_pz |F|²/|Z_i + b_pz|² is largest at b_pz = |Z_i| (impedance matching of
+the resistive load). b_vz depends on the amplitude (2-61), which depends on
+b_pz, so the closed form is iterated to consistency
+(:func:`optimal_heave_damping`).
+
+Any case (heave or tensegrity): :func:`optimize_pto` searches the damping
+that maximises the mean absorbed power of the time-domain model: a batched
+log-spaced sweep, then a bounded Brent search (one common damping) or a
+Nelder–Mead search in log space (one damping per generator), every
+evaluation a full time-domain run with the case's hydrodynamics.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import minimize, minimize_scalar
+
+from ..cases import Case
+from ..errors import InputError, SolutionError
+from ..hydro import FloatCoefficients
+from .bounds import PowerBounds, check_power
+
+__all__ = ["OptimalPTO", "optimal_heave_damping", "optimize_pto", "DAMPING_RANGE"]
+
+#: Search range of the PTO damping [N·s/m].
+DAMPING_RANGE = (10.0, 2.0e5)
+
+
+def optimal_heave_damping(coeffs: FloatCoefficients, wave_height: float, depth: float, beam: float, n_lines: int = 0, mooring_stiffness: float = 0.0, pto_stiffness: float = 0.0, viscous_damping: float | None = None, tol: float = 1e-13, max_iter: int = 500):
+    """b_pz = |b_rz + b_vz(Z_o) + i(ω(m + a_wz) − K/ω)| iterated with (2-61) [N·s/m].
+
+    Returns ``(b_pz, HeaveSteadyState)`` at the optimum. ``viscous_damping``
+    imposes a constant b_vz (no iteration needed).
+    """
+    from ..dynamics.heave_steady_state import heave_steady_state
+
+    omega = coeffs.omega
+    inertia = coeffs.mass + coeffs.added_mass_heave
+    stiffness = coeffs.restoring_heave + n_lines * mooring_stiffness + pto_stiffness
+    reactance = omega * inertia - stiffness / omega
+    co = coeffs if pto_stiffness == 0 else FloatCoefficients(**{**coeffs.as_dict(), "restoring_heave": coeffs.restoring_heave + pto_stiffness})
+    bp = math.hypot(coeffs.radiation_damping_heave + (viscous_damping or 0.0), reactance)
+    for _ in range(max_iter):
+        st = heave_steady_state(co, wave_height, depth, beam, pto_damping=bp, n_lines=n_lines, mooring_stiffness=mooring_stiffness, viscous_damping=viscous_damping)
+        new = math.hypot(coeffs.radiation_damping_heave + st.viscous_damping, reactance)
+        if abs(new - bp) <= tol * new:
+            st = heave_steady_state(co, wave_height, depth, beam, pto_damping=new, n_lines=n_lines, mooring_stiffness=mooring_stiffness, viscous_damping=viscous_damping)
+            return new, st
+        bp = new
+    raise SolutionError(f"optimal heave damping did not converge in {max_iter} iterations (last {bp:.6g} N·s/m)")
+
+
+@dataclass
+class OptimalPTO:
+    """Result of :func:`optimize_pto` (SI units)."""
+
+    system: str
+    mode: str
+    optimal_damping: float | list[float]
+    mean_power: float  # absorbed, mechanical [W]
+    electrical_power: float
+    bounds: PowerBounds
+    strokes: dict[str, float]
+    curve_damping: np.ndarray
+    curve_power: np.ndarray
+    closed_form_damping: float | None = None
+    closed_form_power: float | None = None
+    evaluations: int = 0
+    settled: bool = True
+    notes: list[str] = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        return {
+            "system": self.system,
+            "mode": self.mode,
+            "optimal_damping": self.optimal_damping,
+            "mean_power": self.mean_power,
+            "electrical_power": self.electrical_power,
+            "capture_width": self.bounds.capture_width,
+            "capture_width_ratio": self.bounds.capture_width_ratio,
+            "bounds": self.bounds.bounds_dict(),
+            "flags": list(self.bounds.flags),
+            "strokes": self.strokes,
+            "closed_form_damping": self.closed_form_damping,
+            "closed_form_power": self.closed_form_power,
+            "settled": self.settled,
+            "evaluations": self.evaluations,
+        }
+
+
+def _absorbed(ds_mean_absorbed) -> float:
+    v = float(ds_mean_absorbed)
+    return v if math.isfinite(v) else -math.inf
+
+
+def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 17) -> OptimalPTO:
+    """PTO damping maximising the mean absorbed power of ``case`` in its regular sea.
+
+    Parameters
+    ----------
+    case : Case
+        A heave or tensegrity case; its ``[pto]`` damping values are the
+        variables, its stiffness values are kept.
+    mode : {'common', 'per_generator'}
+        Tensegrity: one damping for both generators, or one each. The heaving
+        float has one damper ('common').
+    progress : callable(done, total), optional
+    n_grid : int
+        Points of the initial log-spaced sweep.
+    """
+    from ..dynamics.simulate import NotSettledWarning, simulate, stable_time_step, sweep
+    from ..hydro import RectangularFloat
+
+    if mode not in ("common", "per_generator"):
+        raise InputError(f"mode must be 'common' or 'per_generator', got {mode!r}")
+    if mode == "per_generator" and case.system != "tensegrity":
+        raise InputError("mode 'per_generator' needs a tensegrity case (the heaving float has one damper)")
+    lo, hi = DAMPING_RANGE
+    base_over = {"pto.damping_2": None, "pto.damping_5": None} if case.system == "tensegrity" else {}
+    probe = case.with_overrides({k: v for k, v in {**base_over, "pto.damping": hi}.items() if v is not None})
+    dt = stable_time_step(probe)
+    base = case.with_overrides({"simulation.time_step": dt})
+    evaluations = 0
+    total = n_grid + (40 if mode == "common" else 120)
+
+    def tick():
+        if progress:
+            progress(min(evaluations, total), total)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NotSettledWarning)
+        grid = np.geomspace(lo, hi, n_grid)
+        sw = sweep(base, [("pto.damping", grid)])
+        curve = sw.mean_absorbed_power.values.astype(float)
+        evaluations += n_grid
+        tick()
+        i = int(np.nanargmax(curve))
+        cache: dict = {}
+
+        def run(values):
+            nonlocal evaluations
+            key = tuple(round(float(v), 12) for v in values)
+            if key not in cache:
+                over = {"pto.damping": float(values[0])} if len(values) == 1 else {"pto.damping_2": float(values[0]), "pto.damping_5": float(values[1])}
+                cache[key] = simulate(base.with_overrides(over))
+                evaluations += 1
+                tick()
+            return cache[key]
+
+        if mode == "common":
+            a, b = np.log(grid[max(i - 1, 0)]), np.log(grid[min(i + 1, n_grid - 1)])
+            res = minimize_scalar(lambda x: -_absorbed(run([math.exp(x)]).mean_absorbed_power), bounds=(a, b), method="bounded", options={"xatol": 1e-5})
+            best = [math.exp(res.x)]
+        else:
+            res = minimize(lambda x: -_absorbed(run(np.exp(np.clip(x, np.log(lo), np.log(hi)))).mean_absorbed_power), np.log([grid[i], grid[i]]), method="Nelder-Mead", options={"xatol": 1e-4, "fatol": 1e-7, "maxiter": 200})
+            best = list(np.exp(np.clip(res.x, np.log(lo), np.log(hi))))
+        ds = run(best)
+    f = case["float"]
+    from ..waves import RegularWave
+
+    w = case["wave"]
+    wave = RegularWave(w["height"], w["period"], w["depth"], w["rho"], w["g"], allow_breaking=w["allow_breaking"])
+    body = RectangularFloat(f["length"], f["beam"], f["height"], f["draft"])
+    strokes = {"1S2": float(ds.stroke_2), "4S5": float(ds.stroke_5)} if case.system == "tensegrity" else {"PTO": float(ds.stroke)}
+    bounds = check_power(
+        float(ds.mean_absorbed_power), wave, body.beam, body.length * body.beam * body.height, body.draft, body.freeboard,
+        float(ds.relative_heave_amplitude), modes="heave" if case.system == "heave" else "all", strokes=strokes, stroke_limit=case["pto"]["stroke_limit"],
+    )
+    result = OptimalPTO(
+        system=case.system,
+        mode=mode,
+        optimal_damping=best[0] if mode == "common" else best,
+        mean_power=float(ds.mean_absorbed_power),
+        electrical_power=float(ds.electrical_power),
+        bounds=bounds,
+        strokes=strokes,
+        curve_damping=grid,
+        curve_power=curve,
+        evaluations=evaluations,
+        settled=bool(ds.settled),
+    )
+    if not result.settled:
+        result.bounds.flags.append("the run at the optimum has not settled: its mean power depends on the run length")
+    if case.system == "heave" and f["viscous"] == "linearised":
+        from ..dynamics.model import system_parameters
+
+        c = system_parameters(base).coefficients
+        fc = FloatCoefficients(**{k: c[k] for k in FloatCoefficients.__dataclass_fields__})
+        imposed = case["coefficients"]["viscous_damping_heave"]
+        m = case["mooring"]
+        bp, st = optimal_heave_damping(fc, wave.height, wave.depth, body.beam, m["lines"], m["stiffness"], case["pto"]["stiffness"], viscous_damping=imposed)
+        result.closed_form_damping, result.closed_form_power = bp, st.power_pto
+    return result
