@@ -37,9 +37,18 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "description": (str, "", None, "", "free text"),
     },
     "wave": {
-        "type": (str, "regular", ("regular",), "", "regular (Airy) wave"),
-        "height": (float, REQUIRED, _POS, "m", "wave height H"),
-        "period": (float, REQUIRED, _POS, "s", "wave period T"),
+        "type": (str, "regular", ("regular", "jonswap", "pierson_moskowitz", "spectrum_file"), "", "regular (Airy) wave, or an irregular long-crested sea"),
+        "height": (float, None, _POS, "m", "regular: wave height H"),
+        "period": (float, None, _POS, "s", "regular: wave period T"),
+        "hm0": (float, None, _POS, "m", "irregular: significant wave height H_m0"),
+        "tp": (float, None, _POS, "s", "irregular: peak period T_p (or give te)"),
+        "te": (float, None, _POS, "s", "irregular: energy period T_e (instead of tp)"),
+        "gamma": (float, 3.3, _POS, "-", "jonswap: peak enhancement factor (>= 1)"),
+        "spectrum_file": (str, None, None, "", "spectrum_file: CSV of frequency [Hz], density [m^2/Hz], relative to the case file"),
+        "fmin": (float, None, _POS, "Hz", "irregular: lowest component frequency (default 0.5/T_p)"),
+        "fmax": (float, None, _POS, "Hz", "irregular: highest component frequency (default 3/T_p)"),
+        "n_frequencies": (int, 200, _POS, "-", "irregular: number of components (uniform grid)"),
+        "seed": (int, 1, _NONNEG, "-", "irregular: seed of the random phases (numpy default_rng)"),
         "depth": (float, REQUIRED, _POS, "m", "water depth h"),
         "rho": (float, 1030.0, _POS, "kg/m^3", "water density"),
         "g": (float, 9.8, _POS, "m/s^2", "gravitational acceleration"),
@@ -105,6 +114,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "time_step": (float, 0.01, _POS, "s", "requested RK4 step (shortened so a wave period holds a whole number of steps)"),
         "output_interval": (float, 0.05, _POS, "s", "spacing of the stored time series (rounded to whole steps)"),
         "start": (str, "rest", ("rest", "equilibrium"), "", "initial state: the rest pose, or the static equilibrium without waves"),
+        "discard": (float, None, _NONNEG, "s", "irregular: start-up discarded from the statistics (default 10 T_p)"),
         "settle_periods": (int, 3, _POS, "-", "periods whose mean powers must agree for 'settled'"),
         "settle_tolerance": (float, 0.01, _POS, "-", "relative spread allowed among those periods"),
     },
@@ -195,8 +205,34 @@ def case_from_dict(raw: dict, source: str = "") -> Case:
             else:
                 out[key] = default
         data[section] = out
+    _check_wave(data, source)
     _check_system(data)
     return Case(data, source)
+
+
+def _check_wave(data: dict, source: str) -> None:
+    w = data["wave"]
+    kind = w["type"]
+    if kind == "regular":
+        for key in ("height", "period"):
+            if w[key] is None:
+                raise InputError(f"missing required key wave.{key} for a regular wave")
+        return
+    if kind in ("jonswap", "pierson_moskowitz"):
+        if w["hm0"] is None:
+            raise InputError(f"missing required key wave.hm0 for a {kind} sea")
+        if (w["tp"] is None) == (w["te"] is None):
+            raise InputError(f"give exactly one of wave.tp and wave.te for a {kind} sea")
+        if w["gamma"] < 1:
+            raise InputError(f"wave.gamma must be >= 1, got {w['gamma']:g}")
+    if kind == "spectrum_file":
+        if not w["spectrum_file"]:
+            raise InputError("missing required key wave.spectrum_file for a spectrum_file sea")
+        path = Path(w["spectrum_file"])
+        if not path.is_absolute() and source:
+            w["spectrum_file"] = str((Path(source).parent / path).resolve())
+    if w["fmin"] is not None and w["fmax"] is not None and not w["fmin"] < w["fmax"]:
+        raise InputError(f"wave.fmin must be < wave.fmax, got {w['fmin']:g} and {w['fmax']:g} Hz")
 
 
 def _check_system(data: dict) -> None:
@@ -259,4 +295,7 @@ def apply_override(raw: dict, dotted: str, value) -> None:
         raise InputError(f"unknown section [{section}] in override {dotted!r}")
     if key not in SCHEMA[section]:
         raise InputError(f"unknown key {dotted} (known in [{section}]: {', '.join(SCHEMA[section])})")
+    if value is None:  # remove the key (back to its default)
+        raw.get(section, {}).pop(key, None)
+        return
     raw.setdefault(section, {})[key] = value

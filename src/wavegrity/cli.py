@@ -314,6 +314,7 @@ def reproduce(out_dir, quick):
 def _register_subcommands() -> None:
     from .dynamics import cli as dynamics_cli  # noqa: F401  (registers `simulate`, `sweep`, `plot`)
     from .harvest import cli as harvest_cli  # noqa: F401  (registers `optimize-pto`)
+    from .studies import cli as studies_cli  # noqa: F401  (registers `spectrum`, `power-matrix`)
     from .mechanism import cli as mechanism_cli  # noqa: F401  (registers `xframe`)
 
 

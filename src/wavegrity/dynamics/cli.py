@@ -37,8 +37,12 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     """Time-domain simulation of a case (heave: 2-53; tensegrity: 3-55).
 
     Prints mean_power [W] (mean power of the wave forces over the last full
-    wave period, 4-2), mean_power_per_period [W], settled, wave_power [W per
-    metre of crest, 2-47] and slack (time of the first slack tie [s], or null).
+    wave period, 4-2; in an irregular sea over the analysis window after
+    simulation.discard), mean_absorbed_power [W], mean_power_per_period [W],
+    settled, wave_power [W per metre of crest, 2-47 or the sea's energy flux]
+    and slack (time of the first slack tie [s], or null). Irregular seas add
+    the seed, the standard error of the absorbed power and the run length
+    needed for a 5 % standard error.
     """
     from ..dynamics.simulate import NotSettledWarning, SimulationError, simulate as run
     from ..io import write_netcdf
@@ -63,6 +67,7 @@ def simulate(case_path, duration, overrides, out_path, as_json):
         slack = min(times) if times else None
     result = {
         "mean_power": float(ds.mean_power),
+        "mean_absorbed_power": float(ds.mean_absorbed_power),
         "mean_power_per_period": [float(x) for x in ds.mean_power_per_period.values],
         "settled": bool(ds.settled),
         "wave_power": float(ds.wave_power),
@@ -70,9 +75,11 @@ def simulate(case_path, duration, overrides, out_path, as_json):
         "energy_balance_error": float(np.abs(ds.energy_balance_error).max()),
         "time_step": ds.attrs["time_step"],
     }
+    if "seed" in ds.attrs:
+        result.update(seed=int(ds.attrs["seed"]), absorbed_standard_error=float(ds.absorbed_standard_error), run_length_for_5_percent=float(ds.run_length_for_5_percent), repeat_period=float(ds.attrs["repeat_period"]), analysis_window=float(ds.attrs["analysis_window"]))
     if not as_json:
         result["mean_power_per_period"] = f"{len(ds.mean_power_per_period)} values, last {float(ds.mean_power_per_period[-1]):.6g}"
-    emit(result, as_json, {"mean_power": "W", "wave_power": "W/m", "slack": "s", "energy_balance_error": "J", "time_step": "s", "mean_power_per_period": "W"})
+    emit(result, as_json, {"mean_power": "W", "mean_absorbed_power": "W", "absorbed_standard_error": "W", "run_length_for_5_percent": "s", "repeat_period": "s", "analysis_window": "s", "wave_power": "W/m", "slack": "s", "energy_balance_error": "J", "time_step": "s", "mean_power_per_period": "W"})
 
 
 @cli.command()
@@ -131,14 +138,24 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="figures", show_default=True, help="Output folder.")
 @click.option("--t-max", type=float, default=12.0, show_default=True, help="Time window of the run figures [s], as the thesis shows 12 s; 0 for the whole run.")
 def plot(path, out_dir, t_max):
-    """Figures 4-3 to 4-8 from a run (and its settling), or power against the swept keys (Figure 4-9 style), as PNG and SVG."""
+    """Figures 4-3 to 4-8 from a run (and its settling; for an irregular sea also its spectrum and elevation),
+    power against the swept keys of a sweep (Figure 4-9 style), or the matrices of a power matrix; PNG and SVG."""
     from ..io import read_netcdf
     from ..plots import save_figure
     from ..plots.dynamics import run_figures, settling_figure, sweep_figures
 
     ds = read_netcdf(path)
     written = []
-    if "time" in ds.dims:
+    if "probability" in ds:
+        from ..plots.seas import power_matrix_figure
+
+        written += save_figure(power_matrix_figure(ds), out_dir, "power_matrix")
+    elif "time" in ds.dims:
+        if "eta" in ds:
+            from ..plots.seas import elevation_figure, spectrum_figure
+
+            written += save_figure(spectrum_figure(ds.frequency.values, ds.spectrum.values, f"{ds.attrs.get('wave_type')} spectrum, seed {ds.attrs.get('seed')}"), out_dir, "spectrum")
+            written += save_figure(elevation_figure(ds.time.values, ds.eta.values), out_dir, "elevation")
         for name, fig in run_figures(ds, t_max or None).items():
             written += save_figure(fig, out_dir, name)
         written += save_figure(settling_figure(ds), out_dir, "settling")

@@ -16,7 +16,7 @@ import numba
 
 from .tensegrity import ramp_factor
 
-__all__ = ["PARAMS", "N_PARAMS", "N_STATE", "rhs", "stored_energy"]
+__all__ = ["PARAMS", "N_PARAMS", "N_STATE", "rhs", "rhs_forced", "stored_energy"]
 
 #: Layout of one configuration's parameter vector.
 PARAMS = (
@@ -36,16 +36,21 @@ N_STATE = 5
 
 
 @numba.njit(cache=True)
-def rhs(t, y, p, dydt, work):
-    """dy/dt of (2-53) with the energy integrals; ``work`` unused (uniform signature)."""
-    f = p[FO] * math.cos(p[OM] * t) * ramp_factor(t, p[RA])  # (2-62)
+def rhs_forced(y, p, f, unused, dydt, work):
+    """dy/dt of (2-53) for a given wave force ``f`` [N], with the energy integrals."""
     v = y[1]
-    dydt[0] = v
     drag = p[DR] * v * abs(v)  # (2-52), N = 1
+    dydt[0] = v
     dydt[1] = (f - (p[DA] + p[PT]) * v - drag - p[ST] * y[0]) / p[IN]  # (2-53)
     dydt[2] = f * v  # (4-1)
     dydt[3] = p[DA] * v * v + drag * v
     dydt[4] = p[PT] * v * v
+
+
+@numba.njit(cache=True)
+def rhs(t, y, p, dydt, work):
+    """dy/dt of (2-53) in the regular wave F = F_zo cos(ωt)·r(t) (2-62); ``work`` unused."""
+    rhs_forced(y, p, p[FO] * math.cos(p[OM] * t) * ramp_factor(t, p[RA]), 0.0, dydt, work)
 
 
 @numba.njit(cache=True)

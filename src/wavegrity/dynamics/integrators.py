@@ -61,9 +61,9 @@ def _tensegrity_monitor(t, y, p, work, slack):
     return 0
 
 
-def _make_rk4(rhs, monitor, n_state, n_dof):
+def _make_rk4(rhs, rhs_forced, monitor, n_state, n_dof, tabulated):
     @numba.njit(parallel=True, cache=True)
-    def integrate(y0, params, dts, n_steps_all, stride, spps, traj, boundaries, ranges, slack, fail_step, fail_code):
+    def integrate(y0, params, dts, n_steps_all, stride, spps, traj, boundaries, ranges, slack, fail_step, fail_code, forcing):
         n_batch = y0.shape[0]
         for b in prange(n_batch):
             p = params[b]
@@ -91,7 +91,10 @@ def _make_rk4(rhs, monitor, n_state, n_dof):
             boundaries[b, 0, 2] = y[n_state - 1]
             for step in range(n_steps):
                 t = step * dt
-                rhs(t, y, p, k1, work)
+                if tabulated:
+                    rhs_forced(y, p, forcing[b, 2 * step, 0], forcing[b, 2 * step, 1], k1, work)
+                else:
+                    rhs(t, y, p, k1, work)
                 code = monitor(t, y, p, work, sl)
                 if code != 0:
                     fail_step[b] = step
@@ -99,13 +102,22 @@ def _make_rk4(rhs, monitor, n_state, n_dof):
                     break
                 for i in range(n_state):
                     tmp[i] = y[i] + 0.5 * dt * k1[i]
-                rhs(t + 0.5 * dt, tmp, p, k2, work)
+                if tabulated:
+                    rhs_forced(tmp, p, forcing[b, 2 * step + 1, 0], forcing[b, 2 * step + 1, 1], k2, work)
+                else:
+                    rhs(t + 0.5 * dt, tmp, p, k2, work)
                 for i in range(n_state):
                     tmp[i] = y[i] + 0.5 * dt * k2[i]
-                rhs(t + 0.5 * dt, tmp, p, k3, work)
+                if tabulated:
+                    rhs_forced(tmp, p, forcing[b, 2 * step + 1, 0], forcing[b, 2 * step + 1, 1], k3, work)
+                else:
+                    rhs(t + 0.5 * dt, tmp, p, k3, work)
                 for i in range(n_state):
                     tmp[i] = y[i] + dt * k3[i]
-                rhs(t + dt, tmp, p, k4, work)
+                if tabulated:
+                    rhs_forced(tmp, p, forcing[b, 2 * step + 2, 0], forcing[b, 2 * step + 2, 1], k4, work)
+                else:
+                    rhs(t + dt, tmp, p, k4, work)
                 for i in range(n_state):
                     y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
                 done = step + 1
@@ -124,7 +136,10 @@ def _make_rk4(rhs, monitor, n_state, n_dof):
                     boundaries[b, k, 1] = y[n_state - 2]
                     boundaries[b, k, 2] = y[n_state - 1]
             if fail_step[b] < 0:
-                rhs(n_steps * dt, y, p, k1, work)
+                if tabulated:
+                    rhs_forced(y, p, forcing[b, 2 * n_steps, 0], forcing[b, 2 * n_steps, 1], k1, work)
+                else:
+                    rhs(n_steps * dt, y, p, k1, work)
                 code = monitor(n_steps * dt, y, p, work, sl)
                 if code != 0:
                     fail_step[b] = n_steps
@@ -136,18 +151,19 @@ def _make_rk4(rhs, monitor, n_state, n_dof):
 _KERNELS = {}
 
 
-def _kernel(system: str):
-    if system not in _KERNELS:
+def _kernel(system: str, tabulated: bool = False):
+    key = (system, tabulated)
+    if key not in _KERNELS:
         if system == "heave":
-            _KERNELS[system] = _make_rk4(heave.rhs, _heave_monitor, heave.N_STATE, 1)
+            _KERNELS[key] = _make_rk4(heave.rhs, heave.rhs_forced, _heave_monitor, heave.N_STATE, 1, tabulated)
         elif system == "tensegrity":
-            _KERNELS[system] = _make_rk4(tensegrity.rhs, _tensegrity_monitor, tensegrity.N_STATE, 3)
+            _KERNELS[key] = _make_rk4(tensegrity.rhs, tensegrity.rhs_forced, _tensegrity_monitor, tensegrity.N_STATE, 3, tabulated)
         else:  # pragma: no cover - guarded by the case schema
             raise ValueError(f"unknown system {system!r}")
-    return _KERNELS[system]
+    return _KERNELS[key]
 
 
-def rk4_batch(system: str, y0: np.ndarray, params: np.ndarray, dt, n_steps, stride: int, steps_per_period, store: bool = True):
+def rk4_batch(system: str, y0: np.ndarray, params: np.ndarray, dt, n_steps, stride: int, steps_per_period, store: bool = True, forcing: np.ndarray | None = None):
     """Integrate a batch of configurations with classical RK4.
 
     Parameters
@@ -165,6 +181,9 @@ def rk4_batch(system: str, y0: np.ndarray, params: np.ndarray, dt, n_steps, stri
         Store the state every ``stride`` steps (when ``store``).
     steps_per_period : int or ndarray (batch,)
         Steps per wave period: the energy integrals are recorded at each boundary.
+    forcing : ndarray (batch, 2·n_steps + 1, 2), optional
+        Tabulated wave force and moment (F_z [N], M_θ [N·m]) at every half step,
+        for irregular seas; ``params``' regular-wave amplitudes are then unused.
 
     Returns
     -------
@@ -189,7 +208,14 @@ def rk4_batch(system: str, y0: np.ndarray, params: np.ndarray, dt, n_steps, stri
     slack = np.full((n_batch, 2), np.nan)
     fail_step = np.full(n_batch, -1, dtype=np.int64)
     fail_code = np.zeros(n_batch, dtype=np.int64)
-    _kernel(system)(y0, params, dts, steps, int(stride), spps, traj, boundaries, ranges, slack, fail_step, fail_code)
+    tabulated = forcing is not None
+    if tabulated:
+        forcing = np.ascontiguousarray(forcing, dtype=float)
+        if forcing.shape[0] != n_batch or forcing.shape[1] < 2 * int(steps.max()) + 1:
+            raise ValueError(f"forcing must have shape (batch, >= 2·n_steps + 1, 2), got {forcing.shape}")
+    else:
+        forcing = np.zeros((1, 1, 2))
+    _kernel(system, tabulated)(y0, params, dts, steps, int(stride), spps, traj, boundaries, ranges, slack, fail_step, fail_code, forcing)
     return {"traj": traj, "boundaries": boundaries, "ranges": ranges, "slack": slack, "fail_step": fail_step, "fail_code": fail_code}
 
 

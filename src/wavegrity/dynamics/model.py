@@ -24,7 +24,7 @@ from ..waves import RegularWave
 from . import heave, tensegrity
 from .heave_steady_state import heave_steady_state
 
-__all__ = ["ModelParameters", "system_parameters", "initial_state", "static_equilibrium", "DOFS"]
+__all__ = ["ModelParameters", "IrregularSea", "sea_state", "system_parameters", "initial_state", "static_equilibrium", "DOFS"]
 
 #: Names of the degrees of freedom of each system.
 DOFS = {"heave": ("heave",), "tensegrity": ("surge", "heave", "pitch")}
@@ -44,6 +44,7 @@ class ModelParameters:
     wave: RegularWave
     coefficients: dict
     overridden: tuple
+    sea: object = None  # IrregularSea, for irregular waves
 
     def named(self) -> dict:
         names = heave.PARAMS if self.system == "heave" else tensegrity.PARAMS
@@ -62,16 +63,98 @@ def _hydro(case: Case):
         if len(_HYDRO_CACHE) > 4096:
             _HYDRO_CACHE.clear()
         cached = _HYDRO_CACHE[key] = _compute_hydro(case, pto_damping)
-    wave, body, coeffs, over = cached
-    return wave, body, dict(coeffs), over
+    wave, body, coeffs, over, sea = cached
+    return wave, body, dict(coeffs), over, sea
 
 
 _HYDRO_CACHE: dict = {}
 
 
+@dataclass(frozen=True)
+class IrregularSea:
+    """An irregular sea: its spectrum, its discrete components and their wave force/moment amplitudes."""
+
+    frequency: np.ndarray  # [Hz]
+    density: np.ndarray  # [m²/Hz]
+    components: object  # WaveComponents
+    force_heave: np.ndarray  # F_zo of each component [N] (2-63)
+    moment_pitch: np.ndarray  # M_θo of each component [N·m] (2-65)
+    hm0: float
+    tp: float
+    te: float
+    energy_flux: float  # J at the depth [W/m]
+
+    def forcing(self, times: np.ndarray, ramp: float) -> np.ndarray:
+        """(F_z, M_θ) at ``times`` [s]: Σ F_i cos(ω_i t + φ_i), Σ M_i sin(ω_i t + φ_i), times the ramp."""
+        t = np.asarray(times, float)
+        r = np.where((ramp > 0) & (t < ramp), 0.5 * (1 - np.cos(np.pi * t / max(ramp, 1e-300))), 1.0)
+        out = np.zeros((t.size, 2))
+        c = self.components
+        for fz, mt, w, ph in zip(self.force_heave, self.moment_pitch, c.omega, c.phase):
+            arg = w * t + ph
+            out[:, 0] += fz * np.cos(arg)
+            out[:, 1] += mt * np.sin(arg)
+        out *= r[:, None]
+        return out
+
+
+def sea_state(case: Case):
+    """(wave, sea): the regular wave of the case, or for an irregular sea the equivalent regular wave
+    (T = T_p, H = H_m0/√2, the regular wave of the same energy) at which the frequency-dependent
+    coefficients are evaluated, and the :class:`IrregularSea`."""
+    from ..waves import spectra
+    from ..waves.irregular import components_from_spectrum
+
+    w = case["wave"]
+    if w["type"] == "regular":
+        return RegularWave(w["height"], w["period"], w["depth"], w["rho"], w["g"], allow_breaking=w["allow_breaking"]), None
+    if w["type"] == "spectrum_file":
+        f, dens = spectra.read_spectrum_csv(w["spectrum_file"])
+        tp = spectra.peak_period(f, dens)
+        if w["fmin"] is not None or w["fmax"] is not None or f.size > 1:
+            lo = w["fmin"] if w["fmin"] is not None else f[0]
+            hi = w["fmax"] if w["fmax"] is not None else f[-1]
+            if f.size > 1 and not np.allclose(np.diff(f), np.diff(f).mean(), rtol=1e-9):
+                grid = np.linspace(lo, hi, w["n_frequencies"])
+                dens = np.interp(grid, f, dens, left=0.0, right=0.0)
+                f = grid
+        df = None if f.size > 1 else (w["fmax"] - w["fmin"] if (w["fmin"] and w["fmax"]) else None)
+        if f.size == 1 and df is None:
+            raise InputError("a one-line spectrum file needs wave.fmin and wave.fmax around its line (the bin edges)")
+    else:
+        gamma = w["gamma"] if w["type"] == "jonswap" else 1.0
+        tp = w["tp"] if w["tp"] is not None else float(spectra.peak_period_from_energy_period(w["te"], gamma))
+        lo = w["fmin"] if w["fmin"] is not None else 0.5 / tp
+        hi = w["fmax"] if w["fmax"] is not None else 3.0 / tp
+        # Whole multiples of Δf, so that the synthesised series repeats exactly after 1/Δf.
+        df_grid = (hi - lo) / max(w["n_frequencies"] - 1, 1)
+        f = (round(lo / df_grid) + np.arange(w["n_frequencies"])) * df_grid
+        dens = spectra.jonswap(f, w["hm0"], tp, gamma) if w["type"] == "jonswap" else spectra.pierson_moskowitz(f, w["hm0"], tp)
+        df = None
+    comps = components_from_spectrum(f, dens, w["seed"], df=df)
+    m0 = float(np.sum(dens) * comps.df)
+    hm0 = 4 * math.sqrt(m0)
+    te = float(np.sum(dens / f) * comps.df) / m0 if m0 > 0 else float("nan")
+    if not m0 > 0:
+        raise InputError("the spectrum has no energy (all densities zero)")
+    wave = RegularWave(hm0 / math.sqrt(2.0), tp, w["depth"], w["rho"], w["g"], allow_breaking=True)
+    fl = case["float"]
+    keep = comps.amplitude > 0
+    from ..hydro.rectangular_float import heave_excitation_amplitude, pitch_excitation_amplitude
+    from ..waves.dispersion import group_velocity, wavenumber
+
+    lam = 2 * np.pi / wavenumber(comps.omega[keep], w["depth"], w["g"])
+    fz = np.zeros(comps.frequency.size)
+    mt = np.zeros(comps.frequency.size)
+    fz[keep] = heave_excitation_amplitude(2 * comps.amplitude[keep], lam, fl["length"], fl["beam"], fl["draft"], w["rho"], w["g"])  # (2-63) per component
+    mt[keep] = pitch_excitation_amplitude(2 * comps.amplitude[keep], lam, fl["length"], fl["beam"], fl["draft"], w["rho"], w["g"])  # (2-65) per component
+    flux = float(w["rho"] * w["g"] * np.sum(dens * group_velocity(comps.omega, w["depth"], w["g"])) * comps.df)  # J = ρ g Σ S c_g Δf
+    return wave, IrregularSea(f, dens, comps, fz, mt, hm0, tp, te, flux)
+
+
 def _compute_hydro(case: Case, pto_damping: float):
     w, f = case["wave"], case["float"]
-    wave = RegularWave(w["height"], w["period"], w["depth"], w["rho"], w["g"], allow_breaking=w["allow_breaking"])
+    wave, sea = sea_state(case)
     body = RectangularFloat(f["length"], f["beam"], f["height"], f["draft"])
     fc = float_coefficients(body, wave, km=f["km"], ki=f["ki"], cd=f["cd"])
     coeffs = fc.as_dict()
@@ -92,12 +175,12 @@ def _compute_hydro(case: Case, pto_damping: float):
         coeffs["viscous_damping_heave"] = float(linearised_viscous_damping(fc.drag_coefficient_heave, wave.angular_frequency, steady.amplitude))
     if "viscous_damping_surge" not in coeffs:
         coeffs["viscous_damping_surge"] = coeffs["viscous_damping_heave"]  # as Table 4-2 sets b_vx = b_vz
-    return wave, body, coeffs, tuple(sorted(over))
+    return wave, body, coeffs, tuple(sorted(over)), sea
 
 
 def system_parameters(case: Case) -> ModelParameters:
     """Parameters of the equations of motion for ``case`` (heave: 2-53; tensegrity: 3-55)."""
-    wave, body, c, overridden = _hydro(case)
+    wave, body, c, overridden, sea = _hydro(case)
     ramp = case["wave"]["ramp"]
     if case.system == "heave":
         m = case["mooring"]
@@ -111,7 +194,7 @@ def system_parameters(case: Case) -> ModelParameters:
             ramp,
             c["drag_heave"],
         ])
-        return ModelParameters("heave", vec, wave, c, overridden)
+        return ModelParameters("heave", vec, wave, c, overridden, sea)
     mech, ties, pto = case["mechanism"], case["ties"], case["pto"]
     lp = mech["point_offset"] if mech["point_offset"] is not None else 0.5 * body.length
     frame = XFrame(body.length, mech["base_length"], lp)  # validates the mechanism
@@ -153,7 +236,7 @@ def system_parameters(case: Case) -> ModelParameters:
         "neutral_5": float(rest.s5),
     }
     vec = np.array([values[name] for name in tensegrity.PARAMS])
-    return ModelParameters("tensegrity", vec, wave, c, overridden)
+    return ModelParameters("tensegrity", vec, wave, c, overridden, sea)
 
 
 def rest_pose(params: ModelParameters) -> np.ndarray:

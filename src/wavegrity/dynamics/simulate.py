@@ -140,7 +140,35 @@ def _prepare(case: Case):
     y0 = initial_state(params, sim["start"])
     n_dof = len(DOFS[params.system])
     check_stability(params, y0[:n_dof], dt)
-    return params, y0, dt, spp, n_steps
+    forcing = None
+    if params.sea is not None:
+        forcing = params.sea.forcing(np.arange(2 * n_steps + 1) * 0.5 * dt, case["wave"]["ramp"])
+    return params, y0, dt, spp, n_steps, forcing
+
+
+def _discard_periods(case: Case, params: ModelParameters, n_periods: int) -> int:
+    """Whole wave periods (of T_p) discarded before the statistics of an irregular run."""
+    d = case["simulation"]["discard"]
+    d = 10.0 * params.wave.period if d is None else d
+    k = math.ceil(d / params.wave.period - 1e-9)
+    if k >= n_periods:
+        raise InputError(f"simulation.discard = {d:g} s leaves no full period of the {n_periods * params.wave.period:g}-s run for the statistics")
+    return k
+
+
+def _window_stats(boundaries: np.ndarray, period: float, k0: int) -> dict:
+    """Means over periods k0..end from the integrals, and batch-means statistics of the absorbed power."""
+    ok = np.flatnonzero(np.isfinite(boundaries[:, 0]))
+    last = int(ok[-1])
+    span = (last - k0) * period
+    work = (boundaries[last, 0] - boundaries[k0, 0]) / span
+    absorbed = (boundaries[last, 2] - boundaries[k0, 2]) / span
+    per = np.diff(boundaries[k0 : last + 1, 2]) / period
+    n = per.size
+    std = float(np.std(per, ddof=1)) if n > 1 else float("nan")
+    se = std / math.sqrt(n) if n > 1 else float("nan")
+    needed = (std / (0.05 * abs(absorbed))) ** 2 * period if absorbed and n > 1 else float("nan")
+    return {"mean_power": float(work), "mean_absorbed_power": float(absorbed), "absorbed_std_per_period": std, "absorbed_standard_error": se, "window": span, "run_length_for_5_percent": float(needed)}
 
 
 def simulate(case: Case) -> xr.Dataset:
@@ -151,11 +179,11 @@ def simulate(case: Case) -> xr.Dataset:
     SimulationError
         If the run diverges (``.partial`` keeps what was computed).
     """
-    params, y0, dt, spp, n_steps = _prepare(case)
+    params, y0, dt, spp, n_steps, forcing = _prepare(case)
     sim = case["simulation"]
     stride = max(1, round(sim["output_interval"] / dt))
-    out = rk4_batch(params.system, y0[None, :], params.vector[None, :], dt, n_steps, stride, spp, store=True)
-    ds = _single_dataset(case, params, out, dt, spp, n_steps, stride)
+    out = rk4_batch(params.system, y0[None, :], params.vector[None, :], dt, n_steps, stride, spp, store=True, forcing=None if forcing is None else forcing[None])
+    ds = _single_dataset(case, params, out, dt, spp, n_steps, stride, forcing)
     fail = int(out["fail_step"][0])
     if fail >= 0:
         t_fail = fail * dt
@@ -163,7 +191,7 @@ def simulate(case: Case) -> xr.Dataset:
         partial = ds.isel(time=slice(0, keep))
         partial.attrs["failure"] = _fail_message(int(out["fail_code"][0]), t_fail, params.system)
         raise SimulationError(partial.attrs["failure"], partial)
-    if not bool(ds["settled"]):
+    if not bool(ds["settled"]) and params.sea is None:
         warnings.warn(
             f"the per-period mean power has not settled within {sim['duration']:g} s "
             f"(over the last {sim['settle_periods']} periods the mean power or an excursion changes by more than {sim['settle_tolerance']:.0%})",
@@ -177,7 +205,7 @@ def _attrs(units: str, long_name: str, **extra) -> dict:
     return {"units": units, "long_name": long_name, **extra}
 
 
-def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, spp: int, n_steps: int, stride: int) -> xr.Dataset:
+def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, spp: int, n_steps: int, stride: int, forcing=None) -> xr.Dataset:
     system = params.system
     dofs = DOFS[system]
     n_dof = len(dofs)
@@ -190,7 +218,14 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
     omega, ramp = params.wave.angular_frequency, case["wave"]["ramp"]
     r = np.where((ramp > 0) & (time < ramp), 0.5 * (1 - np.cos(np.pi * time / max(ramp, 1e-300))), 1.0)
     forces = np.zeros_like(q)
-    if system == "heave":
+    if forcing is not None:
+        tab = forcing[:: 2 * stride][: time.size]  # (F_z, M_θ) at the output times
+        if system == "heave":
+            forces[:, 0] = tab[:, 0]
+        else:
+            forces[:, 1] = tab[:, 0]
+            forces[:, 2] = tab[:, 1]
+    elif system == "heave":
         forces[:, 0] = n["force"] * np.cos(omega * time) * r  # (2-62)
     else:
         forces[:, 1] = n["force_heave"] * np.cos(omega * time) * r  # (3-54)
@@ -232,7 +267,12 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
     }
     slack = out["slack"][0]
     # Motion relative to the wave at the float (for the linear-theory validity check).
-    eta = 0.5 * params.wave.height * np.cos(omega * time)
+    if params.sea is not None:
+        from ..waves.irregular import surface_elevation_series
+
+        eta = surface_elevation_series(params.sea.components, time)
+    else:
+        eta = 0.5 * params.wave.height * np.cos(omega * time)
     heave_disp = q[:, 0] if system == "heave" else q[:, 1] - n["base_depth"]
     data["relative_heave"] = (("time",), heave_disp - eta, _attrs("m", "heave displacement relative to the wave elevation at the float, z − η"))
     last = time >= time[valid][-1] - period - 1e-9 if valid.any() else np.zeros(time.shape, bool)
@@ -279,6 +319,28 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
     }
     for key, val in params.coefficients.items():
         attrs[f"coefficient_{key}"] = float(val)
+    if params.sea is not None:
+        sea = params.sea
+        k0 = _discard_periods(case, params, per_period.size)
+        stats = _window_stats(b, period, k0)
+        data["eta"] = (("time",), eta, _attrs("m", "surface elevation at the float η(t)"))
+        data["mean_power"] = ((), stats["mean_power"], _attrs("W", "mean power of the wave forces over the analysis window"))
+        data["mean_absorbed_power"] = ((), stats["mean_absorbed_power"], _attrs("W", "mean absorbed power over the analysis window"))
+        data["electrical_power"] = ((), case["pto"]["efficiency"] * stats["mean_absorbed_power"], _attrs("W", "mean electrical power over the analysis window"))
+        data["absorbed_standard_error"] = ((), stats["absorbed_standard_error"], _attrs("W", "standard error of the mean absorbed power (batch means over wave periods of T_p)"))
+        data["absorbed_std_per_period"] = ((), stats["absorbed_std_per_period"], _attrs("W", "standard deviation of the per-period mean absorbed power"))
+        data["run_length_for_5_percent"] = ((), stats["run_length_for_5_percent"], _attrs("s", "analysis window needed for a 5 % standard error of the mean absorbed power"))
+        conv = bool(np.isfinite(stats["absorbed_standard_error"]) and stats["absorbed_standard_error"] <= 0.05 * abs(stats["mean_absorbed_power"]))
+        data["settled"] = ((), conv, _attrs("1", "irregular sea: standard error of the mean absorbed power <= 5 %"))
+        data["wave_power"] = ((), sea.energy_flux, _attrs("W/m", "energy flux of the irregular sea per metre of crest, ρ g Σ S c_g Δf"))
+        data["spectrum"] = (("frequency",), sea.density, _attrs("m^2/Hz", "wave spectral density S(f)"))
+        coords["frequency"] = ("frequency", sea.frequency, _attrs("Hz", "component frequency"))
+        attrs.update(
+            wave_type=case["wave"]["type"], seed=sea.components.seed, hm0=sea.hm0, tp=sea.tp, te=sea.te, df=sea.components.df,
+            repeat_period=sea.components.repeat_period, n_components=int(sea.frequency.size), discard=k0 * period,
+            analysis_window=stats["window"],
+            note="frequency-dependent coefficients (radiation damping, linearised viscous damping) evaluated at T_p and H = H_m0/√2",
+        )
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -325,7 +387,13 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
     dts = np.array([p[2] for p in prepared])
     spps = np.array([p[3] for p in prepared])
     steps = np.array([p[4] for p in prepared])
-    out = rk4_batch(system, y0, params, dts, steps, 1, spps, store=False)
+    forcing = None
+    if prepared[0][5] is not None:
+        width = max(p[5].shape[0] for p in prepared)
+        forcing = np.zeros((len(prepared), width, 2))
+        for i, p in enumerate(prepared):
+            forcing[i, : p[5].shape[0]] = p[5]
+    out = rk4_batch(system, y0, params, dts, steps, 1, spps, store=False, forcing=forcing)
     if progress:
         progress(len(combos), len(combos), "integrate")
     periods = np.array([p[0].wave.period for p in prepared])
@@ -337,20 +405,26 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
 
     mean_power = last(per_period)
     mean_absorbed = last(absorbed_pp)
+    irregular = prepared[0][0].sea is not None
+    if irregular:
+        for i, p in enumerate(prepared):
+            n_p = int(np.isfinite(out["boundaries"][i, :, 0]).sum()) - 1
+            st = _window_stats(out["boundaries"][i], periods[i], _discard_periods(case, p[0], n_p))
+            mean_power[i], mean_absorbed[i] = st["mean_power"], st["mean_absorbed_power"]
     settled = np.array([_settled(row, rng, sim["settle_periods"], sim["settle_tolerance"]) for row, rng in zip(per_period, out["ranges"])])
     shape = tuple(len(g) for g in grids)
     dims = tuple(keys)
     coords = {k: (k, g) for k, g in zip(keys, grids)}
     data = {
-        "mean_power": (dims, mean_power.reshape(shape), _attrs("W", "mean power of the wave forces over the last full wave period (4-2)")),
+        "mean_power": (dims, mean_power.reshape(shape), _attrs("W", "mean power of the wave forces over the analysis window" if irregular else "mean power of the wave forces over the last full wave period (4-2)")),
         "mean_power_per_period": (dims + ("period_index",), per_period.reshape(shape + (per_period.shape[1],)), _attrs("W", "mean power over each wave period (4-2)")),
-        "mean_absorbed_power": (dims, mean_absorbed.reshape(shape), _attrs("W", "mean power absorbed by the PTO over the last full wave period")),
+        "mean_absorbed_power": (dims, mean_absorbed.reshape(shape), _attrs("W", "mean power absorbed by the PTO over the analysis window" if irregular else "mean power absorbed by the PTO over the last full wave period")),
         "settled": (dims, settled.reshape(shape), _attrs("1", "per-period mean power settled")),
     }
     if system == "tensegrity":
         data["slack_time_a"] = (dims, out["slack"][:, 0].reshape(shape), _attrs("s", "first slack time of tie A (NaN: never)"))
         data["slack_time_b"] = (dims, out["slack"][:, 1].reshape(shape), _attrs("s", "first slack time of tie B (NaN: never)"))
-    wp = [float(wave_power(p[0].wave.height, p[0].wave.period, p[0].wave.depth, p[0].wave.rho, p[0].wave.g)) for p in prepared]
+    wp = [p[0].sea.energy_flux if irregular else float(wave_power(p[0].wave.height, p[0].wave.period, p[0].wave.depth, p[0].wave.rho, p[0].wave.g)) for p in prepared]
     data["wave_power"] = (dims, np.array(wp).reshape(shape), _attrs("W/m", "incident wave power per metre of crest (2-47)"))
     attrs = {"system": system, "case": case.source, "grid_order": "C order over " + ", ".join(keys)}
     if np.ptp(wp) == 0:

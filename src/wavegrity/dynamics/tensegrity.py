@@ -34,6 +34,7 @@ import numba
 import numpy as np
 
 __all__ = [
+    "rhs_forced",
     "PARAMS",
     "N_PARAMS",
     "N_STATE",
@@ -171,8 +172,8 @@ def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
 
 
 @numba.njit(cache=True)
-def rhs(t, y, p, dydt, work):
-    """dy/dt of the tensegrity platform (3-55), with the three energy integrals.
+def rhs_forced(y, p, fz, mt, dydt, work):
+    """dy/dt of (3-55) for given wave force F_z [N] and moment M_θ [N·m], with the energy integrals.
 
     ``y`` = (xm, zm, θ, ẋm, żm, θ̇, W_wave, D_hydro, D_pto); ``work`` is a
     scratch array of length 16 (see :func:`generalized_forces`).
@@ -184,20 +185,24 @@ def rhs(t, y, p, dydt, work):
     v1 = y[4]
     v2 = y[5]
     generalized_forces(q0, q1, q2, v0, v1, v2, p, work, False)
-    r = ramp_factor(t, p[RAMP])
-    fz = p[FZ] * math.cos(p[OM] * t) * r  # (3-54)
-    mt = p[MT] * math.sin(p[OM] * t) * r
+    dx = p[DX] * v0 * abs(v0)  # quadratic drag (2-52 with N = 1), zero in the linearised model
+    dz = p[DZ] * v1 * abs(v1)
     dydt[0] = v0
     dydt[1] = v1
     dydt[2] = v2
-    dx = p[DX] * v0 * abs(v0)  # quadratic drag (2-52 with N = 1), zero in the linearised model
-    dz = p[DZ] * v1 * abs(v1)
     dydt[3] = (work[0] + work[3] - p[B1] * v0 - dx) / p[M1]
     dydt[4] = (fz + work[1] + work[4] - p[B2] * v1 - dz - p[KZ] * (q1 - p[HM])) / p[M2]
     dydt[5] = (mt + work[2] + work[5] - p[B3] * v2 - p[KT] * q2) / p[M3]
     dydt[6] = fz * v1 + mt * v2  # power of the wave forces (4-1)
     dydt[7] = p[B1] * v0 * v0 + p[B2] * v1 * v1 + p[B3] * v2 * v2 + dx * v0 + dz * v1  # dissipated by F (3-52)
     dydt[8] = work[7]  # absorbed by the PTO
+
+
+@numba.njit(cache=True)
+def rhs(t, y, p, dydt, work):
+    """dy/dt of (3-55) in the regular wave Q = (0, F_zo cos ωt, M_θo sin ωt)·r(t) (3-54)."""
+    r = ramp_factor(t, p[RAMP])
+    rhs_forced(y, p, p[FZ] * math.cos(p[OM] * t) * r, p[MT] * math.sin(p[OM] * t) * r, dydt, work)
 
 
 @numba.njit(cache=True)

@@ -5,6 +5,8 @@
 - :mod:`.kinematics` — potential, elevation, particle velocities and paths (2-18 to 2-36).
 - :mod:`.energy` — energy (2-39 to 2-44) and power (2-47 to 2-49).
 - :mod:`.seastate` — the sea-state power map of Figure 4-2.
+- :mod:`.spectra` — Pierson–Moskowitz and JONSWAP spectra, moments, energy flux (IEC TS 62600-2).
+- :mod:`.irregular` — random-phase synthesis of long-crested irregular seas.
 """
 
 from .dispersion import (
@@ -34,6 +36,7 @@ from .energy import (
 )
 from .kinematics import particle_displacement, particle_paths, particle_velocity, surface_elevation, velocity_potential
 from .regular import MAX_HEIGHT_TO_DEPTH, MAX_STEEPNESS, RegularWave, check_breaking
+from . import irregular, spectra
 from .seastate import power_map
 
 __all__ = [name for name in dir() if not name.startswith("_")]

@@ -1,0 +1,120 @@
+"""`wavegrity spectrum` and `wavegrity power-matrix` (registered on import)."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+import numpy as np
+
+from ..cli import cli, emit, json_option
+from ..constants import GRAVITY, RHO_SEAWATER
+
+
+@cli.command()
+@click.option("--type", "kind", type=click.Choice(["jonswap", "pierson-moskowitz"]), required=True, help="Spectral form (IEC TS 62600-2).")
+@click.option("--hm0", type=float, required=True, help="Significant wave height H_m0 [m].")
+@click.option("--tp", type=float, default=None, help="Peak period T_p [s] (or --te).")
+@click.option("--te", type=float, default=None, help="Energy period T_e [s] (instead of --tp).")
+@click.option("--gamma", type=float, default=3.3, show_default=True, help="JONSWAP peak enhancement γ [-].")
+@click.option("--fmin", type=float, required=True, help="Lowest frequency [Hz].")
+@click.option("--fmax", type=float, required=True, help="Highest frequency [Hz].")
+@click.option("--n", "n", type=int, required=True, help="Number of frequencies (uniform grid).")
+@click.option("--depth", type=float, default=None, help="Water depth h [m] for the energy flux (default: deep water).")
+@click.option("--rho", type=float, default=RHO_SEAWATER, show_default=True, help="Water density [kg/m³].")
+@click.option("--g", "g", type=float, default=GRAVITY, show_default=True, help="Gravitational acceleration [m/s²].")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None, help="Also draw the spectrum to this PNG/SVG file.")
+@json_option
+def spectrum(kind, hm0, tp, te, gamma, fmin, fmax, n, depth, rho, g, plot_path, as_json):
+    """A wave spectrum and its parameters: frequency [Hz], density [m²/Hz], hm0 [m], te, tp [s], energy_flux [W/m]."""
+    from ..errors import InputError
+    from ..waves import spectra
+
+    if (tp is None) == (te is None):
+        raise InputError("give exactly one of --tp and --te")
+    if n < 2:
+        raise InputError(f"--n must be >= 2, got {n}")
+    if not 0 < fmin < fmax:
+        raise InputError(f"--fmin must be > 0 and < --fmax, got {fmin:g} and {fmax:g} Hz")
+    gam = gamma if kind == "jonswap" else 1.0
+    tp = tp if tp is not None else float(spectra.peak_period_from_energy_period(te, gam))
+    f = np.linspace(fmin, fmax, n)
+    s = spectra.jonswap(f, hm0, tp, gam) if kind == "jonswap" else spectra.pierson_moskowitz(f, hm0, tp)
+    h = np.inf if depth is None else depth
+    if depth is not None and depth <= 0:
+        raise InputError(f"--depth must be > 0 m, got {depth:g}")
+    result = {
+        "frequency": f,
+        "density": s,
+        "hm0": spectra.significant_height(f, s),
+        "te": spectra.energy_period(f, s),
+        "tp": spectra.peak_period(f, s),
+        "energy_flux": spectra.energy_flux(f, s, h, rho, g),
+        "energy_flux_depth": "deep water" if depth is None else depth,
+    }
+    if plot_path:
+        from ..plots import save_figure
+        from ..plots.seas import spectrum_figure
+        from pathlib import Path
+
+        p = Path(plot_path)
+        save_figure(spectrum_figure(f, s, f"{kind}, H_m0 = {hm0:g} m, T_p = {tp:.3g} s"), p.parent, p.stem, (p.suffix.lstrip(".") or "png",))
+    units = {"frequency": "Hz", "density": "m^2/Hz", "hm0": "m", "te": "s", "tp": "s", "energy_flux": "W/m", "energy_flux_depth": "m"}
+    if not as_json:
+        result["frequency"] = f"{n} values, {fmin:g} to {fmax:g}"
+        result["density"] = f"peak {float(np.max(s)):.4g} at {f[int(np.argmax(s))]:.4g} Hz"
+        units = {**units, "density": "m^2/Hz"}
+    emit(result, as_json, units)
+
+
+@cli.command("power-matrix")
+@click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
+@click.option("--scatter", "scatter_path", type=click.Path(dir_okay=False), required=True, help="Scatter diagram CSV: header 'hm0, <Te bin centres [s]>', rows of H_m0 [m] then occurrences.")
+@click.option("--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE", help="Override a case key (repeatable).")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None, help="Write the matrices to this NetCDF file.")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None, help="Also draw the matrices to this PNG/SVG file.")
+@json_option
+def power_matrix_cmd(case_path, scatter_path, overrides, out_path, plot_path, as_json):
+    """Mean absorbed power and capture width over (H_m0, T_e) bins, and the annual energy [Wh] of a scatter diagram."""
+    from tqdm import tqdm
+
+    from ..cases import load_case, parse_override
+    from ..io import write_netcdf
+    from .power_matrix import power_matrix, read_scatter
+
+    case = load_case(case_path, dict(parse_override(o) for o in overrides))
+    scatter = read_scatter(scatter_path)
+    bar = tqdm(total=int((scatter.values > 0).sum()), desc="power matrix", unit="bin", disable=not sys.stderr.isatty(), file=sys.stderr)
+
+    def progress(done, total):
+        bar.n = done
+        bar.refresh()
+
+    ds = power_matrix(case, scatter, progress=progress)
+    bar.close()
+    if out_path:
+        write_netcdf(ds, out_path)
+    if plot_path:
+        from pathlib import Path
+
+        from ..plots import save_figure
+        from ..plots.seas import power_matrix_figure
+
+        p = Path(plot_path)
+        save_figure(power_matrix_figure(ds), p.parent, p.stem, (p.suffix.lstrip(".") or "png",))
+    result = {
+        "hm0": ds.hm0.values,
+        "te": ds.te.values,
+        "mean_power": [[None if not np.isfinite(x) else float(x) for x in row] for row in ds.mean_absorbed_power.values],
+        "capture_width": [[None if not np.isfinite(x) else float(x) for x in row] for row in ds.capture_width.values],
+        "annual_energy": float(ds.annual_energy),
+        "seed": int(ds.attrs["seed"]),
+    }
+    if as_json:
+        emit(result, True, {"hm0": "m", "te": "s", "mean_power": "W", "capture_width": "m", "annual_energy": "Wh"})
+        return
+    click.echo("  mean absorbed power [W]; rows H_m0 [m], columns T_e [s]")
+    click.echo("  " + " " * 8 + "".join(f"{t:>9.3g}" for t in ds.te.values))
+    for h, row in zip(ds.hm0.values, ds.mean_absorbed_power.values):
+        click.echo(f"  {h:>8.3g}" + "".join(f"{x:>9.4g}" if np.isfinite(x) else f"{'-':>9}" for x in row))
+    click.echo(f"  annual energy production: {float(ds.annual_energy) / 1e6:.4g} MWh (illustrative if the scatter is)")
