@@ -153,3 +153,26 @@ def test_cli_spectrum_and_power_matrix(capsys, tmp_path):
     assert main(["plot", str(tmp_path / "pm.nc"), "--out", str(tmp_path / "f")]) == 0
     assert (tmp_path / "f" / "power_matrix.png").stat().st_size > 10_000
     assert main(["power-matrix", "examples/thesis_heave.toml", "--scatter", str(sc)]) == 2
+
+
+def test_tensegrity_in_an_irregular_sea():
+    # Both systems run through the same engine with an irregular [wave] section.
+    over = {"wave.type": "jonswap", "wave.height": None, "wave.period": None, "wave.hm0": 0.6, "wave.tp": 6.0, "wave.seed": 5,
+            "wave.ramp": 20.0, "simulation.duration": 200.0, "simulation.discard": 40.0, "pto.damping": 5000.0,
+            "float.viscous": "quadratic", "coefficients.viscous_damping_heave": None, "coefficients.viscous_damping_surge": None}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NotSettledWarning)
+        ds = simulate(load_case("examples/thesis_tensegrity.toml", over))
+    assert ds.attrs["seed"] == 5 and float(ds.mean_absorbed_power) > 0
+    assert np.all(np.isfinite(ds.s2.values)) and np.isfinite(float(ds.stroke_2))
+    assert np.nanmax(np.abs(ds.energy_balance_error.values)) <= 1e-5 * float(ds.work[-1])
+    # the wave force is the tabulated superposition: zero at t = 0 under the ramp
+    assert float(ds.wave_force.sel(dof="heave")[0]) == 0.0
+
+
+def test_simulate_reports_bounds_and_flags(capsys):
+    code = main(["simulate", "examples/thesis_heave.toml", "--duration", "30", "--set", "pto.damping=18000", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert code == 0 and {"capture_width", "bounds", "flags"} <= d.keys()
+    assert d["capture_width"] == pytest.approx(d["mean_absorbed_power"] / d["wave_power"])
+    assert any("Budal" in f for f in d["flags"]) and any("draft" in f for f in d["flags"])

@@ -153,39 +153,27 @@ def wave(height, period, depth, rho, g, allow_breaking, as_json):
 
 # ----------------------------------------------------------------- float
 
-FLOAT_UNITS = {
-    "mass": "kg",
-    "waterplane_area": "m^2",
-    "km": "-",
-    "ki": "-",
-    "added_mass_heave": "kg",
-    "added_mass_surge": "kg",
-    "added_inertia_pitch": "kg*m^2",
-    "pitch_inertia": "kg*m^2",
-    "restoring_heave": "N/m",
-    "restoring_pitch": "N*m/rad",
-    "radiation_damping_heave": "N*s/m",
-    "radiation_damping_pitch": "N*m*s/rad",
-    "drag_coefficient_heave": "N*s^2/m^2",
-    "viscous_damping_heave": "N*s/m",
-    "heave_force_amplitude": "N",
-    "pitch_moment_amplitude": "N*m",
-    "wavelength": "m",
-    "natural_frequency_heave": "rad/s",
-    "critical_damping_heave": "N*s/m",
-    "phase_heave": "rad",
-    "heave_amplitude": "m",
-    "pto_damping": "N*s/m",
-    "mean_power": "W",
-    "power_radiated": "W",
-    "power_viscous": "W",
-    "power_dissipated": "W",
-    "power_pto": "W",
-    "wave_power": "W",
-    "wave_power_deep": "W",
-    "available_power": "W",
-    "max_pto_damping": "N*s/m",
-}
+def _float_units() -> dict[str, str]:
+    from .hydro.coefficients import UNITS
+
+    return {
+        **{k: ("-" if v == "1" else v) for k, v in UNITS.items()},
+        "viscous_damping_heave": "N*s/m",
+        "natural_frequency_heave": "rad/s",
+        "critical_damping_heave": "N*s/m",
+        "phase_heave": "rad",
+        "heave_amplitude": "m",
+        "pto_damping": "N*s/m",
+        "mean_power": "W",
+        "power_radiated": "W",
+        "power_viscous": "W",
+        "power_dissipated": "W",
+        "power_pto": "W",
+        "wave_power": "W",
+        "wave_power_deep": "W",
+        "available_power": "W",
+        "max_pto_damping": "N*s/m",
+    }
 
 
 def float_summary(length, beam, height, draft, wave_height, period, depth, km=None, ki=None, pto_damping=0.0, rho=RHO_SEAWATER, g=GRAVITY, allow_breaking=False) -> dict[str, Any]:
@@ -241,7 +229,7 @@ def float_(length, beam, height, draft, wave_height, period, depth, km, ki, pto_
     mean_power [W] is the mean power of the wave force on the float, equal to
     power_dissipated (radiation + viscous) + power_pto (absorbed by b_pz).
     """
-    emit(float_summary(length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking), as_json, FLOAT_UNITS)
+    emit(float_summary(length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking), as_json, _float_units())
 
 
 # ----------------------------------------------------------------- demo

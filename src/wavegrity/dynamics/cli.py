@@ -75,11 +75,17 @@ def simulate(case_path, duration, overrides, out_path, as_json):
         "energy_balance_error": float(np.abs(ds.energy_balance_error).max()),
         "time_step": ds.attrs["time_step"],
     }
+    from ..harvest.bounds import run_bounds
+
+    bounds = run_bounds(ds, case)
+    result.update(capture_width=bounds.capture_width, bounds=bounds.bounds_dict(), flags=bounds.flags)
     if "seed" in ds.attrs:
         result.update(seed=int(ds.attrs["seed"]), absorbed_standard_error=float(ds.absorbed_standard_error), run_length_for_5_percent=float(ds.run_length_for_5_percent), repeat_period=float(ds.attrs["repeat_period"]), analysis_window=float(ds.attrs["analysis_window"]))
     if not as_json:
         result["mean_power_per_period"] = f"{len(ds.mean_power_per_period)} values, last {float(ds.mean_power_per_period[-1]):.6g}"
-    emit(result, as_json, {"mean_power": "W", "mean_absorbed_power": "W", "absorbed_standard_error": "W", "run_length_for_5_percent": "s", "repeat_period": "s", "analysis_window": "s", "wave_power": "W/m", "slack": "s", "energy_balance_error": "J", "time_step": "s", "mean_power_per_period": "W"})
+        result["bounds"] = ", ".join(f"{k} {v:.4g}" for k, v in result["bounds"].items())
+        result["flags"] = "; ".join(result["flags"]) or "none"
+    emit(result, as_json, {"mean_power": "W", "mean_absorbed_power": "W", "absorbed_standard_error": "W", "run_length_for_5_percent": "s", "repeat_period": "s", "analysis_window": "s", "wave_power": "W/m", "slack": "s", "energy_balance_error": "J", "time_step": "s", "mean_power_per_period": "W", "capture_width": "m"})
 
 
 @cli.command()

@@ -30,7 +30,7 @@ from dataclasses import asdict, dataclass, field
 from .._validation import non_negative, positive
 from ..constants import GRAVITY, RHO_SEAWATER
 
-__all__ = ["PowerBounds", "capture_width", "point_absorber_limit", "budal_upper_bound", "check_power"]
+__all__ = ["PowerBounds", "capture_width", "point_absorber_limit", "budal_upper_bound", "check_power", "run_bounds"]
 
 
 def capture_width(power, wave_power_per_metre):
@@ -92,6 +92,7 @@ def check_power(
     modes: str = "heave",
     strokes: dict[str, float] | None = None,
     stroke_limit: float | None = None,
+    incident_wave_power: float | None = None,
 ) -> PowerBounds:
     """Bounds and flags for an absorbed power in a regular wave.
 
@@ -114,10 +115,12 @@ def check_power(
         heaving float, 'all' (heave, surge, pitch) for the tensegrity.
     strokes : dict, optional
         Peak-to-peak stroke of each generator [m], flagged above ``stroke_limit``.
+    incident_wave_power : float, optional
+        J [W/m] if not that of ``wave`` by (2-47) (an irregular sea's energy flux).
     """
     from ..waves import wave_power
 
-    j = float(wave_power(wave.height, wave.period, wave.depth, wave.rho, wave.g))  # (2-47)
+    j = float(wave_power(wave.height, wave.period, wave.depth, wave.rho, wave.g)) if incident_wave_power is None else float(incident_wave_power)  # (2-47)
     cw = capture_width(max(absorbed_power, 0.0), j)
     pa_h = point_absorber_limit(j, wave.wavelength, "heave")
     pa_all = point_absorber_limit(j, wave.wavelength, "all")
@@ -148,4 +151,24 @@ def check_power(
         draft=float(draft),
         freeboard=float(freeboard),
         flags=flags,
+    )
+
+
+def run_bounds(ds, case) -> PowerBounds:
+    """Bounds and flags of a simulated run (a Dataset of :func:`wavegrity.dynamics.simulate.simulate`).
+
+    For an irregular sea, J is the sea's energy flux, and the point-absorber
+    limits and Budal's bound use its equivalent regular wave (T_p, H_m0/√2).
+    """
+    from ..dynamics.model import sea_state
+
+    wave, sea = sea_state(case)
+    f = case["float"]
+    strokes = {"1S2": float(ds.stroke_2), "4S5": float(ds.stroke_5)} if case.system == "tensegrity" else {"PTO": float(ds.stroke)}
+    if case.system == "heave" and case["pto"]["damping"] == 0:
+        strokes = {}
+    return check_power(
+        max(float(ds.mean_absorbed_power), 0.0), wave, f["beam"], f["length"] * f["beam"] * f["height"], f["draft"], f["height"] - f["draft"],
+        float(ds.relative_heave_amplitude), modes="heave" if case.system == "heave" else "all", strokes=strokes,
+        stroke_limit=case["pto"]["stroke_limit"], incident_wave_power=float(ds.wave_power),
     )

@@ -76,8 +76,17 @@ def _interp(ratio: np.ndarray, table_ratio, table_value, limit_value) -> np.ndar
     return np.where(inside, log_part, tail)
 
 
+def _tabulated(name: str, ratio, lowest: float, symbol: str, table_ratio, table_value, limit_value):
+    """Shared lookup: check the ratio (body dimension over draft), halve it to the double body's a/b, interpolate."""
+    r = np.asarray(positive(name, ratio), float)
+    if np.any(r < lowest):
+        raise InputError(f"{name} must be >= {lowest} for the tabulated {symbol}, got {float(r[r < lowest].flat[0]):.4g}; pass {symbol.lower()} explicitly")
+    value = 0.5 * _interp(r / 2.0, table_ratio, table_value, limit_value)  # a/b = (B or L)/(2d); K = coefficient/2
+    return float(value) if value.ndim == 0 else value
+
+
 def heave_added_mass_coefficient(beam_to_draft):
-    """Km(B/d) of eq. (2-56), from the double-body rectangle table (see module doc).
+    """Km(B/d) of eq. (2-56), from the double-body rectangle table (see module doc): Km = C_A(B/2d)/2.
 
     Parameters
     ----------
@@ -89,17 +98,11 @@ def heave_added_mass_coefficient(beam_to_draft):
     float or ndarray
         Km [-], 0.5 (flat plate) to 1.115.
     """
-    r = np.asarray(positive("beam_to_draft", beam_to_draft), float)
-    if np.any(r < KM_RANGE[0]):
-        raise InputError(
-            f"beam_to_draft must be >= {KM_RANGE[0]} for the tabulated Km, got {float(r[r < KM_RANGE[0]].flat[0]):.4g}; pass km explicitly"
-        )
-    km = 0.5 * _interp(r / 2.0, _CA_RATIO, _CA_VALUE, _CA_FLAT_PLATE)  # a/b = B/(2d), Km = C_A/2
-    return float(km) if km.ndim == 0 else km
+    return _tabulated("beam_to_draft", beam_to_draft, KM_RANGE[0], "Km", _CA_RATIO, _CA_VALUE, _CA_FLAT_PLATE)
 
 
 def pitch_added_inertia_coefficient(length_to_draft):
-    """KI(L/d) of eq. (2-57), from the double-body rectangle table (see module doc).
+    """KI(L/d) of eq. (2-57), from the double-body rectangle table (see module doc): KI = β(L/2d)/2.
 
     Parameters
     ----------
@@ -111,10 +114,4 @@ def pitch_added_inertia_coefficient(length_to_draft):
     float or ndarray
         KI [-], 0.0625 (flat plate) to 0.117.
     """
-    r = np.asarray(positive("length_to_draft", length_to_draft), float)
-    if np.any(r < KI_RANGE[0]):
-        raise InputError(
-            f"length_to_draft must be >= {KI_RANGE[0]} for the tabulated KI, got {float(r[r < KI_RANGE[0]].flat[0]):.4g}; pass ki explicitly"
-        )
-    ki = 0.5 * _interp(r / 2.0, _BETA_RATIO, _BETA_VALUE, _BETA_FLAT_PLATE)  # a/b = L/(2d), KI = β/2
-    return float(ki) if ki.ndim == 0 else ki
+    return _tabulated("length_to_draft", length_to_draft, KI_RANGE[0], "KI", _BETA_RATIO, _BETA_VALUE, _BETA_FLAT_PLATE)
