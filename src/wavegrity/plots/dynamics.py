@@ -39,7 +39,7 @@ def run_figures(ds: xr.Dataset, t_max: float | None = 12.0) -> dict[str, Figure]
         ax.set(xlabel="t (s)", ylabel="$F_z(t)$ (N)", title="Figure 4-3. Heaving body: wave-induced force")
         ax.grid(True, lw=0.3)
         figs["figure_4-3"] = f
-        f = Figure(figsize=(11, 4))
+        f = Figure(figsize=(11, 4), layout="constrained")
         a, b = f.subplots(1, 2)
         _pos_vel(a, t, w.position.sel(dof="heave"), w.velocity.sel(dof="heave"), "z(t)", "ż(t)")
         a.set(ylabel="z(t) (m), ż(t) (m/s)", title="A  Position and velocity")
@@ -59,7 +59,7 @@ def run_figures(ds: xr.Dataset, t_max: float | None = 12.0) -> dict[str, Figure]
         x.grid(True, lw=0.3)
     f.suptitle("Figure 4-5. Tensegrity: wave-induced forces")
     figs["figure_4-5"] = f
-    f = Figure(figsize=(13, 4))
+    f = Figure(figsize=(13, 4), layout="constrained")
     axes = f.subplots(1, 3)
     _pos_vel(axes[0], t, w.position.sel(dof="surge") - float(ds.position.sel(dof="surge")[0]), w.velocity.sel(dof="surge"), "x(t) − x(0)", "ẋ(t)")
     axes[0].set(ylabel="x (m), ẋ (m/s)", title="A  Surging motion")
@@ -75,7 +75,7 @@ def run_figures(ds: xr.Dataset, t_max: float | None = 12.0) -> dict[str, Figure]
     ax.set(xlabel="t (s)", ylabel="P(t) (kW)", title="Figure 4-7. Tensegrity: instant power of the wave forces")
     ax.grid(True, lw=0.3)
     figs["figure_4-7"] = f
-    f = Figure(figsize=(11, 6))
+    f = Figure(figsize=(11, 6), layout="constrained")
     axes = f.subplots(2, 2, sharex=True)
     axes[0, 0].plot(t, w.s2, label="$^1S_2$")
     axes[0, 0].plot(t, w.s5, label="$^4S_5$")
@@ -102,7 +102,7 @@ def run_figures(ds: xr.Dataset, t_max: float | None = 12.0) -> dict[str, Figure]
 
 def settling_figure(ds: xr.Dataset) -> Figure:
     """Per-period mean power and excursions over the whole run: does it settle?"""
-    f = Figure(figsize=(11, 4))
+    f = Figure(figsize=(11, 4), layout="constrained")
     a, b = f.subplots(1, 2)
     k = ds.period_index.values + 1
     a.plot(k * ds.attrs["wave_period"], ds.mean_power_per_period, "o-", ms=2)

@@ -175,7 +175,9 @@ def _power_results(heave12, tens12, heave_long, tens_long) -> Section:
         f"the last full period of our 12-s run (6–12 s) gives {p_t:.1f} W, {float(tens_long.mean_power):.1f} W at 120 s (not settled: see the audit). "
         "Not reproduced, and we found no input that gives it: starting at the static equilibrium, removing the tie pretension, removing the ties or ramping the waves in "
         "all give 431–457 W in the same window. The tensegrity's heave damping, b_rz + 6.95 ≈ 2045 N·s/m, is well below the heaving float's ≈ 2740 N·s/m, "
-        "which is why it dissipates less"
+        "which is why it dissipates less. The thesis's Figure 4-6A also shows a surge reaching −1.2 m within 12 s; ours stays within "
+        f"±{float(abs(tens12.position.sel(dof='surge') - tens12.position.sel(dof='surge')[0]).max()):.3f} m: from the symmetric rest pose the ties' horizontal "
+        "pulls cancel, and a drift of that size would need an unbalanced start or a different tie geometry, which the thesis does not state"
     )
     follows_h = "follows from the mean power above (the thesis's arithmetic is reproduced; the input differs)"
     adv_pub = 70.69 - 61.4
