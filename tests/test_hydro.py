@@ -139,3 +139,21 @@ def test_coefficients_finite_and_positive(L, B, d, T):
 def test_bad_float(args, name):
     with pytest.raises(InputError, match=name):
         RectangularFloat(*args)
+
+
+def test_added_mass_table_against_panel_method():
+    # Independent method (tier 4): a source-panel solution of the double body in an unbounded fluid.
+    from wavegrity.hydro import added_mass_coefficients as amc
+    from wavegrity.hydro.panel2d import added_inertia_rotation, added_mass_translation
+
+    # Known limits first: a flat plate (C_A = 1) and a square (C_A = 1.51, Wendel).
+    assert added_mass_translation(1.0, 1e-3, n_per_unit=200) / (math.pi / 4) == pytest.approx(1.0, rel=1e-2)
+    for ratio, ca in zip(amc._CA_RATIO, amc._CA_VALUE):
+        panel = added_mass_translation(1.0, 1.0 / ratio, n_per_unit=150) / (math.pi / 4)
+        assert panel == pytest.approx(ca, rel=1.5e-2), ratio
+    for ratio, beta in zip(amc._BETA_RATIO, amc._BETA_VALUE):
+        panel = added_inertia_rotation(1.0, 1.0 / ratio, n_per_unit=150) / (math.pi / 16)
+        assert panel == pytest.approx(beta, rel=3e-2), ratio
+    # Km at the thesis's B/d = 4 from the panel method: within 1 % of the 0.6737 that Table 4-1 implies.
+    km_panel = 0.5 * added_mass_translation(1.0, 0.5, n_per_unit=150) / (math.pi / 4)
+    assert km_panel == pytest.approx(KM_TABLE_4_1, rel=1.5e-2)

@@ -30,8 +30,12 @@ Source and accuracy
 -------------------
 The C_A and β values below are those of DNV-RP-C205 (2010) Table A-1 for a
 rectangle, entered from that table as we hold it (2-3 significant digits);
-they have not been checked here against a scan of the standard, nor against
-Figure 2-8 itself. Interpolation is linear in log(a/b) between the tabulated
+they have not been checked against a scan of the standard, nor against
+Figure 2-8 itself. They are checked against an independent computation, a
+source-panel solution of the double body (:mod:`.panel2d`), which gives
+C_A = 2.208, 1.976, 1.695, 1.513, 1.364, 1.218, 1.142 and β = 0.231, 0.147,
+0.148, 0.144 at the tabulated ratios: within 1 % and 2.5 % of the table
+(tests/test_hydro.py). Interpolation is linear in log(a/b) between the tabulated
 ratios and linear in b/a toward the flat-plate limit; no extrapolation. The
 check we can make: they give Km(B/d = 4) = 0.680 and KI(L/d = 8) = 0.0750,
 against the values the thesis's Tables 4-1 and 4-2 imply, 0.6737 and 0.0743
