@@ -148,3 +148,11 @@ def test_cli_optimize_pto(capsys):
     assert d["electrical_power"] == pytest.approx(0.8 * d["mean_power"])
     code = main(["optimize-pto", HEAVE, "--per-generator"])
     assert code == 2 and "per_generator" in capsys.readouterr().err
+
+
+def test_common_search_ignores_per_generator_values_in_the_case():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NotSettledWarning)
+        plain = optimize_pto(load_case(TENS, {"simulation.duration": 30.0}))
+        preset = optimize_pto(load_case(TENS, {"simulation.duration": 30.0, "pto.damping_2": 1.0, "pto.damping_5": 1.0}))
+    assert preset.optimal_damping == pytest.approx(plain.optimal_damping, rel=1e-9)

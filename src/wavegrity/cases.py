@@ -195,7 +195,7 @@ def case_from_dict(raw: dict, source: str = "") -> Case:
     for section, spec in SCHEMA.items():
         given = raw.get(section, {})
         out = {}
-        for key, (typ, default, *_rest) in spec.items():
+        for key, (_typ, default, *_rest) in spec.items():
             if key in given:
                 out[key] = _check_value(section, key, given[key])
             elif default is REQUIRED:

@@ -124,10 +124,11 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
     if mode == "per_generator" and case.system != "tensegrity":
         raise InputError("mode 'per_generator' needs a tensegrity case (the heaving float has one damper)")
     lo, hi = DAMPING_RANGE
-    base_over = {"pto.damping_2": None, "pto.damping_5": None} if case.system == "tensegrity" else {}
-    probe = case.with_overrides({k: v for k, v in {**base_over, "pto.damping": hi}.items() if v is not None})
+    # Per-generator values in the case would override the common damping being searched: clear them.
+    clear = {"pto.damping_2": None, "pto.damping_5": None} if case.system == "tensegrity" else {}
+    probe = case.with_overrides({**clear, "pto.damping": hi} if mode == "common" else {**clear, "pto.damping_2": hi, "pto.damping_5": hi})
     dt = stable_time_step(probe)
-    base = case.with_overrides({"simulation.time_step": dt})
+    base = case.with_overrides({**clear, "simulation.time_step": dt})
     evaluations = 0
     total = n_grid + (40 if mode == "common" else 120)
 
