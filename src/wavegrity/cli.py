@@ -141,7 +141,7 @@ def wave_summary(height: float, period: float, depth: float, rho: float, g: floa
 @physics_options
 @json_option
 def wave(height, period, depth, rho, g, allow_breaking, as_json):
-    """Properties of a regular Airy wave (thesis ch. 2).
+    """Properties of a regular Airy wave (thesis chapter 2).
 
     Wavelength, wavenumber, celerity from the exact dispersion relation
     (2-24, 2-25); the regime by h/λ; energy per metre of crest in one

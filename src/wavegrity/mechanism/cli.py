@@ -49,7 +49,7 @@ def _deg(a: float) -> float:
 
 @cli.group()
 def xframe():
-    """The X-frame tensegrity mechanism (thesis ch. 3): position and velocity analysis.
+    """The X-frame tensegrity mechanism (thesis chapter 3): position and velocity analysis.
 
     Lengths in m, angles in degrees, rates in m/s and rad/s. The origin is
     the left base joint, x runs along the base, z up.
