@@ -95,16 +95,16 @@ def test_narrow_line_reproduces_regular_wave(tmp_path):
 
 
 def test_irregular_simulation_records_seed_and_statistics():
-    ds = simulate(load_case(IRR, {"simulation.duration": 300.0}))
+    ds = simulate(load_case(IRR, {"simulation.duration": 300.0, "simulation.time_step": 0.01}))
     assert ds.attrs["seed"] == 1 and ds.attrs["repeat_period"] == pytest.approx(1 / ds.attrs["df"])
     assert float(ds.mean_absorbed_power) > 0 and np.isfinite(float(ds.absorbed_standard_error))
     assert float(ds.run_length_for_5_percent) > 0
     stored = ds.stored_energy.values
-    assert np.nanmax(np.abs(ds.energy_balance_error.values)) <= 1e-5 * float(ds.work[-1])
+    assert np.nanmax(np.abs(ds.energy_balance_error.values)) <= 1e-6 * float(ds.work[-1])
     # A synthesised series' variance matches m0 (over the window; not a full repeat period: 5 %).
     m0 = (ds.attrs["hm0"] / 4) ** 2
     assert float(ds.eta.var()) == pytest.approx(m0, rel=0.1)
-    same = simulate(load_case(IRR, {"simulation.duration": 300.0}))
+    same = simulate(load_case(IRR, {"simulation.duration": 300.0, "simulation.time_step": 0.01}))
     assert float(same.mean_absorbed_power) == float(ds.mean_absorbed_power)
     assert stored.size == ds.time.size
 
@@ -158,14 +158,14 @@ def test_cli_spectrum_and_power_matrix(capsys, tmp_path):
 def test_tensegrity_in_an_irregular_sea():
     # Both systems run through the same engine with an irregular [wave] section.
     over = {"wave.type": "jonswap", "wave.height": None, "wave.period": None, "wave.hm0": 0.6, "wave.tp": 6.0, "wave.seed": 5,
-            "wave.ramp": 20.0, "simulation.duration": 200.0, "simulation.discard": 40.0, "pto.damping": 5000.0,
+            "wave.ramp": 20.0, "simulation.duration": 200.0, "simulation.discard": 40.0, "pto.damping": 5000.0, "simulation.time_step": 0.01,
             "float.viscous": "quadratic", "coefficients.viscous_damping_heave": None, "coefficients.viscous_damping_surge": None}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NotSettledWarning)
         ds = simulate(load_case("examples/thesis_tensegrity.toml", over))
     assert ds.attrs["seed"] == 5 and float(ds.mean_absorbed_power) > 0
     assert np.all(np.isfinite(ds.s2.values)) and np.isfinite(float(ds.stroke_2))
-    assert np.nanmax(np.abs(ds.energy_balance_error.values)) <= 1e-5 * float(ds.work[-1])
+    assert np.nanmax(np.abs(ds.energy_balance_error.values)) <= 1e-6 * float(ds.work[-1])
     # the wave force is the tabulated superposition: zero at t = 0 under the ramp
     assert float(ds.wave_force.sel(dof="heave")[0]) == 0.0
 
