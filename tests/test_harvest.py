@@ -76,6 +76,7 @@ def test_energy_balance_with_pto_and_springs():
     p = np.trapezoid((ds.generator_power_2 + ds.generator_power_5).values[last], t[last]) / 6.0
     assert p == pytest.approx(float(ds.mean_absorbed_power), rel=5e-3)
     assert float(ds.electrical_power) == pytest.approx(0.8 * float(ds.mean_absorbed_power))
+    assert float(ds.mean_generator_power_2 + ds.mean_generator_power_5) == pytest.approx(float(ds.mean_absorbed_power), rel=5e-3)
 
 
 def test_generator_forces_by_virtual_work():

@@ -78,14 +78,22 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     from ..harvest.bounds import run_bounds
 
     bounds = run_bounds(ds, case)
-    result.update(capture_width=bounds.capture_width, bounds=bounds.bounds_dict(), flags=bounds.flags)
+    result.update(electrical_power=float(ds.electrical_power), capture_width=bounds.capture_width, bounds=bounds.bounds_dict(), flags=bounds.flags)
+    if "mean_generator_power_2" in ds:
+        eff = case["pto"]["efficiency"]
+        result["generators"] = {
+            name: {"mean_power": float(ds[f"mean_generator_power_{g}"]), "electrical_power": eff * float(ds[f"mean_generator_power_{g}"]), "stroke": float(ds[f"stroke_{g}"])}
+            for name, g in (("1S2", "2"), ("4S5", "5"))
+        }
     if "seed" in ds.attrs:
         result.update(seed=int(ds.attrs["seed"]), absorbed_standard_error=float(ds.absorbed_standard_error), run_length_for_5_percent=float(ds.run_length_for_5_percent), repeat_period=float(ds.attrs["repeat_period"]), analysis_window=float(ds.attrs["analysis_window"]))
     if not as_json:
         result["mean_power_per_period"] = f"{len(ds.mean_power_per_period)} values, last {float(ds.mean_power_per_period[-1]):.6g}"
         result["bounds"] = ", ".join(f"{k} {v:.4g}" for k, v in result["bounds"].items())
         result["flags"] = "; ".join(result["flags"]) or "none"
-    emit(result, as_json, {"mean_power": "W", "mean_absorbed_power": "W", "absorbed_standard_error": "W", "run_length_for_5_percent": "s", "repeat_period": "s", "analysis_window": "s", "wave_power": "W/m", "slack": "s", "energy_balance_error": "J", "time_step": "s", "mean_power_per_period": "W", "capture_width": "m"})
+        if "generators" in result:
+            result["generators"] = "; ".join(f"{k}: {v['mean_power']:.4g} W, stroke {v['stroke']:.3g} m" for k, v in result["generators"].items())
+    emit(result, as_json, {"mean_power": "W", "mean_absorbed_power": "W", "absorbed_standard_error": "W", "run_length_for_5_percent": "s", "repeat_period": "s", "analysis_window": "s", "wave_power": "W/m", "slack": "s", "energy_balance_error": "J", "time_step": "s", "mean_power_per_period": "W", "capture_width": "m", "electrical_power": "W"})
 
 
 @cli.command()

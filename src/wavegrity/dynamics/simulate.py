@@ -300,6 +300,8 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
             rate = joints[f"v{g}"]
             data[f"generator_power_{g}"] = (("time",), n[c_key] * rate**2, _attrs("W", f"instantaneous mechanical power of generator {'1S2' if g == '2' else '4S5'}, c ṡ²"))
             data[f"stroke_{g}"] = ((), float(np.ptp(joints[f"s{g}"][last])) if last.any() else float("nan"), _attrs("m", f"peak-to-peak stroke of generator {'1S2' if g == '2' else '4S5'} over the last full wave period"))
+            mean_g = float(np.trapezoid(n[c_key] * rate[last] ** 2, time[last]) / period) if last.sum() > 1 else float("nan")
+            data[f"mean_generator_power_{g}"] = ((), mean_g, _attrs("W", f"mean mechanical power of generator {'1S2' if g == '2' else '4S5'} over the last full wave period (trapezoid of the sampled series)"))
         data["slack_time_a"] = ((), float(slack[0]), _attrs("s", "first time tie A went slack (NaN: never)"))
         data["slack_time_b"] = ((), float(slack[1]), _attrs("s", "first time tie B went slack (NaN: never)"))
     coords = {
