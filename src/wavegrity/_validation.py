@@ -60,12 +60,3 @@ def non_negative(name: str, value, unit: str = "") -> np.ndarray | float:
         u = f" {unit}" if unit else ""
         raise InputError(f"{name} must be >= 0{u}, got {_fmt(_first_bad(arr, bad))}")
     return float(arr) if arr.ndim == 0 else arr
-
-
-def check_no_nan(name: str, value) -> None:
-    """Last line of defence: a computed output must not carry NaN silently."""
-    arr = np.asarray(value, dtype=float)
-    if np.any(np.isnan(arr)):
-        from .errors import SolutionError
-
-        raise SolutionError(f"{name} came out NaN; the inputs are outside the model's domain")

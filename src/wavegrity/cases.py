@@ -12,7 +12,6 @@ Units are SI throughout the file (m, s, kg, N); see ``examples/*.toml``.
 
 from __future__ import annotations
 
-import copy
 import math
 import tomllib
 from dataclasses import dataclass
@@ -137,7 +136,7 @@ class Case:
 
     def with_overrides(self, overrides: dict[str, Any]) -> "Case":
         """A copy with ``{"section.key": value}`` applied and validated."""
-        raw = copy.deepcopy(self._raw())
+        raw = self._raw()  # fresh dicts of immutable values: no deep copy needed
         for dotted, value in overrides.items():
             apply_override(raw, dotted, value)
         return case_from_dict(raw, self.source)

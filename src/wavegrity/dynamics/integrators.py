@@ -62,6 +62,21 @@ def _tensegrity_monitor(t, y, p, work, slack):
 
 
 def _make_rk4(rhs, rhs_forced, monitor, n_state, n_dof, tabulated):
+    @numba.njit(inline="always")
+    def evaluate(b, half, dt, y, p, out, work, forcing):
+        """Right-hand side at t = half·dt/2: regular forcing from t, or the tabulated half-step forcing."""
+        if tabulated:
+            rhs_forced(y, p, forcing[b, half, 0], forcing[b, half, 1], out, work)
+        else:
+            rhs(half * 0.5 * dt, y, p, out, work)
+
+    @numba.njit(inline="always")
+    def record(boundaries, b, k, y):
+        """The three energy integrals at period boundary k."""
+        boundaries[b, k, 0] = y[n_state - 3]
+        boundaries[b, k, 1] = y[n_state - 2]
+        boundaries[b, k, 2] = y[n_state - 1]
+
     @numba.njit(parallel=True, cache=True)
     def integrate(y0, params, dts, n_steps_all, stride, spps, traj, boundaries, ranges, slack, fail_step, fail_code, forcing):
         n_batch = y0.shape[0]
@@ -86,38 +101,23 @@ def _make_rk4(rhs, rhs_forced, monitor, n_state, n_dof, tabulated):
             n_out = traj.shape[1]
             if n_out > 0:
                 traj[b, 0] = y
-            boundaries[b, 0, 0] = y[n_state - 3]
-            boundaries[b, 0, 1] = y[n_state - 2]
-            boundaries[b, 0, 2] = y[n_state - 1]
+            record(boundaries, b, 0, y)
             for step in range(n_steps):
-                t = step * dt
-                if tabulated:
-                    rhs_forced(y, p, forcing[b, 2 * step, 0], forcing[b, 2 * step, 1], k1, work)
-                else:
-                    rhs(t, y, p, k1, work)
-                code = monitor(t, y, p, work, sl)
+                evaluate(b, 2 * step, dt, y, p, k1, work, forcing)
+                code = monitor(step * dt, y, p, work, sl)
                 if code != 0:
                     fail_step[b] = step
                     fail_code[b] = code
                     break
                 for i in range(n_state):
                     tmp[i] = y[i] + 0.5 * dt * k1[i]
-                if tabulated:
-                    rhs_forced(tmp, p, forcing[b, 2 * step + 1, 0], forcing[b, 2 * step + 1, 1], k2, work)
-                else:
-                    rhs(t + 0.5 * dt, tmp, p, k2, work)
+                evaluate(b, 2 * step + 1, dt, tmp, p, k2, work, forcing)
                 for i in range(n_state):
                     tmp[i] = y[i] + 0.5 * dt * k2[i]
-                if tabulated:
-                    rhs_forced(tmp, p, forcing[b, 2 * step + 1, 0], forcing[b, 2 * step + 1, 1], k3, work)
-                else:
-                    rhs(t + 0.5 * dt, tmp, p, k3, work)
+                evaluate(b, 2 * step + 1, dt, tmp, p, k3, work, forcing)
                 for i in range(n_state):
                     tmp[i] = y[i] + dt * k3[i]
-                if tabulated:
-                    rhs_forced(tmp, p, forcing[b, 2 * step + 2, 0], forcing[b, 2 * step + 2, 1], k4, work)
-                else:
-                    rhs(t + dt, tmp, p, k4, work)
+                evaluate(b, 2 * step + 2, dt, tmp, p, k4, work, forcing)
                 for i in range(n_state):
                     y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
                 done = step + 1
@@ -132,14 +132,9 @@ def _make_rk4(rhs, rhs_forced, monitor, n_state, n_dof, tabulated):
                         ranges[b, k - 1, i] = hi[i] - lo[i]
                         lo[i] = y[i]
                         hi[i] = y[i]
-                    boundaries[b, k, 0] = y[n_state - 3]
-                    boundaries[b, k, 1] = y[n_state - 2]
-                    boundaries[b, k, 2] = y[n_state - 1]
+                    record(boundaries, b, k, y)
             if fail_step[b] < 0:
-                if tabulated:
-                    rhs_forced(y, p, forcing[b, 2 * n_steps, 0], forcing[b, 2 * n_steps, 1], k1, work)
-                else:
-                    rhs(n_steps * dt, y, p, k1, work)
+                evaluate(b, 2 * n_steps, dt, y, p, k1, work, forcing)
                 code = monitor(n_steps * dt, y, p, work, sl)
                 if code != 0:
                     fail_step[b] = n_steps

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import fsolve
@@ -197,8 +198,7 @@ def system_parameters(case: Case) -> ModelParameters:
         return ModelParameters("heave", vec, wave, c, overridden, sea)
     mech, ties, pto = case["mechanism"], case["ties"], case["pto"]
     lp = mech["point_offset"] if mech["point_offset"] is not None else 0.5 * body.length
-    frame = XFrame(body.length, mech["base_length"], lp)  # validates the mechanism
-    rest = reverse_position(frame, 0.5 * mech["base_length"], mech["base_depth"], math.pi)  # p = (L0/2, hm), θ = 0
+    neutral_2, neutral_5 = _rest_generator_lengths(body.length, mech["base_length"], lp, mech["base_depth"])
     ka = ties["stiffness_a"] if ties["stiffness_a"] is not None else ties["stiffness"]
     kb = ties["stiffness_b"] if ties["stiffness_b"] is not None else ties["stiffness"]
     c2 = pto["damping_2"] if pto["damping_2"] is not None else pto["damping"]
@@ -232,11 +232,25 @@ def system_parameters(case: Case) -> ModelParameters:
         "drag_heave": c["drag_heave"],
         "pto_stiffness_2": k2,
         "pto_stiffness_5": k5,
-        "neutral_2": float(rest.s2),
-        "neutral_5": float(rest.s5),
+        "neutral_2": neutral_2,
+        "neutral_5": neutral_5,
     }
     vec = np.array([values[name] for name in tensegrity.PARAMS])
     return ModelParameters("tensegrity", vec, wave, c, overridden, sea)
+
+
+@lru_cache(maxsize=4096)
+def _rest_generator_lengths(length: float, base_length: float, point_offset: float, base_depth: float) -> tuple[float, float]:
+    """(1S2, 4S5) [m] at the rest pose p = (L0/2, hm), θ = 0, which validates the mechanism and its assembly there.
+
+    Memoised: a sweep over ties, PTO or sea reuses it.
+    """
+    frame = XFrame(length, base_length, point_offset)
+    try:
+        rest = reverse_position(frame, 0.5 * base_length, base_depth, math.pi)  # φ = θ + π
+    except InputError as exc:
+        raise InputError(f"the mechanism cannot be assembled at the rest pose: {exc}") from None
+    return float(rest.s2), float(rest.s5)
 
 
 def rest_pose(params: ModelParameters) -> np.ndarray:
@@ -261,7 +275,7 @@ def static_equilibrium(params: ModelParameters) -> np.ndarray:
 def initial_state(params: ModelParameters, start: str = "rest") -> np.ndarray:
     """y0 = (q, q̇ = 0, zeroed energy integrals), at the rest pose or the static equilibrium."""
     q = rest_pose(params) if start == "rest" else static_equilibrium(params)
-    if params.system == "tensegrity":
+    if params.system == "tensegrity" and start != "rest":  # the rest pose was checked by system_parameters
         n = params.named()
         frame = XFrame(n["platform_length"], n["base_length"], n["point_offset"])
         try:

@@ -36,11 +36,10 @@ EXAMPLES_DIR = Path(__file__).resolve().parents[3] / "examples"
 
 
 def _examples_dir() -> Path:
-    """The shipped cases: the repository's examples/ (source checkout) or the packaged copy."""
-    for candidate in (EXAMPLES_DIR, Path(__file__).resolve().parent / "cases"):
-        if (candidate / "thesis_heave.toml").exists():
-            return candidate
-    raise FileNotFoundError("the shipped thesis cases (examples/thesis_*.toml) are not found")
+    """The shipped cases: the repository's examples/ (the package is installed from its checkout)."""
+    if not (EXAMPLES_DIR / "thesis_heave.toml").exists():
+        raise FileNotFoundError(f"the shipped thesis cases are not found in {EXAMPLES_DIR}; install wavegrity from its repository (make install)")
+    return EXAMPLES_DIR
 
 
 def thesis_case(name: str, overrides: dict | None = None) -> Case:
@@ -64,10 +63,6 @@ def _quiet(fn, *args, **kwargs):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NotSettledWarning)
         return fn(*args, **kwargs)
-
-
-def _fmt(x, digits=4):
-    return f"{x:.{digits}g}"
 
 
 # --------------------------------------------------------------------------- sections
