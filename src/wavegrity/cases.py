@@ -76,6 +76,9 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "stiffness_b": (float, None, _NONNEG, "N/m", "kB"),
         "free_length_a": (float, None, _POS, "m", "LA0"),
         "free_length_b": (float, None, _POS, "m", "LB0"),
+        "breaking_tension": (float, None, _POS, "N", "breaking load of both ties: a run whose tension exceeds it is flagged (time, tension)"),
+        "breaking_tension_a": (float, None, _POS, "N", "breaking load of tie A"),
+        "breaking_tension_b": (float, None, _POS, "N", "breaking load of tie B"),
     },
     "pto": {
         "damping": (float, 0.0, _NONNEG, "N*s/m", "heave: b_pz; tensegrity: each generator's damping"),
@@ -86,6 +89,14 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "stiffness_5": (float, None, _NONNEG, "N/m", "tensegrity: spring of generator 4S5"),
         "efficiency": (float, 0.8, _POS, "-", "mechanical-to-electrical efficiency of the generators (§4.1: 75-85 %)"),
         "stroke_limit": (float, 2.0, _POS, "m", "generator stroke (peak-to-peak) above which a result is flagged (§4.4: < 2 m)"),
+        "stroke_min": (float, None, _ANY, "m", "end stops: shortest generator length (heave: lowest heave) relative to its rest-pose value, <= 0 (both generators)"),
+        "stroke_max": (float, None, _ANY, "m", "end stops: longest generator length (heave: highest heave) relative to its rest-pose value, >= 0 (both generators)"),
+        "stroke_min_2": (float, None, _ANY, "m", "tensegrity: end stop of generator 1S2, shortest length relative to its rest-pose length (<= 0)"),
+        "stroke_max_2": (float, None, _ANY, "m", "tensegrity: end stop of generator 1S2, longest length relative to its rest-pose length (>= 0)"),
+        "stroke_min_5": (float, None, _ANY, "m", "tensegrity: end stop of generator 4S5, shortest length relative to its rest-pose length (<= 0)"),
+        "stroke_max_5": (float, None, _ANY, "m", "tensegrity: end stop of generator 4S5, longest length relative to its rest-pose length (>= 0)"),
+        "end_stop_stiffness": (float, None, _POS, "N/m", "stiffness of the end stops (needed with any stroke_min/stroke_max)"),
+        "end_stop_damping": (float, 0.0, _NONNEG, "N*s/m", "damping of the end stops (its loss is reported apart from the absorbed power)"),
     },
     "mooring": {
         "lines": (int, 0, _NONNEG, "-", "N mooring lines (heave, 2-53)"),
@@ -119,6 +130,8 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "cog_z": (float, None, _ANY, "m", "height of the centre of gravity above the still waterline (default Z/2 - d, the box's centre)"),
         "memory": (str, None, ("cummins", "constant"), "", "radiation in the time domain: Cummins convolution (default for BEM models) or A, B held at the wave frequency (the thesis's)"),
         "memory_tolerance": (float, 0.02, _POS, "-", "relative error allowed in the fit of the radiation impulse response"),
+        "hydrostatics": (str, "linear", ("linear", "nonlinear"), "", "hydrostatics: linear stiffness C about the rest pose, or body-exact (the pressure on the instantaneous wetted surface under the incident wave, with the weight explicit; docs/large-motions.md)"),
+        "froude_krylov": (str, "linear", ("linear", "nonlinear"), "", "Froude-Krylov force: linear (in the excitation), or the incident-wave pressure on the instantaneous wetted surface (the excitation then keeps only its diffraction part)"),
     },
     "simulation": {
         "duration": (float, 120.0, _POS, "s", "simulated time"),
@@ -219,6 +232,7 @@ def case_from_dict(raw: dict, source: str = "") -> Case:
     _check_wave(data, source)
     _check_hydro(data, source)
     _check_system(data)
+    _check_large_motions(data)
     return Case(data, source)
 
 
@@ -289,6 +303,54 @@ def _check_system(data: dict) -> None:
             raise InputError(f"missing ties.stiffness_{side} (or ties.stiffness for both) for a tensegrity case")
         if ties[f"free_length_{side}"] is None:
             raise InputError(f"missing required key ties.free_length_{side} for a tensegrity case")
+
+
+def _check_large_motions(data: dict) -> None:
+    """The large-motion keys: end stops, tie breaking loads, nonlinear hydrostatics and Froude-Krylov."""
+    system = data["case"]["system"]
+    pto, ties, h, co = data["pto"], data["ties"], data["hydro"], data["coefficients"]
+    common = ("stroke_min", "stroke_max")
+    per = ("stroke_min_2", "stroke_max_2", "stroke_min_5", "stroke_max_5")
+    given = [k for k in common + per if pto[k] is not None]
+    if given and system == "float":
+        raise InputError(f"pto.{given[0]} = {pto[given[0]]:g} m: the free float has no PTO, so no end stops")
+    if system == "heave" and any(pto[k] is not None for k in per):
+        k = next(k for k in per if pto[k] is not None)
+        raise InputError(f"pto.{k} = {pto[k]:g} m is for the tensegrity's generators; the heaving float's end stops are pto.stroke_min and pto.stroke_max")
+    for side in ("2", "5"):
+        for bound in ("min", "max"):
+            if pto[f"stroke_{bound}_{side}"] is not None and pto[f"stroke_{bound}"] is not None:
+                raise InputError(f"pto.stroke_{bound} (both generators) and pto.stroke_{bound}_{side} are both given; keep one")
+    for k in given:
+        v = pto[k]
+        if "min" in k and v > 0:
+            raise InputError(f"pto.{k} must be <= 0 m (relative to the rest-pose length, which must lie inside the stroke), got {v:g} m")
+        if "max" in k and v < 0:
+            raise InputError(f"pto.{k} must be >= 0 m (relative to the rest-pose length, which must lie inside the stroke), got {v:g} m")
+    for lo_key, hi_key in (("stroke_min", "stroke_max"),) + ((("stroke_min_2", "stroke_max_2"), ("stroke_min_5", "stroke_max_5")) if system == "tensegrity" else ()):
+        lo = pto[lo_key] if pto[lo_key] is not None else (pto["stroke_min"] if lo_key != "stroke_min" else None)
+        hi = pto[hi_key] if pto[hi_key] is not None else (pto["stroke_max"] if hi_key != "stroke_max" else None)
+        if lo is not None and hi is not None and not lo < hi:
+            raise InputError(f"pto.{lo_key} must be < pto.{hi_key}, got {lo:g} and {hi:g} m")
+    if given and pto["end_stop_stiffness"] is None:
+        raise InputError(f"pto.{given[0]} = {pto[given[0]]:g} m needs pto.end_stop_stiffness [N/m] (the stiffness of the stops)")
+    if not given and (pto["end_stop_stiffness"] is not None or pto["end_stop_damping"] != 0.0):
+        key = "end_stop_stiffness" if pto["end_stop_stiffness"] is not None else "end_stop_damping"
+        raise InputError(f"pto.{key} = {pto[key]:g} is given without any stroke range (pto.stroke_min/stroke_max, or per generator _2/_5)")
+    bt = [k for k in ("breaking_tension", "breaking_tension_a", "breaking_tension_b") if ties[k] is not None]
+    if bt and system != "tensegrity":
+        raise InputError(f"ties.{bt[0]} = {ties[bt[0]]:g} N: only the tensegrity has ties")
+    for side in ("a", "b"):
+        if ties[f"breaking_tension_{side}"] is not None and ties["breaking_tension"] is not None:
+            raise InputError(f"ties.breaking_tension (both ties) and ties.breaking_tension_{side} are both given; keep one")
+    if h["hydrostatics"] == "nonlinear":
+        for k in ("restoring_heave", "restoring_pitch"):
+            if co[k] is not None:
+                raise InputError(f"coefficients.{k} = {co[k]:g} is a linear hydrostatic stiffness; with hydro.hydrostatics = 'nonlinear' the restoring comes from the float's geometry (remove one)")
+    if h["froude_krylov"] == "nonlinear" and h["model"] != "thesis":
+        for k in ("heave_force_amplitude", "pitch_moment_amplitude"):
+            if co[k] is not None:
+                raise InputError(f"coefficients.{k} = {co[k]:g} overrides the excitation, which with hydro.froude_krylov = 'nonlinear' on a BEM model is its diffraction force and the body-exact Froude-Krylov force (remove one)")
 
 
 def load_case(path: str | Path, overrides: dict[str, Any] | None = None) -> Case:

@@ -14,7 +14,15 @@ results of every configuration (SI units in each variable's ``units``):
 - ``flags``: CF flag bits (``flag_masks``, ``flag_meanings`` attrs), see :data:`FLAGS`
 - ``relative_heave_amplitude`` [m], ``max_stroke`` [m] over the analysis window
 - tensegrity: ``slack_time_a``, ``slack_time_b`` [s] (NaN: never slack),
-  ``max_tension_a``, ``max_tension_b`` [N]
+  ``max_tension_a``, ``max_tension_b`` [N], ``break_time_a``/``_b`` [s] and
+  ``break_tension_a``/``_b`` [N] (first time and tension past ``[ties]
+  breaking_tension``; flag ``tie_breaking_load``)
+- end stops: ``max_end_stop_force`` [N], ``end_stop_contact_time`` [s],
+  ``end_stop_impacts``, ``mean_end_stop_loss`` [W] (not in the absorbed
+  power; flag ``end_stop_contact``)
+- ``emergence_time`` [s]; with body-exact hydrostatics or Froude–Krylov also
+  ``full_emergence_time``, ``full_submersion_time`` [s] and the extreme
+  submerged volumes [m³] (docs/large-motions.md)
 
 A configuration that diverges is kept, with ``failed`` true and its cause in
 ``failure``; the others are unaffected. ``progress(done, total)`` is called
@@ -34,7 +42,7 @@ from ..harvest.bounds import budal_upper_bound, point_absorber_limit
 from ..waves import wave_power
 from .integrators import PEAKS, PERIOD_STATS
 from .model import ACTIVE
-from .simulate import _discard_periods, _fail_message, _prepare, _settled, _window_stats, run_prepared
+from .simulate import _discard_periods, _fail_message, _prepare, _settled, _window_stats, peak_variables, run_prepared
 
 __all__ = ["FLAGS", "flag_names", "run_batch"]
 
@@ -86,7 +94,7 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
     out = run_prepared(prepared)
     periods = np.array([p[0].wave.period for p in prepared])
     b = out["boundaries"]
-    res = {k: np.full(n, np.nan) for k in ("exc", "dis", "abs", "j", "budal", "pal")}
+    res = {k: np.full(n, np.nan) for k in ("exc", "dis", "abs", "j", "budal", "pal", "stop")}
     settled = np.zeros(n, bool)
     failed = out["fail_step"] >= 0
     failure = np.array([""] * n, dtype=object)
@@ -102,12 +110,13 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
                 res["exc"][i], res["abs"][i] = st["mean_power"], st["mean_absorbed_power"]
                 k0 = _discard_periods(c, mp, rows.size - 1)
                 res["dis"][i] = (b[i, rows[-1], 1] + b[i, rows[-1], 2] - b[i, k0, 1] - b[i, k0, 2]) / ((rows[-1] - k0) * periods[i])
+                res["stop"][i] = (b[i, rows[-1], 4] - b[i, k0, 4]) / ((rows[-1] - k0) * periods[i])
             res["j"][i] = mp.sea.energy_flux
         else:
             if rows.size > 1:
                 last = rows[-1]
                 d = (b[i, last] - b[i, last - 1]) / periods[i]
-                res["exc"][i], res["dis"][i], res["abs"][i] = d[0], d[1] + d[2], d[3]
+                res["exc"][i], res["dis"][i], res["abs"][i], res["stop"][i] = d[0], d[1] + d[2], d[3], d[4]
             res["j"][i] = float(wave_power(mp.wave.height, mp.wave.period, mp.wave.depth, mp.wave.rho, mp.wave.g))
         pp = np.diff(b[i, :, 0]) / periods[i]
         sim = c["simulation"]
@@ -166,14 +175,12 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
         "flags": (dims, flags, _flag_attrs()),
         "relative_heave_amplitude": (dims, rel_heave, {"units": "m", "long_name": "max |z - eta| over the analysis window (sampled at the time step)"}),
         "max_stroke": (dims, stroke, {"units": "m", "long_name": "largest peak-to-peak generator stroke (heave: PTO stroke) in a wave period of the analysis window"}),
+        "mean_end_stop_loss": (dims, res["stop"], {"units": "W", "long_name": "mean power lost in the end stops over the analysis window (not part of the absorbed power)"}),
     }
     if system == "tensegrity":
         data["slack_time_a"] = (dims, out["slack"][:, 0], {"units": "s", "long_name": "first time tie A went slack (NaN: never)"})
         data["slack_time_b"] = (dims, out["slack"][:, 1], {"units": "s", "long_name": "first time tie B went slack (NaN: never)"})
-    if system == "tensegrity":
-        pk = out["peaks"]
-        data["max_tension_a"] = (dims, pk[:, PEAKS.index("max_tension_a")], {"units": "N", "long_name": "maximum tension of tie A over the run"})
-        data["max_tension_b"] = (dims, pk[:, PEAKS.index("max_tension_b")], {"units": "N", "long_name": "maximum tension of tie B over the run"})
+    data.update(peak_variables(out, system, dims, (n,)))
     return xr.Dataset(data, coords={"configuration": np.arange(n)}, attrs={"system": system})
 
 

@@ -42,7 +42,13 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     settled, wave_power [W per metre of crest, 2-47 or the sea's energy flux]
     and slack (time of the first slack tie [s], or null). Irregular seas add
     the seed, the standard error of the absorbed power and the run length
-    needed for a 5 % standard error.
+    needed for a 5 % standard error. Large motions (docs/large-motions.md):
+    hydrostatics and froude_krylov (linear or body-exact), the submerged
+    volume's range [m³] and emergence/submersion times [s, or null], the end
+    stops (time in contact [s], impacts, peak force [N], energy lost [J] and
+    its mean power [W], apart from the absorbed power) and, for the
+    tensegrity, each tie's maximum tension [N], breaking load [N] and the time
+    [s] and tension [N] when it was first exceeded (null: never).
     """
     from ..dynamics.simulate import NotSettledWarning, SimulationError, simulate as run
     from ..io import write_netcdf
@@ -85,6 +91,7 @@ def simulate(case_path, duration, overrides, out_path, as_json):
             name: {"mean_power": float(ds[f"mean_generator_power_{g}"]), "electrical_power": eff * float(ds[f"mean_generator_power_{g}"]), "stroke": float(ds[f"stroke_{g}"])}
             for name, g in (("1S2", "2"), ("4S5", "5"))
         }
+    result.update(_large_motion_result(ds))
     if "seed" in ds.attrs:
         result.update(seed=int(ds.attrs["seed"]), absorbed_standard_error=float(ds.absorbed_standard_error), run_length_for_5_percent=float(ds.run_length_for_5_percent), repeat_period=float(ds.attrs["repeat_period"]), analysis_window=float(ds.attrs["analysis_window"]))
     if not as_json:
@@ -93,7 +100,49 @@ def simulate(case_path, duration, overrides, out_path, as_json):
         result["flags"] = "; ".join(result["flags"]) or "none"
         if "generators" in result:
             result["generators"] = "; ".join(f"{k}: {v['mean_power']:.4g} W, stroke {v['stroke']:.3g} m" for k, v in result["generators"].items())
-    emit(result, as_json, {"mean_power": "W", "mean_absorbed_power": "W", "absorbed_standard_error": "W", "run_length_for_5_percent": "s", "repeat_period": "s", "analysis_window": "s", "wave_power": "W/m", "slack": "s", "energy_balance_error": "J", "time_step": "s", "mean_power_per_period": "W", "capture_width": "m", "electrical_power": "W"})
+        _large_motion_text(result)
+    emit(result, as_json, {**({"emergence_time": "s", "full_emergence_time": "s", "full_submersion_time": "s"} if as_json else {}), "mean_power": "W", "mean_absorbed_power": "W", "absorbed_standard_error": "W", "run_length_for_5_percent": "s", "repeat_period": "s", "analysis_window": "s", "wave_power": "W/m", "slack": "s", "energy_balance_error": "J", "time_step": "s", "mean_power_per_period": "W", "capture_width": "m", "electrical_power": "W"})
+
+
+def _large_motion_result(ds) -> dict:
+    """The large-motion part of `simulate`'s result (SI; null for events that never happened)."""
+    vol = ds.submerged_volume
+    out = {
+        "hydrostatics": ds.attrs.get("hydrostatics", "linear"),
+        "froude_krylov": ds.attrs.get("froude_krylov", "linear"),
+        "submerged_volume": {"min": _finite_or_none(np.nanmin(vol.values)), "max": _finite_or_none(np.nanmax(vol.values)), "total": float(vol.attrs.get("total_volume", np.nan)), "units": "m^3"},
+        "emergence_time": _finite_or_none(ds.emergence_time),
+        "full_emergence_time": _finite_or_none(ds.full_emergence_time),
+        "full_submersion_time": _finite_or_none(ds.full_submersion_time),
+        "end_stops": {"contact_time": float(ds.end_stop_contact_time), "impacts": int(ds.end_stop_impacts), "max_force": float(ds.max_end_stop_force),
+                      "loss": float(ds.end_stop_loss.values[np.isfinite(ds.end_stop_loss.values)][-1]), "mean_loss": _finite_or_none(ds.mean_end_stop_loss),
+                      "units": {"contact_time": "s", "max_force": "N", "loss": "J", "mean_loss": "W"}},
+    }
+    if "tension_a" in ds:
+        out["ties"] = {
+            side.upper(): {"max_tension": float(ds[f"max_tension_{side}"]), "breaking_tension": _finite_or_none(ds[f"breaking_tension_{side}"]),
+                           "break_time": _finite_or_none(ds[f"break_time_{side}"]), "break_tension": _finite_or_none(ds[f"break_tension_{side}"]),
+                           "units": {"max_tension": "N", "breaking_tension": "N", "break_time": "s", "break_tension": "N"}}
+            for side in ("a", "b")
+        }
+    return out
+
+
+def _large_motion_text(result: dict) -> None:
+    """`simulate`'s large-motion entries as one line each for the table."""
+    v = result["submerged_volume"]
+    fmt = lambda x, u: "never" if x is None else f"{x:.4g} {u}"  # noqa: E731
+    result["submerged_volume"] = f"{fmt(v['min'], 'm^3')} to {fmt(v['max'], 'm^3')} of {v['total']:.4g} m^3"
+    for key in ("emergence_time", "full_emergence_time", "full_submersion_time"):
+        result[key] = fmt(result[key], "s")
+    e = result["end_stops"]
+    result["end_stops"] = f"{e['contact_time']:.4g} s in contact, {e['impacts']} impacts, peak {e['max_force']:.4g} N, lost {e['loss']:.4g} J" + (f" ({e['mean_loss']:.4g} W)" if e["mean_loss"] is not None else "")
+    if "ties" in result:
+        result["ties"] = "; ".join(
+            f"{k}: max {t['max_tension']:.4g} N" + (f", breaking load {t['breaking_tension']:.4g} N" if t["breaking_tension"] is not None else "")
+            + (f", exceeded at {t['break_time']:.4g} s ({t['break_tension']:.4g} N)" if t["break_time"] is not None else "")
+            for k, t in result["ties"].items()
+        )
 
 
 @cli.command()
@@ -107,7 +156,11 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
     """Run every combination of the --vary keys as one batch.
 
     --json prints {"parameters": {key: [values]}, "mean_power": [W, in grid
-    order: C order over the --vary options as given]}.
+    order: C order over the --vary options as given], "settled", and the
+    large-motion peaks of every configuration in the same order: the ties'
+    max_tension_a/_b [N] and break_time_a/_b [s, null: never] (tensegrity),
+    max_end_stop_force [N], end_stop_contact_time [s], emergence_time [s]}.
+    The table adds the tie tensions and end-stop contact when present.
     """
     from tqdm import tqdm
 
@@ -137,14 +190,22 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
         write_netcdf(ds, out_path)
     params = {k: [float(v) for v in g] for k, g in grid}
     result = {"parameters": params, "mean_power": [float(x) for x in ds.mean_power.values.ravel()], "settled": [bool(x) for x in ds.settled.values.ravel()]}
+    peaks = [k for k in ("max_tension_a", "max_tension_b", "break_time_a", "break_time_b", "max_end_stop_force", "end_stop_contact_time", "emergence_time") if k in ds]
+    for k in peaks:
+        result[k] = [_finite_or_none(x) for x in ds[k].values.ravel()]
     if as_json:
-        emit(result, True)
+        emit(result, True, {"mean_power": "W", "max_tension_a": "N", "max_tension_b": "N", "break_time_a": "s", "break_time_b": "s", "max_end_stop_force": "N", "end_stop_contact_time": "s", "emergence_time": "s"})
         return
     keys = list(params)
-    click.echo("  " + "  ".join(f"{k:>24}" for k in keys) + f"  {'mean_power (W)':>16}  settled")
+    extra = [k for k in ("max_tension_a", "max_tension_b") if k in result]
+    if any(x for x in result.get("end_stop_contact_time", [])):
+        extra.append("end_stop_contact_time")
+    heads = {"max_tension_a": "T_A max (N)", "max_tension_b": "T_B max (N)", "end_stop_contact_time": "stop contact (s)"}
+    click.echo("  " + "  ".join(f"{k:>24}" for k in keys) + f"  {'mean_power (W)':>16}  settled" + "".join(f"  {heads[k]:>16}" for k in extra))
     for idx, (p, s) in enumerate(zip(result["mean_power"], result["settled"])):
         where = np.unravel_index(idx, tuple(len(v) for v in params.values()))
-        click.echo("  " + "  ".join(f"{params[k][i]:>24.6g}" for k, i in zip(keys, where)) + f"  {p:>16.6g}  {s}")
+        cols = "".join(f"  {result[k][idx]:>16.6g}" if result[k][idx] is not None else f"  {'-':>16}" for k in extra)
+        click.echo("  " + "  ".join(f"{params[k][i]:>24.6g}" for k, i in zip(keys, where)) + f"  {p:>16.6g}  {str(s):>7}" + cols)
 
 
 @cli.command()

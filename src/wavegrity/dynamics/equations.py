@@ -23,15 +23,36 @@ columns in the inverse mass matrix, so they stay at rest.
 - F(t) = r(t) Σ_k [a_ik cos ω_k t + b_ik sin ω_k t]: the excitation of the
   regular wave (one component) or of every component of an irregular sea,
   r(t) a start-up ramp;
-- Q_mech: the heaving float's PTO damper and spring; the tensegrity's ties
-  and generators through the Jacobian (:func:`.tensegrity.generalized_forces`);
-  nothing for the free float.
+- Q_mech: the heaving float's PTO damper and spring (and its heave end
+  stops); the tensegrity's ties, generators and generator end stops through
+  the Jacobian (:func:`.tensegrity.generalized_forces`); nothing for the
+  free float.
+
+Large motions (``[hydro] hydrostatics``/``froude_krylov`` = "nonlinear",
+docs/large-motions.md; :mod:`wavegrity.hydro.nonlinear`). The pressure force
+on the float is split as
+
+    F_p(q, t) = F⁰(q) + F_W(q, t)
+
+- F⁰(q): the still-water hydrostatics. Linear: −C (q − q_r), the weight
+  cancelled against the buoyancy at rest. Body-exact (``hydrostatics``):
+  the buoyancy and moment of the box clipped at the still-water plane
+  (F⁰ = −∂E⁰/∂q) and the weight −m g at the centre of gravity, explicit.
+- F_W(q, t): what the incident wave adds. Linear: the Froude–Krylov part of
+  F(t), at the mean position. Body-exact (``froude_krylov``): the total
+  incident pressure −ρgZ + p_dyn integrated over the instantaneous wetted
+  surface under η, minus F⁰(q); F(t) then holds only the diffraction force.
+
+    (M + A) q̈ + B q̇ + b̂ q̇|q̇| + μ(t) = F_D(t) + F_W(q, t) + F⁰(q) − m g ∇Z_G + Q_mech     (2)
+
+F⁰ and the weight are conservative (E⁰ + m g Z_G in the stored energy);
+F_D + F_W is the work of the wave.
 
 State y = (q, q̇, Re z_1, Im z_1, …, five energy integrals [J]): work of the
-excitation, energy dissipated by B and b̂, energy radiated (∫ q̇·μ dt),
-energy absorbed by the PTO, energy lost in end stops (reserved, zero until
-end stops exist). Their balance, W = D + R + P + S + ΔE, is checked by the
-tests and reported by every run.
+wave forces, energy dissipated by B and b̂, energy radiated (∫ q̇·μ dt),
+energy absorbed by the PTO, energy lost in end stops (the damping of the
+stops; their spring energy is stored). Their balance, W = D + R + P + S + ΔE,
+is checked by the tests and reported by every run.
 
 All functions are compiled by numba with ``cache=True`` and are module-level
 (no closures), so the on-disk cache hits in every new process.
@@ -44,13 +65,27 @@ import math
 import numba
 import numpy as np
 
+from ..hydro import nonlinear
 from . import tensegrity
 
-__all__ = ["SYSTEMS", "PARAMS", "N_PARAMS", "N_ENERGY", "n_state", "rhs", "forcing", "stored_energy", "conservative_forces"]
+__all__ = ["SYSTEMS", "PARAMS", "N_PARAMS", "N_ENERGY", "n_state", "rhs", "forcing", "stored_energy", "conservative_forces", "series", "SERIES"]
 
 #: System codes of the compiled kernel.
 SYSTEMS = {"heave": 0, "float": 1, "tensegrity": 2}
 HEAVE, FREE, TENSEGRITY = 0, 1, 2
+
+#: The large-motion block: model switches (0/1), the box in body coordinates (ξ along the platform
+#: from the reference point, ζ normal to it), its centre of gravity, the body mass for the weight
+#: (only with nonlinear hydrostatics), ρ, g, the faces' sub-segments, the heave end stops.
+HYDRO_PARAMS = (
+    "hydrostatics_nonlinear", "froude_krylov_nonlinear",   # 0: linear, 1: body-exact
+    "box_length", "box_beam", "box_height", "box_draft",  # L, B, Z, d [m]
+    "box_center_x",                                        # ξ of the box's centre [m] (tensegrity: Lpxz − L/2)
+    "cog_x", "cog_z",                                      # (ξ_G, ζ_G) of the centre of gravity [m]
+    "body_mass", "rho", "g",                               # m [kg], ρ [kg/m³], g [m/s²]
+    "subdivisions_length", "subdivisions_height",         # sub-segments of the bottom/top and of the ends
+    "stroke_min_heave", "stroke_max_heave",                # heaving float's end stops, z − z_r [m] (used when end_stop_stiffness > 0)
+)
 
 _MAT = lambda name: tuple(f"{name}_{i}{j}" for i in range(3) for j in range(3))  # noqa: E731
 
@@ -65,6 +100,7 @@ PARAMS = (
     + ("ramp",)                                    # start-up ramp duration [s] (0: none)
     + ("pto_heave", "pto_stiffness_heave")         # heaving float PTO [N·s/m, N/m]
     + tensegrity.MECH_PARAMS                       # X-frame, ties and generators
+    + HYDRO_PARAMS                                 # large motions (docs/large-motions.md)
 )
 N_PARAMS = len(PARAMS)
 IDX = {name: i for i, name in enumerate(PARAMS)}
@@ -75,12 +111,28 @@ RAMP = 42
 HPTO, HPTOK = 43, 44
 MECH = 45
 assert PARAMS[MECH] == tensegrity.MECH_PARAMS[0]
+HYD = MECH + len(tensegrity.MECH_PARAMS)
+(HSNL, FKNL, BOXL, BOXB, BOXH, BOXD, BOXC, COGX, COGZ, BMASS, RHO, GRAV, NSUBL, NSUBH, HSLO, HSHI) = range(HYD, HYD + len(HYDRO_PARAMS))
+assert PARAMS[HYD] == HYDRO_PARAMS[0] and N_PARAMS == HSHI + 1
 #: Energy integrals at the end of the state: work, dissipated, radiated, absorbed, end stops.
 N_ENERGY = 5
-#: Length of the scratch array the right-hand side fills (see :func:`tensegrity.generalized_forces`).
-N_WORK = 24
-#: Columns of a forcing component: ω, (a, b) for x, z, θ, then (a, b) of the elevation η at the float.
-N_HARM = 9
+#: Length of the scratch array the right-hand side fills (see :func:`tensegrity.generalized_forces`);
+#: [20:32] and [46:82] the large-motion quantities (W_* below), [44:46] cos θ, sin θ (tensegrity).
+#: A longer array gives the irregular-sea geometry its scratch.
+N_WORK = 82
+W_STILL = 20  # still water: F⁰_x, F⁰_z, M⁰, E⁰ [J], V⁰ [m³]
+W_GRAV = 25  # m g Z_G [J]
+W_WAVE = 26  # the large-motion part of the wave forces (3): F_W = F_hs + F_FK − F⁰
+W_CONS = 29  # the large-motion conservative forces (3): F⁰ + weight
+W_BOX = 46  # wavegrity.hydro.nonlinear.box_forces's block (12, and 24 of scratch): F⁰ (3), F_hs under η (3), F_FK (3), V⁰, V, crossings
+W_HS, W_FK = W_BOX + 3, W_BOX + 6
+W_VOL = W_BOX + 10  # the submerged volume of the model's buoyancy [m³]: under η (Froude–Krylov body-exact), else in still water
+assert tensegrity.W_COS == 44 and W_BOX + 36 == N_WORK
+#: Columns of a forcing component: ω, (a, b) for x, z, θ, (a, b) of the elevation η at the float,
+#: the wavenumber k [rad/m] and e^{−2kh} (depth h).
+N_HARM = 11
+#: Leading entries of the forcing vector (F_x, F_z, M_θ, η); then 4 per component (Re E, Im E, k, e^{−2kh}).
+N_FORCE = 4
 
 
 def n_state(n_modes: int) -> int:
@@ -97,12 +149,19 @@ def ramp_factor(t: float, ramp: float) -> float:
 
 
 @numba.njit(cache=True)
-def forcing(t, p, harm, out):
-    """out[0:3] = F(t) [N, N, N·m], out[3] = η(t) at the float [m]; ``harm`` (n_comp, 9)."""
+def forcing(t, p, harm, out, wave=False):
+    """out[0:3] = F(t) [N, N, N·m], out[3] = η(t) at the float [m]; ``harm`` (n_comp, N_HARM).
+
+    With ``wave`` (the large-motion models need the incident wave itself), out[4 + 4j : 8 + 4j] =
+    (Re E_j, Im E_j, k_j, e^{−2 k_j h}) of each component, E_j = r(t) (a_j + i b_j) e^{−iω_j t} [m]
+    the ramped complex elevation at the phase origin (:mod:`wavegrity.hydro.nonlinear`, (1));
+    ``out`` then needs N_FORCE + 4 n_comp entries.
+    """
     f0 = 0.0
     f1 = 0.0
     f2 = 0.0
     eta = 0.0
+    r = ramp_factor(t, p[RAMP])
     for k in range(harm.shape[0]):
         w = harm[k, 0]
         c = math.cos(w * t)
@@ -111,7 +170,14 @@ def forcing(t, p, harm, out):
         f1 += harm[k, 3] * c + harm[k, 4] * s
         f2 += harm[k, 5] * c + harm[k, 6] * s
         eta += harm[k, 7] * c + harm[k, 8] * s
-    r = ramp_factor(t, p[RAMP])
+        if wave:
+            a = harm[k, 7]
+            b = harm[k, 8]
+            o = N_FORCE + 4 * k
+            out[o] = r * (a * c + b * s)
+            out[o + 1] = r * (b * c - a * s)
+            out[o + 2] = harm[k, 9]
+            out[o + 3] = harm[k, 10]
     out[0] = r * f0
     out[1] = r * f1
     out[2] = r * f2
@@ -136,6 +202,92 @@ def mechanism_forces(system, y, p, work, full=True):
             work[7] = p[HPTO] * y[4] * y[4]
             work[10] = y[1]  # the PTO's stroke coordinate
             work[12] = y[4]
+            if p[tensegrity.KSTOP] > 0.0:  # end stops on the heave stroke z − z_r
+                e, loss = tensegrity._end_stop(dz, y[4], p[HSLO], p[HSHI], p[tensegrity.KSTOP], p[tensegrity.CSTOP])
+                work[4] += e
+                work[16] = loss
+                work[17] = e
+                work[6] += tensegrity._end_stop_energy(dz, p[HSLO], p[HSHI], p[tensegrity.KSTOP])
+
+
+@numba.njit(cache=True, inline="always")
+def large_motion(system, y, p, f, work, volume):
+    """The large-motion forces of (2) at the state ``y`` and forcing ``f`` into work[W_BOX:W_CONS + 3].
+
+    With ``froude_krylov``: :func:`wavegrity.hydro.nonlinear.box_forces` (the still-water F⁰, the
+    static and dynamic pressure forces under the incident wave) into work[W_BOX:+12], and
+    F_W = F_hs + F_FK − F⁰ into work[W_WAVE:+3]. With ``hydrostatics``: F⁰ plus the weight −m g
+    at the centre of gravity (ξ_G, ζ_G) into work[W_CONS:+3], m g Z_G into work[W_GRAV], and
+    (without ``froude_krylov``) F⁰, E⁰, V⁰ from :func:`~wavegrity.hydro.nonlinear.still_water`.
+    ``volume``: the submerged volume under the wave into work[W_VOL], for every model.
+    """
+    xw = y[0] - p[QR]
+    zw = y[1] - p[QR + 1]
+    th = y[2]
+    if th == 0.0:
+        c = 1.0
+        s = 0.0
+    elif system == TENSEGRITY:
+        c = work[tensegrity.W_COS]  # from the mechanism, at the same θ
+        s = work[tensegrity.W_COS + 1]
+    else:
+        c = math.cos(th)
+        s = math.sin(th)
+    hs = p[HSNL] != 0.0
+    fk = p[FKNL] != 0.0
+    xc = p[BOXC]
+    half = 0.5 * p[BOXL]
+    zb = -p[BOXD]
+    zt = p[BOXH] - p[BOXD]
+    if fk or volume:
+        n_comp = (f.shape[0] - N_FORCE) // 4
+        if work.shape[0] >= N_WORK + nonlinear.scratch_size(n_comp):
+            nonlinear.box_forces(xw, zw, c, s, xc - half, xc + half, zb, zt, p[BOXB], p[RHO], p[GRAV], f, int(p[NSUBL]), int(p[NSUBH]), fk, volume, work, N_WORK)
+            for i in range(nonlinear.N_OUT):
+                work[W_BOX + i] = work[N_WORK + i]
+        else:
+            sc = np.empty(nonlinear.scratch_size(n_comp))
+            nonlinear.box_forces(xw, zw, c, s, xc - half, xc + half, zb, zt, p[BOXB], p[RHO], p[GRAV], f, int(p[NSUBL]), int(p[NSUBH]), fk, volume, sc, 0)
+            for i in range(nonlinear.N_OUT):
+                work[W_BOX + i] = sc[i]
+    for i in range(3):
+        work[W_WAVE + i] = 0.0
+        work[W_CONS + i] = 0.0
+    work[W_GRAV] = 0.0
+    if fk:
+        for i in range(3):
+            work[W_WAVE + i] = work[W_HS + i] + work[W_FK + i] - work[W_BOX + i]
+    if hs:
+        if fk:
+            f0x = work[W_BOX]
+            f0z = work[W_BOX + 1]
+            m0 = work[W_BOX + 2]
+        else:
+            nonlinear.still_water(xw, zw, c, s, xc - half, xc + half, zb, zt, p[BOXB], p[RHO], p[GRAV], work, W_STILL)
+            f0x = work[W_STILL]
+            f0z = work[W_STILL + 1]
+            m0 = work[W_STILL + 2]
+            if not volume:  # the volume of this model's buoyancy (the monitor's)
+                work[W_VOL] = work[W_STILL + 4]
+        mg = p[BMASS] * p[GRAV]
+        work[W_GRAV] = mg * (zw + p[COGX] * s + p[COGZ] * c)
+        work[W_CONS] = f0x
+        work[W_CONS + 1] = f0z - mg
+        work[W_CONS + 2] = m0 - mg * (p[COGX] * c - p[COGZ] * s)
+
+
+@numba.njit(cache=True)
+def still_energy(system, y, p, work) -> float:
+    """E⁰(q) + m g Z_G [J]: the stored energy of the body-exact hydrostatics and the weight (2)."""
+    th = y[2]
+    c = math.cos(th)
+    s = math.sin(th)
+    xc = p[BOXC]
+    half = 0.5 * p[BOXL]
+    xw = y[0] - p[QR]
+    zw = y[1] - p[QR + 1]
+    nonlinear.still_water(xw, zw, c, s, xc - half, xc + half, -p[BOXD], p[BOXH] - p[BOXD], p[BOXB], p[RHO], p[GRAV], work, W_STILL)
+    return work[W_STILL + 3] + p[BMASS] * p[GRAV] * (zw + p[COGX] * s + p[COGZ] * c)
 
 
 @numba.njit(cache=True)
@@ -147,6 +299,20 @@ def rhs(system, y, p, f, modes, n_modes, dydt, work, full=True):
     ``full=False`` the generator lengths may be skipped when the generators transmit nothing).
     """
     mechanism_forces(system, y, p, work, full)
+    f0 = f[0]
+    f1 = f[1]
+    f2 = f[2]
+    h0 = 0.0
+    h1 = 0.0
+    h2 = 0.0
+    if p[HSNL] != 0.0 or p[FKNL] != 0.0:
+        large_motion(system, y, p, f, work, full and p[FKNL] != 0.0)
+        f0 += work[W_WAVE]
+        f1 += work[W_WAVE + 1]
+        f2 += work[W_WAVE + 2]
+        h0 = work[W_CONS]
+        h1 = work[W_CONS + 1]
+        h2 = work[W_CONS + 2]
     ne = 6 + 2 * n_modes
     mu0 = 0.0
     mu1 = 0.0
@@ -184,16 +350,16 @@ def rhs(system, y, p, f, modes, n_modes, dydt, work, full=True):
     bv0 = p[b] * v0 + p[b + 1] * v1 + p[b + 2] * v2
     bv1 = p[b + 3] * v0 + p[b + 4] * v1 + p[b + 5] * v2
     bv2 = p[b + 6] * v0 + p[b + 7] * v1 + p[b + 8] * v2
-    r0 = f[0] + work[0] + work[3] - bv0 - g0 - mu0 - (p[c] * d0 + p[c + 1] * d1 + p[c + 2] * d2)
-    r1 = f[1] + work[1] + work[4] - bv1 - g1 - mu1 - (p[c + 3] * d0 + p[c + 4] * d1 + p[c + 5] * d2)
-    r2 = f[2] + work[2] + work[5] - bv2 - g2 - mu2 - (p[c + 6] * d0 + p[c + 7] * d1 + p[c + 8] * d2)
+    r0 = f0 + work[0] + work[3] + h0 - bv0 - g0 - mu0 - (p[c] * d0 + p[c + 1] * d1 + p[c + 2] * d2)
+    r1 = f1 + work[1] + work[4] + h1 - bv1 - g1 - mu1 - (p[c + 3] * d0 + p[c + 4] * d1 + p[c + 5] * d2)
+    r2 = f2 + work[2] + work[5] + h2 - bv2 - g2 - mu2 - (p[c + 6] * d0 + p[c + 7] * d1 + p[c + 8] * d2)
     dydt[0] = v0
     dydt[1] = v1
     dydt[2] = v2
     dydt[3] = p[MINV] * r0 + p[MINV + 1] * r1 + p[MINV + 2] * r2
     dydt[4] = p[MINV + 3] * r0 + p[MINV + 4] * r1 + p[MINV + 5] * r2
     dydt[5] = p[MINV + 6] * r0 + p[MINV + 7] * r1 + p[MINV + 8] * r2
-    dydt[ne] = f[0] * v0 + f[1] * v1 + f[2] * v2  # power of the excitation (4-1)
+    dydt[ne] = f0 * v0 + f1 * v1 + f2 * v2  # power of the wave forces (4-1)
     dydt[ne + 1] = bv0 * v0 + bv1 * v1 + bv2 * v2 + g0 * v0 + g1 * v1 + g2 * v2  # dissipated by B, b̂
     dydt[ne + 2] = mu0 * v0 + mu1 * v1 + mu2 * v2  # radiated through the memory
     dydt[ne + 3] = work[7]  # absorbed by the PTO
@@ -202,9 +368,13 @@ def rhs(system, y, p, f, modes, n_modes, dydt, work, full=True):
 
 @numba.njit(cache=True)
 def stored_energy(system, y, p, work) -> float:
-    """½ q̇ᵀ(M + A)q̇ + ½ Δqᵀ C Δq + the mechanism's elastic energy [J] (3-37, 3-47)."""
+    """½ q̇ᵀ(M + A)q̇ + ½ Δqᵀ C Δq + the mechanism's elastic energy [J] (3-37, 3-47), plus with
+    nonlinear hydrostatics the still-water potential E⁰(q) and the weight's m g Z_G (2)."""
     v = y[3:6]
     mechanism_forces(system, y, p, work)
+    extra = 0.0
+    if p[HSNL] != 0.0:
+        extra = still_energy(system, y, p, work)
     ek = 0.0
     ep = 0.0
     for i in range(3):
@@ -213,7 +383,7 @@ def stored_energy(system, y, p, work) -> float:
             dj = y[j] - p[QR + j]
             ek += v[i] * p[MASS + 3 * i + j] * v[j]
             ep += di * p[STIFF + 3 * i + j] * dj
-    return 0.5 * ek + 0.5 * ep + work[6]
+    return 0.5 * ek + 0.5 * ep + work[6] + extra
 
 
 def conservative_forces(system: int, q, p) -> np.ndarray:
@@ -224,7 +394,16 @@ def conservative_forces(system: int, q, p) -> np.ndarray:
     work = np.zeros(N_WORK)
     mechanism_forces(system, y, p, work)
     c = p[STIFF:STIFF + 9].reshape(3, 3)
-    return work[0:3] - c @ (np.asarray(q, float) - p[QR:QR + 3])
+    out = work[0:3] - c @ (np.asarray(q, float) - p[QR:QR + 3])
+    if p[HSNL] != 0.0:  # F⁰ + weight, as large_motion forms them
+        th = float(q[2])
+        cs, sn = math.cos(th), math.sin(th)
+        st = np.zeros(5)
+        half = 0.5 * p[BOXL]
+        nonlinear.still_water(float(q[0] - p[QR]), float(q[1] - p[QR + 1]), cs, sn, p[BOXC] - half, p[BOXC] + half, -p[BOXD], p[BOXH] - p[BOXD], p[BOXB], p[RHO], p[GRAV], st, 0)
+        mg = p[BMASS] * p[GRAV]
+        out = out + np.array([st[0], st[1] - mg, st[2] - mg * (p[COGX] * cs - p[COGZ] * sn)])
+    return out
 
 
 def gravity_vector(system: int, q, p) -> np.ndarray:
@@ -237,3 +416,53 @@ def potential_energy(system: int, q, p) -> float:
     y = np.zeros(6)
     y[:3] = q
     return float(stored_energy(system, y, np.asarray(p, float), np.zeros(N_WORK)))
+
+
+#: Columns of :func:`series`.
+SERIES = ("wave_force_x", "wave_force_z", "wave_moment", "submerged_volume", "stored_energy", "tension_a", "tension_b", "end_stop_force_1", "end_stop_force_2", "hydro_restoring_x", "hydro_restoring_z", "hydro_restoring_theta")
+
+
+def series(system: int, times, traj, p, harm) -> np.ndarray:
+    """Sampled quantities of a stored trajectory, one row per sample (columns :data:`SERIES`).
+
+    The wave forces as the energy integral counts them [N, N, N·m]; the volume under the
+    incident wave [m³] (for every model, by the body-exact geometry); the stored energy [J];
+    tie tensions [N]; end-stop forces along the joints (heave: along z) [N]; the restoring
+    force of the hydrostatics and weight (linear: −C Δq; nonlinear: F⁰ + weight) [N, N, N·m].
+    Rows with a non-finite state are NaN. A Python loop over the compiled functions the kernel
+    uses (rhs, forcing, the geometry): one more compiled entry point holding the geometry would
+    cost more compile time than this loop costs run time.
+    """
+    p = np.ascontiguousarray(p, float)
+    harm = np.ascontiguousarray(harm, float)
+    n_comp = harm.shape[0]
+    out = np.full((len(times), len(SERIES)), np.nan)
+    f = np.zeros(N_FORCE + 4 * n_comp)
+    work = np.zeros(N_WORK + nonlinear.scratch_size(n_comp))
+    sc = np.zeros(nonlinear.scratch_size(n_comp))
+    nl = bool(p[HSNL] != 0.0 or p[FKNL] != 0.0)
+    code = np.int64(system)
+    stiff = p[STIFF:STIFF + 9].reshape(3, 3)
+    modes = np.zeros((0, 6))
+    half = 0.5 * p[BOXL]
+    for i, t in enumerate(times):
+        y = np.ascontiguousarray(traj[i])
+        if not np.all(np.isfinite(y)):
+            continue
+        dydt = np.empty(y.size)
+        forcing(float(t), p, harm, f, True)
+        rhs(code, y, p, f, modes, np.int64(0), dydt, work, True)
+        out[i, 0:3] = f[0:3] + (work[W_WAVE:W_WAVE + 3] if nl else 0.0)
+        if system == TENSEGRITY:
+            out[i, 5] = work[14]
+            out[i, 6] = work[15]
+            out[i, 8] = work[18]
+        else:
+            out[i, 8] = 0.0
+        out[i, 7] = work[17]
+        out[i, 9:12] = -stiff @ (y[0:3] - p[QR:QR + 3]) + (work[W_CONS:W_CONS + 3] if p[HSNL] != 0.0 else 0.0)
+        nonlinear.box_forces(y[0] - p[QR], y[1] - p[QR + 1], math.cos(y[2]), math.sin(y[2]), p[BOXC] - half, p[BOXC] + half, -p[BOXD], p[BOXH] - p[BOXD],
+                             p[BOXB], p[RHO], p[GRAV], f, int(p[NSUBL]), int(p[NSUBH]), False, True, sc, 0)
+        out[i, 3] = sc[10]
+        out[i, 4] = stored_energy(code, y, p, work)
+    return out

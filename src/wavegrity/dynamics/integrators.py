@@ -43,16 +43,20 @@ import numba
 import numpy as np
 from numba import prange
 
+from ..hydro import nonlinear
 from . import equations as eq
-from .equations import N_ENERGY, N_HARM, N_WORK
+from .equations import N_ENERGY, N_FORCE, N_HARM, N_WORK
 
 __all__ = ["integrate_batch", "reference_solution", "plain_rhs", "cache_stats", "FAIL_NONFINITE", "FAIL_LIMITS", "N_PERIOD_STATS", "PERIOD_STATS", "PEAKS"]
 
 FAIL_NONFINITE = 1
 FAIL_LIMITS = 2
 
-#: The modules whose compiled functions make up the kernel.
-KERNEL_MODULES = ("integrators", "equations", "tensegrity")
+#: The modules whose compiled functions make up the kernel (in this package; "nonlinear" is
+#: wavegrity.hydro.nonlinear, see :data:`KERNEL_SOURCES`).
+KERNEL_MODULES = ("integrators", "equations", "tensegrity", "nonlinear")
+#: Their source files, relative to this package.
+KERNEL_SOURCES = {"integrators": "integrators.py", "equations": "equations.py", "tensegrity": "tensegrity.py", "nonlinear": "../hydro/nonlinear.py"}
 
 
 def _cache_dirs() -> list[Path]:
@@ -68,12 +72,14 @@ def invalidate_stale_cache() -> bool:
     """Drop numba's cached kernel when any of its source files changed; return True if dropped.
 
     numba keys a cached function by its own file only, so a kernel compiled from an
-    older :mod:`.equations` or :mod:`.tensegrity` would otherwise be loaded after an edit
-    of those files (an editable install, a patched copy). A digest of the three sources
-    is kept beside the cache; when it differs, their cache files are removed first.
+    older :mod:`.equations`, :mod:`.tensegrity` or :mod:`wavegrity.hydro.nonlinear` would
+    otherwise be loaded after an edit of those files (an editable install, a patched copy).
+    A digest of the kernel sources is kept beside the cache; when it differs, the cache
+    files of this package's kernel modules are removed first (the callers: numba itself
+    recompiles a changed module's own functions).
     """
     here = Path(__file__).resolve().parent
-    digest = hashlib.sha256(b"".join((here / f"{m}.py").read_bytes() for m in KERNEL_MODULES)).hexdigest()
+    digest = hashlib.sha256(b"".join((here / KERNEL_SOURCES[m]).read_bytes() for m in KERNEL_MODULES)).hexdigest()
     dropped = False
     for d in _cache_dirs():
         stamp = d / "wavegrity-kernel.sha256"
@@ -95,13 +101,19 @@ invalidate_stale_cache()
 
 #: Per-period statistics the kernel records: peak-to-peak of x, z, θ and of the two
 #: generator strokes (heave: the PTO's), max |z − η|, max tie tensions, max end-stop
-#: force, time in end-stop contact.
-PERIOD_STATS = ("range_x", "range_z", "range_theta", "range_stroke_2", "range_stroke_5", "max_relative_heave", "max_tension_a", "max_tension_b", "max_end_stop_force", "end_stop_contact_time")
+#: force, time in end-stop contact, and (large-motion models only, else NaN) the smallest
+#: and largest submerged volume.
+PERIOD_STATS = ("range_x", "range_z", "range_theta", "range_stroke_2", "range_stroke_5", "max_relative_heave", "max_tension_a", "max_tension_b", "max_end_stop_force", "end_stop_contact_time", "min_submerged_volume", "max_submerged_volume")
 N_PERIOD_STATS = len(PERIOD_STATS)
 #: Whole-run peaks: max tensions, first time each tie exceeded its breaking load, max end-stop
-#: force, contact time, number of impacts, first time the float left the water.
-PEAKS = ("max_tension_a", "max_tension_b", "break_time_a", "break_time_b", "max_end_stop_force", "end_stop_contact_time", "end_stop_impacts", "emergence_time")
+#: force, contact time, number of impacts, first time the float left the water (its bottom at the
+#: reference point above the wave), the tensions at the break times, and (large-motion models)
+#: the extreme submerged volumes and the first times of full emergence (V = 0) and submersion (V = L B Z).
+PEAKS = ("max_tension_a", "max_tension_b", "break_time_a", "break_time_b", "max_end_stop_force", "end_stop_contact_time", "end_stop_impacts", "emergence_time",
+         "break_tension_a", "break_tension_b", "min_submerged_volume", "max_submerged_volume", "full_emergence_time", "full_submersion_time")
 N_PEAKS = len(PEAKS)
+#: PEAKS that start as NaN (times and tensions at events that may never happen).
+_NAN_PEAKS = ("break_time_a", "break_time_b", "emergence_time", "break_tension_a", "break_tension_b", "full_emergence_time", "full_submersion_time")
 
 
 @numba.njit(cache=True)
@@ -115,6 +127,33 @@ def _monitor(system, t, y, p, work, f, sl, ps, pk, in_contact, dt, draft):
         ps[5] = rel
     if rel > draft and math.isnan(pk[7]) and y[1] - p[eq.QR + 1] - f[3] > draft:
         pk[7] = t
+    fs = max(abs(work[17]), abs(work[18]))
+    if fs > ps[8]:
+        ps[8] = fs
+    if fs > pk[4]:
+        pk[4] = fs
+    if fs > 0.0:
+        ps[9] += dt
+        pk[5] += dt
+        if in_contact[0] == 0:
+            pk[6] += 1.0
+        in_contact[0] = 1
+    else:
+        in_contact[0] = 0
+    if p[eq.HSNL] != 0.0 or p[eq.FKNL] != 0.0:
+        v = work[eq.W_VOL]
+        if v < ps[10]:
+            ps[10] = v
+        if v > ps[11]:
+            ps[11] = v
+        if v < pk[10]:
+            pk[10] = v
+        if v > pk[11]:
+            pk[11] = v
+        if v <= 0.0 and math.isnan(pk[12]):
+            pk[12] = t
+        if v >= (1.0 - 1e-12) * p[eq.BOXL] * p[eq.BOXB] * p[eq.BOXH] and math.isnan(pk[13]):
+            pk[13] = t
     if system == eq.TENSEGRITY:
         ta = work[14]
         tb = work[15]
@@ -128,21 +167,10 @@ def _monitor(system, t, y, p, work, f, sl, ps, pk, in_contact, dt, draft):
             pk[1] = tb
         if ta > p[eq.tensegrity.TBA] and math.isnan(pk[2]):
             pk[2] = t
+            pk[8] = ta
         if tb > p[eq.tensegrity.TBB] and math.isnan(pk[3]):
             pk[3] = t
-        fs = max(abs(work[17]), abs(work[18]))
-        if fs > ps[8]:
-            ps[8] = fs
-        if fs > pk[4]:
-            pk[4] = fs
-        if fs > 0.0:
-            ps[9] += dt
-            pk[5] += dt
-            if in_contact[0] == 0:
-                pk[6] += 1.0
-            in_contact[0] = 1
-        else:
-            in_contact[0] = 0
+            pk[9] = tb
         if work[8] < p[eq.tensegrity.LA0] and math.isnan(sl[0]):
             sl[0] = t
         if work[9] < p[eq.tensegrity.LB0] and math.isnan(sl[1]):
@@ -193,19 +221,23 @@ def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, n_steps_al
         k3 = np.empty(n_state)
         k4 = np.empty(n_state)
         tmp = np.empty(n_state)
-        work = np.zeros(N_WORK)
-        fa = np.zeros(4)
-        fm = np.zeros(4)
-        fb = np.zeros(4)
+        nl = p[eq.HSNL] != 0.0 or p[eq.FKNL] != 0.0
+        n_comp = hb.shape[0]
+        work = np.zeros(N_WORK + (nonlinear.scratch_size(n_comp) if nl else 0))
+        fa = np.zeros(N_FORCE + 4 * n_comp)
+        fm = np.zeros(N_FORCE + 4 * n_comp)
+        fb = np.zeros(N_FORCE + 4 * n_comp)
         lo = np.empty(5)
         hi = np.empty(5)
         obs = np.empty(5)
         ps = np.zeros(N_PERIOD_STATS)
+        ps[10] = np.inf
+        ps[11] = -np.inf
         in_contact = np.zeros(1, np.int64)
         sl = slack[b]
         pk = peaks[b]
-        eq.forcing(0.0, p, hb, fa)
-        eq.rhs(system, y, p, fa, mb, n_modes, k1, work)
+        eq.forcing(0.0, p, hb, fa, nl)
+        eq.rhs(system, y, p, fa, mb, n_modes, k1, work, True)
         obs[0] = y[0]
         obs[1] = y[1]
         obs[2] = y[2]
@@ -233,10 +265,10 @@ def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, n_steps_al
             hi[3] = max(hi[3], obs[3])
             lo[4] = min(lo[4], obs[4])
             hi[4] = max(hi[4], obs[4])
-            eq.forcing((2 * step + 1) * 0.5 * dt, p, hb, fm)
-            eq.forcing((2 * step + 2) * 0.5 * dt, p, hb, fb)
+            eq.forcing((2 * step + 1) * 0.5 * dt, p, hb, fm, nl)
+            eq.forcing((2 * step + 2) * 0.5 * dt, p, hb, fb, nl)
             _rk4_step(system, t, dt, y, p, fa, fm, fb, mb, n_modes, k1, k2, k3, k4, tmp, work)
-            for i in range(4):
+            for i in range(fa.shape[0]):
                 fa[i] = fb[i]
             done = step + 1
             for i in range(3):
@@ -248,9 +280,13 @@ def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, n_steps_al
                 k = done // spp
                 for i in range(5):
                     pstats[b, k - 1, i] = hi[i] - lo[i]
-                for i in range(5, N_PERIOD_STATS):
+                for i in range(5, 10):
                     pstats[b, k - 1, i] = ps[i]
                     ps[i] = 0.0
+                pstats[b, k - 1, 10] = ps[10] if math.isfinite(ps[10]) else np.nan
+                pstats[b, k - 1, 11] = ps[11] if math.isfinite(ps[11]) else np.nan
+                ps[10] = np.inf
+                ps[11] = -np.inf
                 for i in range(3):
                     lo[i] = y[i]
                     hi[i] = y[i]
@@ -259,7 +295,7 @@ def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, n_steps_al
                 for i in range(N_ENERGY):
                     boundaries[b, k, i] = y[ne + i]
         if fail_step[b] < 0:
-            eq.rhs(system, y, p, fa, mb, n_modes, k1, work)
+            eq.rhs(system, y, p, fa, mb, n_modes, k1, work, True)
             code = _monitor(system, n_steps * dt, y, p, work, fa, sl, ps, pk, in_contact, dt, draft)
             if code != 0:
                 fail_step[b] = n_steps
@@ -287,8 +323,9 @@ def integrate_batch(system: str, y0, params, harmonics, modes, dt, n_steps, stri
         Initial states: q, q̇, 2 per radiation mode, then five zeroed energy integrals [J].
     params : ndarray (batch, N_PARAMS)
         Parameter vectors laid out as :data:`.equations.PARAMS`.
-    harmonics : ndarray (batch, n_components, 9)
-        Excitation and elevation components (ω [rad/s], a, b per dof [N, N·m], a, b of η [m]).
+    harmonics : ndarray (batch, n_components, N_HARM)
+        Excitation and elevation components (ω [rad/s], a, b per dof [N, N·m], a, b of η [m],
+        wavenumber k [rad/m], e^{−2kh}).
     modes : ndarray (batch, n_modes, 6)
         Radiation modes (Re λ, Im λ [1/s], Re r, Im r, influenced dof, radiating dof); n_modes may be 0.
     dt : float or ndarray (batch,)
@@ -346,10 +383,15 @@ def integrate_batch(system: str, y0, params, harmonics, modes, dt, n_steps, stri
     pstats = np.full((n_batch, n_periods, N_PERIOD_STATS), np.nan)
     slack = np.full((n_batch, 2), np.nan)
     peaks = np.zeros((n_batch, N_PEAKS))
-    peaks[:, [2, 3, 7]] = np.nan
+    peaks[:, [PEAKS.index(k) for k in _NAN_PEAKS]] = np.nan
+    peaks[:, PEAKS.index("min_submerged_volume")] = np.inf
+    peaks[:, PEAKS.index("max_submerged_volume")] = -np.inf
     fail_step = np.full(n_batch, -1, dtype=np.int64)
     fail_code = np.zeros(n_batch, dtype=np.int64)
     _integrate(np.int64(eq.SYSTEMS[system]), y0, params, harmonics, modes, np.int64(n_modes), drafts, dts, steps, np.int64(stride), spps, traj, boundaries, pstats, slack, peaks, fail_step, fail_code)
+    for name in ("min_submerged_volume", "max_submerged_volume"):
+        col = peaks[:, PEAKS.index(name)]
+        col[~np.isfinite(col)] = np.nan
     return {"traj": traj, "boundaries": boundaries, "period_stats": pstats, "peaks": peaks, "slack": slack, "fail_step": fail_step, "fail_code": fail_code}
 
 
@@ -360,13 +402,14 @@ def plain_rhs(system: str, params, harmonics, modes):
     h = np.ascontiguousarray(harmonics, dtype=float)
     m = np.ascontiguousarray(modes, dtype=float).reshape(-1, 6)
     nm = np.int64(m.shape[0])
-    work = np.zeros(N_WORK)
-    f = np.zeros(4)
+    work = np.zeros(N_WORK + nonlinear.scratch_size(h.shape[0]))
+    f = np.zeros(N_FORCE + 4 * h.shape[0])
+    nl = bool(p[eq.HSNL] != 0.0 or p[eq.FKNL] != 0.0)
 
     def fun(t, y):
         out = np.empty(y.shape[0])
-        eq.forcing(float(t), p, h, f)
-        eq.rhs(code, np.ascontiguousarray(y, float), p, f, m, nm, out, work)
+        eq.forcing(float(t), p, h, f, nl)
+        eq.rhs(code, np.ascontiguousarray(y, float), p, f, m, nm, out, work, True)
         return out
 
     return fun

@@ -18,6 +18,15 @@ Two radiation treatments:
   convolution of K(t) with the velocity, through a fitted sum of modes
   (:mod:`wavegrity.hydro.radiation`); right for transients and irregular
   seas.
+
+Large motions (docs/large-motions.md): ``[hydro] hydrostatics = "nonlinear"``
+zeroes the hydrostatic stiffness (mooring lines stay) and sets the box, its
+centre of gravity and mass for the body-exact hydrostatics and the weight;
+``froude_krylov = "nonlinear"`` leaves only the diffraction force in the
+excitation components (BEM: the dataset's ``diffraction_force``; thesis:
+its excitation minus the box's linear Froude–Krylov force,
+:func:`wavegrity.hydro.nonlinear.linear_froude_krylov`). Generator (or heave)
+end stops and tie breaking loads come from ``[pto]`` and ``[ties]``.
 """
 
 from __future__ import annotations
@@ -33,6 +42,7 @@ from ..cases import Case
 from ..errors import InputError, SolutionError
 from ..hydro import RectangularFloat, float_coefficients
 from ..hydro.dataset import ModelMatrices, coefficients_at, model_matrices, thesis_dataset, THESIS_SIGN
+from ..hydro.nonlinear import linear_froude_krylov, subdivisions
 from ..hydro.rectangular_float import drag_damping_coefficient, linearised_viscous_damping
 from ..mechanism import XFrame, reverse_position
 from ..waves import RegularWave
@@ -412,23 +422,59 @@ def _apply_overrides(mm: ModelMatrices, c: dict, over: tuple, wave) -> ModelMatr
     return ModelMatrices(mm.omega, m, a, mm.added_mass_inf, b, k, x)
 
 
-def _excitation_components(case: Case, ds, mm: ModelMatrices, wave, sea) -> np.ndarray:
-    """Rows (ω, a, b per dof, a, b of η) with F_i(t) = Σ a cos ωt + b sin ωt (model coordinates)."""
+def _wavenumbers(case: Case, om) -> np.ndarray:
+    from ..waves.dispersion import wavenumber
+
+    w = case["wave"]
+    return np.atleast_1d(np.asarray(wavenumber(np.asarray(om, float), w["depth"], w["g"]), float))
+
+
+def _diffraction(case: Case, ds, om, x_model) -> np.ndarray:
+    """The diffraction part of the excitation (n, 3) per metre of amplitude in model coordinates:
+    the BEM dataset's ``diffraction_force`` (or excitation − Froude_Krylov_force); for the thesis
+    model (``ds`` None) its excitation ``x_model`` minus the box's linear Froude–Krylov force."""
+    om = np.atleast_1d(np.asarray(om, float))
+    if ds is None:
+        fl, w = case["float"], case["wave"]
+        fk = linear_froude_krylov(_wavenumbers(case, om), w["depth"], fl["length"], fl["beam"], fl["draft"], _center_x(case), w["rho"], w["g"])
+        return np.asarray(x_model, complex).reshape(om.size, 3) - fk
+    from ..hydro.dataset import _interp_omega
+
+    model = ds.attrs.get("model", "?")
+    if "diffraction_force" in ds:
+        d = np.stack([_interp_omega(ds, "diffraction_force", float(x), model)[0] for x in om])
+    elif "Froude_Krylov_force" in ds:
+        d = np.stack([_interp_omega(ds, "excitation_force", float(x), model)[0] - _interp_omega(ds, "Froude_Krylov_force", float(x), model)[0] for x in om])
+    else:
+        raise InputError("hydro.froude_krylov = 'nonlinear' needs the dataset's diffraction_force (or Froude_Krylov_force); "
+                         f"the {model} dataset has neither")
+    return d * THESIS_SIGN
+
+
+def _excitation_components(case: Case, ds, mm: ModelMatrices, wave, sea, nonlinear_fk: bool = False) -> np.ndarray:
+    """Rows (ω, a, b per dof, a, b of η, k, e^{−2kh}) with F_i(t) = Σ a cos ωt + b sin ωt (model
+    coordinates): the excitation, or with ``nonlinear_fk`` its diffraction part only."""
+    depth = case["wave"]["depth"]
     if sea is None:
         amp = 0.5 * wave.height
-        f = mm.excitation * amp
-        return np.array([[wave.angular_frequency, f[0].real, f[0].imag, f[1].real, f[1].imag, f[2].real, f[2].imag, amp, 0.0]])
-    comps = sea.components
-    keep = comps.amplitude > 0
-    om = comps.omega[keep]
-    cpx = comps.amplitude[keep] * np.exp(-1j * comps.phase[keep])  # η = Σ Re(c e^{−iωt}) = Σ a cos(ωt + φ)
-    if ds is None:  # the thesis's formulas at every component's frequency (2-63, 2-65)
-        w, fl = case["wave"], case["float"]
-        body = RectangularFloat(fl["length"], fl["beam"], fl["height"], fl["draft"])
-        tds = thesis_dataset(fl["length"], fl["beam"], fl["height"], fl["draft"], om, w["depth"], fl["km"] if fl["km"] is not None else body.km(), fl["ki"] if fl["ki"] is not None else body.ki(), w["rho"], w["g"])
-        x = tds.excitation_force.values[:, 0, :] * THESIS_SIGN
+        om = np.array([wave.angular_frequency])
+        x = mm.excitation.reshape(1, 3)
+        cpx = np.array([amp], complex)
     else:
-        x = coefficients_at(ds, om)["excitation_force"] * THESIS_SIGN
+        comps = sea.components
+        keep = comps.amplitude > 0
+        om = comps.omega[keep]
+        cpx = comps.amplitude[keep] * np.exp(-1j * comps.phase[keep])  # η = Σ Re(c e^{−iωt}) = Σ a cos(ωt + φ)
+        if ds is None:  # the thesis's formulas at every component's frequency (2-63, 2-65)
+            w, fl = case["wave"], case["float"]
+            body = RectangularFloat(fl["length"], fl["beam"], fl["height"], fl["draft"])
+            tds = thesis_dataset(fl["length"], fl["beam"], fl["height"], fl["draft"], om, w["depth"], fl["km"] if fl["km"] is not None else body.km(), fl["ki"] if fl["ki"] is not None else body.ki(), w["rho"], w["g"])
+            x = tds.excitation_force.values[:, 0, :] * THESIS_SIGN
+        else:
+            x = coefficients_at(ds, om)["excitation_force"] * THESIS_SIGN
+    if nonlinear_fk:
+        x = _diffraction(case, ds, om, x) if (ds is None or sea is not None) else _diffraction(case, _with_frequency(case, ds, float(om[0])), om, x)
+    k = _wavenumbers(case, om)
     f = x * cpx[:, None]
     rows = np.empty((om.size, eq.N_HARM))
     rows[:, 0] = om
@@ -437,7 +483,41 @@ def _excitation_components(case: Case, ds, mm: ModelMatrices, wave, sea) -> np.n
         rows[:, 2 + 2 * i] = f[:, i].imag
     rows[:, 7] = cpx.real
     rows[:, 8] = cpx.imag
+    rows[:, 9] = k
+    rows[:, 10] = np.exp(-2.0 * k * depth)
     return rows
+
+
+def _large_motion_block(case: Case, mm: ModelMatrices, harmonics: np.ndarray) -> dict:
+    """The HYDRO_PARAMS entries of the parameter vector (:mod:`.equations`)."""
+    h, fl, w = case["hydro"], case["float"], case["wave"]
+    k_max = float(np.max(harmonics[:, 9])) if harmonics.size else 0.0
+    cx = _center_x(case)
+    pto = case["pto"]
+    return {
+        "hydrostatics_nonlinear": 1.0 if h["hydrostatics"] == "nonlinear" else 0.0,
+        "froude_krylov_nonlinear": 1.0 if h["froude_krylov"] == "nonlinear" else 0.0,
+        "box_length": fl["length"], "box_beam": fl["beam"], "box_height": fl["height"], "box_draft": fl["draft"],
+        "box_center_x": cx, "cog_x": cx, "cog_z": h["cog_z"] if h["cog_z"] is not None else 0.5 * fl["height"] - fl["draft"],
+        "body_mass": float(mm.mass[1, 1]), "rho": w["rho"], "g": w["g"],
+        "subdivisions_length": subdivisions(fl["length"], k_max), "subdivisions_height": subdivisions(fl["height"], k_max),
+        "stroke_min_heave": pto["stroke_min"] if pto["stroke_min"] is not None else -np.inf,
+        "stroke_max_heave": pto["stroke_max"] if pto["stroke_max"] is not None else np.inf,
+    }
+
+
+def _end_stops(case: Case, neutral_2: float, neutral_5: float) -> dict:
+    """Generator end stops as absolute joint lengths [m] (the case gives them relative to the rest-pose lengths)."""
+    pto = case["pto"]
+
+    def lim(key, common, default, neutral):
+        v = pto[key] if pto[key] is not None else pto[common]
+        return neutral + v if v is not None else default
+
+    return {
+        "stroke_min_2": lim("stroke_min_2", "stroke_min", -np.inf, neutral_2), "stroke_max_2": lim("stroke_max_2", "stroke_max", np.inf, neutral_2),
+        "stroke_min_5": lim("stroke_min_5", "stroke_min", -np.inf, neutral_5), "stroke_max_5": lim("stroke_max_5", "stroke_max", np.inf, neutral_5),
+    }
 
 
 def system_parameters(case: Case) -> ModelParameters:
@@ -456,6 +536,8 @@ def system_parameters(case: Case) -> ModelParameters:
     b[0, 0] += c["viscous_damping_surge"]
     b[1, 1] += c["viscous_damping_heave"]
     k = mm.stiffness.copy()
+    if case["hydro"]["hydrostatics"] == "nonlinear":
+        k[:] = 0.0  # replaced by the body-exact hydrostatics and the weight (equations, (2))
     if system == "heave":
         m = case["mooring"]
         k[1, 1] += m["lines"] * m["stiffness"]  # (2-53)
@@ -479,6 +561,11 @@ def system_parameters(case: Case) -> ModelParameters:
     v[eq.DRAG:eq.DRAG + 3] = (c["drag_surge"], c["drag_heave"], 0.0)
     v[eq.RAMP] = case["wave"]["ramp"]
     pto = case["pto"]
+    harmonics = _excitation_components(case, ds, mm, wave, sea, case["hydro"]["froude_krylov"] == "nonlinear")
+    for name, val in _large_motion_block(case, mm, harmonics).items():
+        v[eq.IDX[name]] = val
+    v[eq.IDX["end_stop_stiffness"]] = pto["end_stop_stiffness"] or 0.0
+    v[eq.IDX["end_stop_damping"]] = pto["end_stop_damping"]
     if system == "heave":
         v[eq.HPTO] = pto["damping"]
         v[eq.HPTOK] = pto["stiffness"]
@@ -489,6 +576,7 @@ def system_parameters(case: Case) -> ModelParameters:
         neutral_2, neutral_5 = _rest_generator_lengths(length, mech["base_length"], lp, mech["base_depth"])
         pick = lambda key, both: pto[key] if pto[key] is not None else pto[both]  # noqa: E731
         ti = lambda key: ties[key] if ties[key] is not None else ties["stiffness"]  # noqa: E731
+        tb = lambda key: ties[key] if ties[key] is not None else (ties["breaking_tension"] if ties["breaking_tension"] is not None else np.inf)  # noqa: E731
         v[eq.QR:eq.QR + 3] = (0.5 * mech["base_length"], mech["base_depth"], 0.0)
         vals = {
             "platform_length": length, "base_length": mech["base_length"], "point_offset": lp,
@@ -496,13 +584,11 @@ def system_parameters(case: Case) -> ModelParameters:
             "pto_2": pick("damping_2", "damping"), "pto_5": pick("damping_5", "damping"),
             "pto_stiffness_2": pick("stiffness_2", "stiffness"), "pto_stiffness_5": pick("stiffness_5", "stiffness"),
             "neutral_2": neutral_2, "neutral_5": neutral_5,
-            "stroke_min_2": -np.inf, "stroke_max_2": np.inf, "stroke_min_5": -np.inf, "stroke_max_5": np.inf,
-            "end_stop_stiffness": 0.0, "end_stop_damping": 0.0,
-            "breaking_tension_a": np.inf, "breaking_tension_b": np.inf,
+            **_end_stops(case, neutral_2, neutral_5),
+            "breaking_tension_a": tb("breaking_tension_a"), "breaking_tension_b": tb("breaking_tension_b"),
         }
         for name, val in vals.items():
             v[eq.IDX[name]] = val
-    harmonics = _excitation_components(case, ds, mm, wave, sea)
     modes = np.zeros((0, 6))
     info = {}
     if memory:
@@ -532,13 +618,23 @@ def rest_pose(params: ModelParameters) -> np.ndarray:
 def static_equilibrium(params: ModelParameters) -> np.ndarray:
     """q where the conservative forces vanish without waves, by scipy's ``fsolve`` from the rest pose."""
     q0 = rest_pose(params)
-    if params.system != "tensegrity":
-        return q0
+    nonlinear_hs = params.vector[eq.HSNL] != 0.0
+    if params.system != "tensegrity" and not nonlinear_hs:
+        return q0  # the linear hydrostatics are about the rest pose, which is their equilibrium
     code = eq.SYSTEMS[params.system]
-    sol, info, ier, msg = fsolve(lambda q: -eq.conservative_forces(code, q, params.vector), q0, full_output=True, xtol=1e-13)
+    idx = list(ACTIVE[params.system])
+
+    def residual(qa):
+        q = q0.copy()
+        q[idx] = qa
+        return -eq.conservative_forces(code, q, params.vector)[idx]
+
+    sol, info, ier, msg = fsolve(residual, q0[idx], full_output=True, xtol=1e-13)
     if ier != 1:
         raise SolutionError(f"no static equilibrium found near the rest pose: {msg}")
-    return sol
+    q = q0.copy()
+    q[idx] = sol
+    return q
 
 
 def initial_state(params: ModelParameters, start: str = "rest") -> np.ndarray:

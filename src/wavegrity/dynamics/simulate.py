@@ -7,6 +7,14 @@ joint-space motion (generators 1S2, 4S5, their rates, tie lengths LA, LB;
 Figure 4-8). :func:`sweep` runs every combination of varied case keys in one
 batch on the same compiled integrator.
 
+Large motions (docs/large-motions.md): every run also reports the submerged
+volume under the incident wave (time series, and its extremes with the
+first times of full emergence and submersion when the hydrostatics or the
+Froude–Krylov force are body-exact), the tie tensions (time series, maxima,
+breaking time and tension against ``[ties] breaking_tension``), the end-stop
+forces (time series, peak, time in contact, impacts) and the energy lost in
+the end stops, apart from the absorbed power.
+
 A run that diverges raises :class:`SimulationError`; the part of the result
 already computed is in its ``partial`` attribute (the CLI writes it to
 ``--out``).
@@ -26,7 +34,8 @@ from ..errors import InputError, SolutionError
 from ..mechanism import XFrame, reverse_position, reverse_velocity
 from ..waves import wave_power
 from . import equations as eq
-from .integrators import FAIL_LIMITS, integrate_batch
+from . import tensegrity
+from .integrators import FAIL_LIMITS, PEAKS, PERIOD_STATS, integrate_batch
 from .model import ACTIVE, DOFS, ModelParameters, initial_state, system_parameters
 
 __all__ = ["SimulationError", "NotSettledWarning", "simulate", "sweep", "time_grid", "check_stability", "stable_time_step", "parse_vary"]
@@ -65,14 +74,16 @@ def time_grid(period: float, time_step: float, duration: float) -> tuple[float, 
     return dt, spp, max(1, math.ceil(duration / dt - 1e-9))
 
 
-def linear_rates(params: ModelParameters, y0: np.ndarray) -> np.ndarray:
+def linear_rates(params: ModelParameters, y0: np.ndarray, vector: np.ndarray | None = None) -> np.ndarray:
     """Eigenvalues [1/s] of the equations of motion linearised at ``y0`` without waves
-    (numerical Jacobian of the compiled right-hand side; radiation modes included)."""
+    (numerical Jacobian of the compiled right-hand side; radiation modes included);
+    ``vector`` replaces the parameter vector (default ``params.vector``)."""
     code = np.int64(eq.SYSTEMS[params.system])
+    p = params.vector if vector is None else np.asarray(vector, float)
     n = params.n_state - eq.N_ENERGY
     active = list(ACTIVE[params.system])
     idx = active + [3 + i for i in active] + list(range(6, n))
-    f0 = np.zeros(4)
+    f0 = np.zeros(eq.N_FORCE)
     work = np.zeros(eq.N_WORK)
     modes = np.ascontiguousarray(params.modes, float).reshape(-1, 6)
     nm = np.int64(modes.shape[0])
@@ -86,23 +97,50 @@ def linear_rates(params: ModelParameters, y0: np.ndarray) -> np.ndarray:
         ym[j] -= h
         dp = np.empty(y0.size)
         dm = np.empty(y0.size)
-        eq.rhs(code, yp, params.vector, f0, modes, nm, dp, work)
-        eq.rhs(code, ym, params.vector, f0, modes, nm, dm, work)
+        eq.rhs(code, yp, p, f0, modes, nm, dp, work, True)
+        eq.rhs(code, ym, p, f0, modes, nm, dm, work, True)
         jac[:, c] = (dp[idx] - dm[idx]) / (2 * h)
     return np.linalg.eigvals(jac)
+
+
+def _engaged_end_stops(params: ModelParameters) -> np.ndarray | None:
+    """The parameter vector with the end stops' stiffness and damping added to the PTO springs and
+    dampers (both stops engaged), for the step-size check; None without end stops."""
+    v = params.vector.copy()
+    k, c = v[tensegrity.KSTOP], v[tensegrity.CSTOP]
+    if not k > 0:
+        return None
+    if params.system == "heave":
+        v[eq.HPTOK] += k
+        v[eq.HPTO] += c
+    elif params.system == "tensegrity":
+        for name in ("pto_stiffness_2", "pto_stiffness_5"):
+            v[eq.IDX[name]] += k
+        for name in ("pto_2", "pto_5"):
+            v[eq.IDX[name]] += c
+    return v
 
 
 def check_stability(params: ModelParameters, y0: np.ndarray, dt: float) -> float:
     """Raise InputError when dt is too large for RK4; return the highest rate ω_max [rad/s].
 
     The rate is the largest |eigenvalue| of the linearised equations at ``y0`` (stiffness,
-    damping, PTO through the Jacobian, radiation modes), or the highest excitation frequency.
+    damping, PTO through the Jacobian, radiation modes, and the end stops as if engaged),
+    or the highest excitation frequency.
     """
     lam = linear_rates(params, np.asarray(y0, float))
     rate = max(float(np.abs(lam).max()) if lam.size else 0.0, float(params.harmonics[:, 0].max()))
+    why = ""
+    engaged = _engaged_end_stops(params)
+    if engaged is not None:
+        lam_s = linear_rates(params, np.asarray(y0, float), engaged)
+        rate_s = float(np.abs(lam_s).max()) if lam_s.size else 0.0
+        if rate_s > rate:
+            rate = rate_s
+            why = f" (the end stops, pto.end_stop_stiffness = {params.vector[tensegrity.KSTOP]:g} N/m, when engaged)"
     if rate * dt > MAX_OMEGA_DT:
         raise InputError(
-            f"simulation.time_step too large for stability: dt = {dt:.4g} s with a highest rate of {rate:.4g} rad/s "
+            f"simulation.time_step too large for stability: dt = {dt:.4g} s with a highest rate of {rate:.4g} rad/s{why} "
             f"needs dt <= {MAX_OMEGA_DT / rate:.4g} s"
         )
     return rate
@@ -274,18 +312,20 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
     ok = per_period[np.isfinite(per_period)]
     mean_power = float(ok[-1]) if ok.size else float("nan")
     settled = _settled(per_period, ranges, sim["settle_periods"], sim["settle_tolerance"])
-    stored = np.full(time.shape, np.nan)
     code = np.int64(eq.SYSTEMS[system])
-    work = np.zeros(eq.N_WORK)
-    for i in np.flatnonzero(valid):
-        stored[i] = eq.stored_energy(code, traj[i], params.vector, work)
+    ser = eq.series(int(code), time, traj, params.vector, params.harmonics)
+    stored = ser[:, eq.SERIES.index("stored_energy")]
+    large = bool(n["hydrostatics_nonlinear"] or n["froude_krylov_nonlinear"])
+    if large:  # the wave forces as the work integral counts them: F_D + F_FK + (F_hs − F⁰)
+        forces = ser[:, 0:3][:, active]
+        power = np.sum(forces * v, axis=1)
     e = traj[:, -eq.N_ENERGY:]
     balance = e[:, 0] - e[:, 1] - e[:, 2] - e[:, 3] - e[:, 4] - (stored - stored[0])
     dof_units = ["m"] * n_dof if system == "heave" else ["m", "m", "rad"]
     data = {
         "position": (("time", "dof"), q, _attrs("m or rad", "generalized coordinates q (surge xm, heave zm [m]; pitch θ [rad])" if system == "tensegrity" else "heave displacement z", dof_units=" ".join(dof_units))),
         "velocity": (("time", "dof"), v, _attrs("m/s or rad/s", "generalized velocities")),
-        "wave_force": (("time", "dof"), forces, _attrs("N or N*m", "wave-induced force and moment Q(t) (2-62, 2-64)")),
+        "wave_force": (("time", "dof"), forces, _attrs("N or N*m", "wave-induced force and moment Q(t) (2-62, 2-64)" if not large else "wave forces: diffraction + body-exact Froude-Krylov + the wave's part of the body-exact hydrostatics (docs/large-motions.md)")),
         "power": (("time",), power, _attrs("W", "instantaneous power of the wave forces P(t) = Q·q̇ (4-1)")),
         "work": (("time",), e[:, 0], _attrs("J", "work done by the wave forces since t = 0")),
         "dissipated": (("time",), e[:, 1], _attrs("J", "energy dissipated by the constant linear damping (viscous, and radiation without memory) and the quadratic drag since t = 0")),
@@ -313,6 +353,7 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
     data["mean_absorbed_power"] = ((), absorbed_last, _attrs("W", "mean power absorbed by the PTO over the last full wave period"))
     data["electrical_power"] = ((), eff * absorbed_last, _attrs("W", f"mean electrical power, efficiency {eff:g}"))
     data["relative_heave_amplitude"] = ((), float(np.nanmax(np.abs(data["relative_heave"][1][last]))) if last.any() else float("nan"), _attrs("m", "max |z − η| over the last full wave period"))
+    data.update(_large_motion_variables(params, out, ser, b, period, large))
     if system == "heave":
         data["generator_power"] = (("time",), n["pto_heave"] * v[:, 0] ** 2, _attrs("W", "instantaneous mechanical power of the PTO b_pz ż²"))
         data["stroke"] = ((), float(np.ptp(q[last, 0])) if last.any() else float("nan"), _attrs("m", "peak-to-peak PTO stroke over the last full wave period"))
@@ -339,6 +380,7 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
     coords = {
         "time": ("time", time, _attrs("s", "time")),
         "dof": ("dof", list(dofs)),
+        "dof3": ("dof3", ["x", "z", "theta"]),
         "period_index": ("period_index", np.arange(per_period.size), _attrs("1", "index of the wave period from t = 0")),
     }
     attrs = {
@@ -352,7 +394,17 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
         "radiation": "Cummins convolution through fitted modes" if params.memory else "constant coefficients at the wave frequency",
         "wave_period": period,
         "overridden_coefficients": ", ".join(params.overridden) or "none",
+        "hydrostatics": "body-exact" if n["hydrostatics_nonlinear"] else "linear",
+        "froude_krylov": "body-exact (the excitation keeps its diffraction part)" if n["froude_krylov_nonlinear"] else "linear",
     }
+    if system == "tensegrity":
+        coords["generator"] = ("generator", ["1S2", "4S5"])
+    if n["end_stop_stiffness"] > 0:
+        attrs["end_stop_stiffness"] = n["end_stop_stiffness"]
+        attrs["end_stop_damping"] = n["end_stop_damping"]
+        lims = ("stroke_min_2", "stroke_max_2", "stroke_min_5", "stroke_max_5") if system == "tensegrity" else ("stroke_min_heave", "stroke_max_heave")
+        for key in lims:
+            attrs[f"end_stop_{key}"] = n[key]
     for key, val in params.coefficients.items():
         attrs[f"coefficient_{key}"] = float(val)
     for key, val in params.radiation.items():
@@ -380,6 +432,71 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
             note="frequency-dependent coefficients (radiation damping, linearised viscous damping) evaluated at T_p and H = H_m0/√2",
         )
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+#: The run's peaks (:data:`.integrators.PEAKS`) that sweeps and batches report, with units and meaning.
+PEAK_VARIABLES = {
+    "max_tension_a": ("N", "maximum tension of tie A over the run"),
+    "max_tension_b": ("N", "maximum tension of tie B over the run"),
+    "break_time_a": ("s", "first time tie A exceeded its breaking tension (NaN: never)"),
+    "break_time_b": ("s", "first time tie B exceeded its breaking tension (NaN: never)"),
+    "break_tension_a": ("N", "tension of tie A when it first exceeded its breaking tension (NaN: never)"),
+    "break_tension_b": ("N", "tension of tie B when it first exceeded its breaking tension (NaN: never)"),
+    "max_end_stop_force": ("N", "peak end-stop force over the run"),
+    "end_stop_contact_time": ("s", "total time in contact with an end stop"),
+    "end_stop_impacts": ("1", "number of contacts with an end stop"),
+    "emergence_time": ("s", "first time the float's bottom at its reference point rose above the wave surface (NaN: never)"),
+    "full_emergence_time": ("s", "first time the submerged volume reached 0 (body-exact models; NaN: never or linear)"),
+    "full_submersion_time": ("s", "first time the float was entirely under the wave surface (body-exact models; NaN: never or linear)"),
+    "min_submerged_volume": ("m^3", "smallest submerged volume over the run (body-exact models; NaN for linear ones)"),
+    "max_submerged_volume": ("m^3", "largest submerged volume over the run (body-exact models; NaN for linear ones)"),
+}
+_TENSEGRITY_ONLY = ("max_tension_a", "max_tension_b", "break_time_a", "break_time_b", "break_tension_a", "break_tension_b")
+
+
+def peak_variables(out: dict, system: str, dims: tuple, shape: tuple) -> dict:
+    """Dataset variables (on ``dims`` of ``shape``) of the kernel's whole-run peaks for a batch."""
+    d = {}
+    for name, (units, long_name) in PEAK_VARIABLES.items():
+        if name in _TENSEGRITY_ONLY and system != "tensegrity":
+            continue
+        d[name] = (dims, out["peaks"][:, PEAKS.index(name)].reshape(shape), _attrs(units, long_name))
+    return d
+
+
+def _peak(out: dict, name: str, b: int = 0) -> float:
+    return float(out["peaks"][b, PEAKS.index(name)])
+
+
+def _large_motion_variables(params: ModelParameters, out: dict, ser: np.ndarray, b: np.ndarray, period: float, large: bool) -> dict:
+    """Dataset variables of the submerged volume, tie tensions and limits, end stops (docs/large-motions.md)."""
+    n = params.named()
+    system = params.system
+    vol_total = n["box_length"] * n["box_beam"] * n["box_height"]
+    d = {
+        "submerged_volume": (("time",), ser[:, eq.SERIES.index("submerged_volume")], _attrs("m^3", "volume of the float below the incident wave surface (body-exact geometry, for every model)", total_volume=vol_total)),
+        "hydrostatic_restoring": (("time", "dof3"), ser[:, 9:12], _attrs("N or N*m", "restoring force of the hydrostatics and weight in (x, z, theta): linear -C(q - q_r), or still-water buoyancy + weight (body-exact)")),
+        "emergence_time": ((), _peak(out, "emergence_time"), _attrs("s", "first time the float's bottom at its reference point rose above the wave surface (NaN: never)")),
+        "full_emergence_time": ((), _peak(out, "full_emergence_time"), _attrs("s", "first time the submerged volume reached 0 (body-exact models only; NaN: never or linear)")),
+        "full_submersion_time": ((), _peak(out, "full_submersion_time"), _attrs("s", "first time the float was entirely under the wave surface (body-exact models only; NaN: never or linear)")),
+        "min_submerged_volume": ((), _peak(out, "min_submerged_volume"), _attrs("m^3", "smallest submerged volume over the run (body-exact models; NaN for linear ones, see submerged_volume)")),
+        "max_submerged_volume": ((), _peak(out, "max_submerged_volume"), _attrs("m^3", "largest submerged volume over the run (body-exact models; NaN for linear ones)")),
+        "end_stop_force": (("time", "generator") if system == "tensegrity" else ("time",), ser[:, 7:9] if system == "tensegrity" else ser[:, 7], _attrs("N", "end-stop force along each generator (1S2, 4S5)" if system == "tensegrity" else "end-stop force on the heave stroke (0: none or not in contact)")),
+        "max_end_stop_force": ((), _peak(out, "max_end_stop_force"), _attrs("N", "peak end-stop force over the run")),
+        "end_stop_contact_time": ((), _peak(out, "end_stop_contact_time"), _attrs("s", "total time in contact with an end stop (sampled at the time step)")),
+        "end_stop_impacts": ((), int(_peak(out, "end_stop_impacts")), _attrs("1", "number of contacts with an end stop")),
+        "mean_end_stop_loss": ((), float((b[np.isfinite(b[:, 4])][-1, 4] - b[np.isfinite(b[:, 4])][-2, 4]) / period) if np.isfinite(b[:, 4]).sum() > 1 else float("nan"), _attrs("W", "mean power lost in the end stops over the last full wave period (not part of the absorbed power)")),
+    }
+    if system == "tensegrity":
+        d["tension_a"] = (("time",), ser[:, 5], _attrs("N", "tension of tie A"))
+        d["tension_b"] = (("time",), ser[:, 6], _attrs("N", "tension of tie B"))
+        for side in ("a", "b"):
+            limit = n[f"breaking_tension_{side}"]
+            d[f"max_tension_{side}"] = ((), _peak(out, f"max_tension_{side}"), _attrs("N", f"maximum tension of tie {side.upper()} over the run (sampled at the time step)"))
+            d[f"break_time_{side}"] = ((), _peak(out, f"break_time_{side}"), _attrs("s", f"first time tie {side.upper()} exceeded its breaking tension {limit:g} N (NaN: never)"))
+            d[f"break_tension_{side}"] = ((), _peak(out, f"break_tension_{side}"), _attrs("N", f"tension of tie {side.upper()} when it first exceeded its breaking tension (NaN: never)"))
+            d[f"breaking_tension_{side}"] = ((), float(limit), _attrs("N", f"breaking tension of tie {side.upper()} (inf: none given)"))
+    return d
 
 
 def parse_vary(text: str) -> tuple[str, np.ndarray]:
@@ -453,6 +570,7 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
     if system == "tensegrity":
         data["slack_time_a"] = (dims, out["slack"][:, 0].reshape(shape), _attrs("s", "first slack time of tie A (NaN: never)"))
         data["slack_time_b"] = (dims, out["slack"][:, 1].reshape(shape), _attrs("s", "first slack time of tie B (NaN: never)"))
+    data.update(peak_variables(out, system, dims, shape))
     wp = [p[0].sea.energy_flux if irregular else float(wave_power(p[0].wave.height, p[0].wave.period, p[0].wave.depth, p[0].wave.rho, p[0].wave.g)) for p in prepared]
     data["wave_power"] = (dims, np.array(wp).reshape(shape), _attrs("W/m", "incident wave power per metre of crest (2-47)"))
     attrs = {"system": system, "case": case.source, "grid_order": "C order over " + ", ".join(keys)}

@@ -55,6 +55,8 @@ MECH_PARAMS = (
 MECH = 45
 (PL, BL, LP, KA, KB, LA0, LB0, C2, C5, K2, K5, S20, S50, S2LO, S2HI, S5LO, S5HI, KSTOP, CSTOP, TBA, TBB) = range(MECH, MECH + len(MECH_PARAMS))
 HM = 37  # rest_z of the full vector: the base depth hm [m]
+#: Where :func:`generalized_forces` leaves cos θ and sin θ for the large-motion hydrostatics.
+W_COS = 44
 
 
 @numba.njit(cache=True)
@@ -96,11 +98,15 @@ def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     elastic energy of ties, springs and end stops [J], [7] PTO power
     c2ṡ2² + c5ṡ5² [W], [8] L_A, [9] L_B, [10] 1S2, [11] 4S5 [m], [12] ṡ2,
     [13] ṡ5 [m/s], [14] tension A, [15] tension B [N], [16] power lost in the
-    end stops [W], [17] end-stop force of 1S2, [18] of 4S5 [N]. With
+    end stops [W], [17] end-stop force of 1S2, [18] of 4S5 [N], and (when ``out``
+    is that long) [44], [45] cos θ, sin θ. With
     ``full=False`` and no PTO, spring or end stop, [10:14] are not computed.
     """
     c = math.cos(q2)
     s = math.sin(q2)
+    if out.shape[0] > W_COS + 1:
+        out[W_COS] = c
+        out[W_COS + 1] = s
     L = p[PL]
     lp = p[LP]
     # Platform joints: P1 = p + Lpxz (cos θ, sin θ) (φ = θ + π), P2 = p − (L − Lpxz)(cos θ, sin θ).

@@ -1,4 +1,5 @@
-"""Figures of thesis ch. 4 from a run or a sweep: 4-3 to 4-9."""
+"""Figures of thesis ch. 4 from a run or a sweep: 4-3 to 4-9; and the large-motion figures
+(submerged volume, end-stop forces, tie tensions; docs/large-motions.md)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-__all__ = ["run_figures", "sweep_figures", "settling_figure"]
+__all__ = ["run_figures", "sweep_figures", "settling_figure", "large_motion_figures"]
 
 
 def _window(ds: xr.Dataset, t_max: float | None):
@@ -27,8 +28,18 @@ def run_figures(ds: xr.Dataset, t_max: float | None = 12.0) -> dict[str, Figure]
     """The thesis's figures of a single run, over [0, t_max] s as in the thesis (None: the whole run).
 
     Heave: 4-3 (force), 4-4 (motion, power). Tensegrity: 4-5 (forces), 4-6
-    (surge, heave, pitch), 4-7 (power), 4-8 (generators and ties).
+    (surge, heave, pitch), 4-7 (power), 4-8 (generators and ties). A run with the
+    large-motion model, end stops or a tie breaking load adds :func:`large_motion_figures`
+    (over the whole run).
     """
+    figs = _thesis_figures(ds, t_max)
+    large = any(str(ds.attrs.get(k, "linear")) != "linear" for k in ("hydrostatics", "froude_krylov"))
+    if large or "end_stop_stiffness" in ds.attrs or any(f"breaking_tension_{s}" in ds and np.isfinite(float(ds[f"breaking_tension_{s}"])) for s in "ab"):
+        figs.update(large_motion_figures(ds))
+    return figs
+
+
+def _thesis_figures(ds: xr.Dataset, t_max: float | None) -> dict[str, Figure]:
     w = _window(ds, t_max)
     t = w.time.values
     figs: dict[str, Figure] = {}
@@ -133,4 +144,63 @@ def sweep_figures(ds: xr.Dataset) -> dict[str, Figure]:
             sec = ax.secondary_yaxis("right", functions=(lambda p, w=ds.attrs["wave_power"]: 100 * p / w, lambda q, w=ds.attrs["wave_power"]: q * w / 100))
             sec.set_ylabel("$P_{ave}$ (% of wave power per metre)")
         figs[f"sweep_{key.replace('.', '_')}"] = f
+    return figs
+
+
+def large_motion_figures(ds: xr.Dataset, t_max: float | None = None) -> dict[str, Figure]:
+    """Time series of a run's large-motion quantities, over [0, t_max] s (None: the whole run).
+
+    ``submerged_volume``: the float's volume under the incident wave [m³] against its total
+    (every model; body-exact or not, the geometry says when the float leaves the water or
+    goes under); ``end_stop_force``: the end-stop force on each generator (heave: on the
+    stroke) [N] with the time in contact; ``tie_tensions`` (tensegrity): the tensions of ties A
+    and B [N] with their breaking loads and first break times.
+    """
+    w = _window(ds, t_max)
+    t = w.time.values
+    figs: dict[str, Figure] = {}
+    if "submerged_volume" in ds:
+        f = Figure(figsize=(7, 3.5), layout="constrained")
+        ax = f.add_subplot()
+        ax.plot(t, w.submerged_volume, lw=1, label="under the incident wave")
+        total = float(ds.submerged_volume.attrs.get("total_volume", np.nan))
+        if np.isfinite(total):
+            ax.axhline(total, color="k", ls="--", lw=0.8, label="whole float")
+            ax.axhline(0.0, color="k", lw=0.5)
+        for name, style, label in (("emergence_time", ":", "bottom leaves the water"), ("full_emergence_time", "-.", "fully emerged"), ("full_submersion_time", "--", "fully submerged")):
+            if name in ds and np.isfinite(float(ds[name])) and (t_max is None or float(ds[name]) <= t_max):
+                ax.axvline(float(ds[name]), color="C3", ls=style, lw=0.8, label=f"{label} ({float(ds[name]):.3g} s)")
+        ax.set(xlabel="t (s)", ylabel="submerged volume (m³)", title=f"Submerged volume ({ds.attrs.get('hydrostatics', 'linear')} hydrostatics)")
+        ax.grid(True, lw=0.3)
+        ax.legend(fontsize=7)
+        figs["submerged_volume"] = f
+    if "end_stop_force" in ds:
+        f = Figure(figsize=(7, 3.5), layout="constrained")
+        ax = f.add_subplot()
+        esf = w.end_stop_force
+        if "generator" in esf.dims:
+            for g in esf.generator.values:
+                ax.plot(t, esf.sel(generator=g), lw=1, label=f"$^{{{str(g)[0]}}}S_{{{str(g)[-1]}}}$")
+        else:
+            ax.plot(t, esf, lw=1, label="heave stroke")
+        ax.set(xlabel="t (s)", ylabel="end-stop force (N)",
+               title=f"End stops: {float(ds.end_stop_contact_time):.3g} s in contact, {int(ds.end_stop_impacts)} impacts, peak {float(ds.max_end_stop_force):.4g} N")
+        ax.grid(True, lw=0.3)
+        ax.legend(fontsize=7)
+        figs["end_stop_force"] = f
+    if "tension_a" in ds:
+        f = Figure(figsize=(7, 3.5), layout="constrained")
+        ax = f.add_subplot()
+        for side, color in (("a", "C0"), ("b", "C1")):
+            ax.plot(t, w[f"tension_{side}"], lw=1, color=color, label=f"tie {side.upper()} (max {float(ds[f'max_tension_{side}']):.4g} N)")
+            limit = float(ds[f"breaking_tension_{side}"]) if f"breaking_tension_{side}" in ds else np.inf
+            if np.isfinite(limit):
+                ax.axhline(limit, color=color, ls="--", lw=0.8, label=f"breaking load {side.upper()}")
+            tb = float(ds[f"break_time_{side}"]) if f"break_time_{side}" in ds else np.nan
+            if np.isfinite(tb) and (t_max is None or tb <= t_max):
+                ax.plot([tb], [float(ds[f"break_tension_{side}"])], "x", color=color, label=f"{side.upper()} past it at {tb:.3g} s")
+        ax.set(xlabel="t (s)", ylabel="tension (N)", title="Tie tensions")
+        ax.grid(True, lw=0.3)
+        ax.legend(fontsize=7)
+        figs["tie_tensions"] = f
     return figs

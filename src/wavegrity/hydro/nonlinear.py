@@ -1,0 +1,892 @@
+"""Body-exact hydrostatic and Froude–Krylov forces on the box float in long-crested linear waves.
+
+The float is a rectangular prism (length L along x, beam B across, height Z,
+draft d at rest); its cross-section in the x-z plane is a rectangle that
+moves rigidly with the reference point (X_r, Z_r) and the pitch θ (the
+thesis's sign: θ > 0 lifts the +x end). Body coordinates (ξ, ζ): ξ along the
+platform from the reference point, ζ normal to it, the box spanning
+ξ ∈ [ξ_a, ξ_b], ζ ∈ [−d, Z − d]. Water coordinates (X, Z): X from the wave's
+phase origin (the reference point's rest position), Z up from still water:
+
+    X = X_r + ξ cos θ − ζ sin θ,   Z = Z_r + ξ sin θ + ζ cos θ.
+
+The incident wave is the linear Airy sea of the case (regular or a sum of
+components, Capytaine's convention Re(· e^{−iωt})):
+
+    η(X, t) = Re Σ_j E_j(t) e^{i k_j X},   E_j(t) = r(t) c_j e^{−iω_j t}               (1)
+    p_dyn(X, Z, t) = ρ g Re Σ_j E_j e^{i k_j X} cosh k_j(Z + h)/cosh k_j h              (2)
+
+(Newman 1977, §6.2, eq. 6.20), evaluated where the body is wet, below and
+above the still-water level alike (the linear field extrapolated into a
+crest, without stretching). The total pressure −ρgZ + p_dyn on the
+instantaneous free surface is then ρ g Σ (f_j(η) − 1)·(…) = O(ρ g k η²)
+instead of zero, in crests and troughs alike — the consistency of linear
+theory; Wheeler's (1970) stretching would remove it, at the price of
+integrals without closed form.
+
+The wetted surface S_w(t) is the part of the box's surface below the
+incident free surface, Z < η(X, t) (the undisturbed incident wave; neither
+the radiated nor the diffracted waves move it). On it (WEC-Sim's nonlinear
+buoyancy and Froude–Krylov forces, Lawson et al. 2014, OMAE2014-24445;
+Giorgi & Ringwood 2017, J. Ocean Eng. Mar. Energy 3, "static" and "dynamic"
+nonlinear Froude–Krylov):
+
+    F_hs = −∫_{S_w(t)} p_st n dS,   p_st = −ρ g Z                                         (3)
+    F_FK = −∫_{S_w(t)} p_dyn n dS                                                        (4)
+
+with n the outward normal, and the pitch moment about the reference point
+M_θ = ∫ (r_x dF_z − r_z dF_x). The beam's side faces carry no force in the
+x-z plane. The submerged volume is V = ∮_{∂V_w} Z n_z dS = B [∫_{S_w} Z n_z dl
++ ∫_{cut} η dX], the cut being the free surface inside the body.
+
+How (exact up to the surface's resolution): each of the four faces is split
+into sub-segments no longer than 1/8 of the shortest wavelength (one each
+for the thesis float in a 6-s wave); the wetted part of each is bounded by
+the root of Z − η(X) = 0 (Newton on the exact surface from the chord's root,
+bracketed); on each piece the pressures are integrated in closed form —
+p_st is linear along a piece, each component of p_dyn the exponential of a
+linear function of the arc length, ∫₀¹ e^{αu} du = (e^α − 1)/α and
+∫₀¹ u e^{αu} du (Taylor series for |α| < 0.02) — so no quadrature error
+arises. A pair of crossings within one sub-segment (a surface grazing a face
+by less than ~8 % of the wave amplitude) is not seen.
+
+Still water (η ≡ 0): the same face pass clipped at Z = 0 gives the exact
+buoyancy ρ g B A_w, its moment about the reference point, the submerged
+volume and the potential E⁰ = −ρ g B ∫_{A_w} Z dA [J] = −ρ g B Σ n_z ∫ Z²/2 dl
+with F⁰ = −∂E⁰/∂q (:func:`still_water`); :func:`still_water_polygon` clips the
+rectangle and integrates the polygon instead — an independent code path the
+tests compare with.
+
+All functions are numba-compiled with ``cache=True`` (module-level, no
+closures): :mod:`wavegrity.dynamics.integrators` lists this module among
+its kernel sources. SI units: m, s, kg, N, N·m, Pa, J.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+__all__ = ["MAX_SUB", "N_OUT", "scratch_size", "box_forces", "still_water", "still_water_polygon", "linear_froude_krylov", "subdivisions"]
+
+#: Largest number of sub-segments per face.
+MAX_SUB = 16
+_MAXN = 4 * MAX_SUB  # nodes on the closed boundary
+_MAXP = _MAXN  # wetted pieces (one per sub-segment)
+#: Length of :func:`box_forces`'s output block: F⁰ (3), F_hs under η (3), F_FK (3), V⁰, V, crossings.
+N_OUT = 12
+_XS = 12  # the regular path's crossing records (up to 8 × 3) follow the output block
+_GS = 36  # the general path's scratch follows them
+#: Per-component columns of the forcing vector after its 4 leading entries: Re E, Im E, k, e^{−2kh}.
+WAVE_COLUMNS = 4
+
+
+@numba.njit(cache=True)
+def scratch_size(n_comp):
+    """Length of the float64 block :func:`box_forces` needs (output and scratch) for ``n_comp`` components."""
+    return _GS + 3 * _MAXN + 3 * _MAXN * max(n_comp, 1) + 3 * _MAXP + 3 * _MAXN
+
+
+def subdivisions(face_length: float, k_max: float) -> int:
+    """Sub-segments of a face of ``face_length`` [m] so that each spans ≤ 1/8 of the shortest wavelength 2π/k_max."""
+    if not k_max > 0:
+        return 1
+    return int(min(MAX_SUB, max(1, math.ceil(k_max * face_length / (0.25 * math.pi) - 1e-9))))
+
+
+# ---------------------------------------------------------------- small helpers
+
+
+@numba.njit(cache=True)
+def _cexpi(x):
+    """e^{ix} (complex): Taylor polynomials of a degree set by |x| (truncation < 4e-17) up to
+    |x| < 0.3, else cos + i sin (short polynomials: the phase steps along a face are small)."""
+    ax = abs(x)
+    x2 = x * x
+    if ax < 1e-3:
+        return complex(1.0 - x2 * (0.5 - x2 / 24.0), x * (1.0 - x2 * (1.0 / 6.0 - x2 / 120.0)))
+    if ax < 0.03:
+        return complex(1.0 - x2 * (0.5 - x2 * (1.0 / 24.0 - x2 * (1.0 / 720.0 - x2 / 40320.0))),
+                       x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0 - x2 / 5040.0))))
+    if ax < 0.3:
+        cr = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0 - x2 * (1.0 / 720.0 - x2 * (1.0 / 40320.0 - x2 * (1.0 / 3628800.0 - x2 / 479001600.0)))))
+        si = x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0 - x2 * (1.0 / 5040.0 - x2 * (1.0 / 362880.0 - x2 * (1.0 / 39916800.0 - x2 / 6227020800.0))))))
+        return complex(cr, si)
+    return complex(math.cos(x), math.sin(x))
+
+
+@numba.njit(cache=True)
+def _exps(x):
+    """e^x: Taylor polynomials of a degree set by |x| (truncation < 4e-17 relative) up to
+    |x| < 0.3, else math.exp."""
+    ax = abs(x)
+    if ax < 1e-3:
+        return 1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x / 120.0))))
+    if ax < 0.03:
+        return 1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x * (1.0 / 120.0 + x * (1.0 / 720.0 + x * (1.0 / 5040.0 + x / 40320.0)))))))
+    if ax < 0.3:
+        r = 1.0 / 6227020800.0
+        r = r * x + 1.0 / 479001600.0
+        r = r * x + 1.0 / 39916800.0
+        r = r * x + 1.0 / 3628800.0
+        r = r * x + 1.0 / 362880.0
+        r = r * x + 1.0 / 40320.0
+        r = r * x + 1.0 / 5040.0
+        r = r * x + 1.0 / 720.0
+        r = r * x + 1.0 / 120.0
+        r = r * x + 1.0 / 24.0
+        r = r * x + 1.0 / 6.0
+        r = r * x + 0.5
+        r = r * x + 1.0
+        return r * x + 1.0
+    return math.exp(x)
+
+
+@numba.njit(cache=True)
+def _series(alpha):
+    """(Σ αⁿ/(n+1)!, Σ αⁿ(n+1)/(n+2)!) = (∫₀¹ e^{αu} du, ∫₀¹ u e^{αu} du) for |α| < 0.02 (truncation < 2e-15)."""
+    aa = abs(alpha.real) + abs(alpha.imag)
+    if aa < 1e-3:
+        s0 = ((alpha / 120.0 + 1.0 / 24.0) * alpha + 1.0 / 6.0) * alpha
+        s1 = ((alpha * (5.0 / 720.0) + 4.0 / 120.0) * alpha + 3.0 / 24.0) * alpha
+    else:
+        s0 = 1.0 / 5040.0 + alpha / 40320.0
+        s1 = 7.0 / 40320.0 + alpha * (8.0 / 362880.0)
+        s0 = ((((s0 * alpha + 1.0 / 720.0) * alpha + 1.0 / 120.0) * alpha + 1.0 / 24.0) * alpha + 1.0 / 6.0) * alpha
+        s1 = ((((s1 * alpha + 6.0 / 5040.0) * alpha + 5.0 / 720.0) * alpha + 4.0 / 120.0) * alpha + 3.0 / 24.0) * alpha
+    return (s0 + 0.5) * alpha + 1.0, (s1 + 2.0 / 6.0) * alpha + 0.5
+
+
+@numba.njit(cache=True)
+def _span_integrals(alpha, pa, pb):
+    """(∫₀¹ P(u) du, ∫₀¹ u P(u) du) of P(u) = pa e^{αu}, given pb = pa e^α (complex).
+
+    Closed form (pb − pa)/α and pb/α − (pb − pa)/α² for |α| ≥ 0.02 (rounding ≲ ε/|α|² < 1e-12
+    relative); the series of :func:`_series` below.
+    """
+    if abs(alpha.real) + abs(alpha.imag) < 0.02:
+        s0, s1 = _series(alpha)
+        return pa * s0, pa * s1
+    den = 1.0 / (alpha.real * alpha.real + alpha.imag * alpha.imag)
+    inv = complex(alpha.real * den, -alpha.imag * den)
+    d = (pb - pa) * inv
+    return d, (pb - d) * inv
+
+
+@numba.njit(cache=True)
+def _span_pair(kdz, kdx, pa, pb, qa, qb):
+    """Re of (∫₀¹, ∫₀¹ u·) of pa e^{αu} + qa e^{βu}, α = k(dz + i dx), β = k(−dz + i dx) = −ᾱ,
+    given pb = pa e^α and qb = qa e^β: the two depth terms of one component on one piece."""
+    if abs(kdz) + abs(kdx) < 0.02:
+        s0, s1 = _series(complex(kdz, kdx))
+        t0, t1 = _series(complex(-kdz, kdx))
+        return (pa * s0 + qa * t0).real, (pa * s1 + qa * t1).real
+    den = 1.0 / (kdz * kdz + kdx * kdx)
+    ia = complex(kdz * den, -kdx * den)  # 1/α
+    ib = complex(-kdz * den, -kdx * den)  # 1/β = −conj(1/α)
+    d = (pb - pa) * ia
+    e = (qb - qa) * ib
+    return (d + e).real, ((pb - d) * ia + (qb - e) * ib).real
+
+
+@numba.njit(cache=True)
+def _static(ax, az, bx, bz, nx, nz, xw, zw):
+    """(F_x, F_z, M_θ) / (ρ g B) of the static pressure −ρgZ on the piece A→B, its ∫ Z n_z dl [m²]
+    and ∫ Z²/2 n_z dl [m³] (the potential's boundary term). The piece lies along the face of
+    normal n, so its length is |(B − A) × n|."""
+    dx = bx - ax
+    dz = bz - az
+    ell = abs(dx * nz - dz * nx)
+    i0 = -0.5 * (az + bz)
+    i1 = -(az / 6.0 + bz / 3.0)
+    c0 = (ax - xw) * nz - (az - zw) * nx
+    c1 = dx * nz - dz * nx
+    return (-ell * nx * i0, -ell * nz * i0, -ell * (c0 * i0 + c1 * i1), -nz * ell * i0,
+            nz * ell * (az * az + az * bz + bz * bz) / 6.0)
+
+
+#: Inlined twins of the helpers for the regular-wave path (numba-IR inlining there only, where
+#: it pays; the general path calls the plain ones and keeps the compile time down).
+_cexpi_i = numba.njit(cache=True, inline="always")(_cexpi.py_func)
+_exps_i = numba.njit(cache=True, inline="always")(_exps.py_func)
+_span_pair_i = numba.njit(cache=True, inline="always")(_span_pair.py_func)
+_static_i = numba.njit(cache=True, inline="always")(_static.py_func)
+
+
+# ---------------------------------------------------------------- still water
+
+
+@numba.njit(cache=True)
+def _still_face(ax, az, bx, bz, nx, nz, xw, zw):
+    """:func:`_static` on the part of the face A→B below Z = 0 (zeros if none)."""
+    if az < 0.0 and bz < 0.0:
+        return _static(ax, az, bx, bz, nx, nz, xw, zw)
+    if az < 0.0:
+        t = az / (az - bz)
+        return _static(ax, az, ax + t * (bx - ax), 0.0, nx, nz, xw, zw)
+    if bz < 0.0:
+        t = az / (az - bz)
+        return _static(ax + t * (bx - ax), 0.0, bx, bz, nx, nz, xw, zw)
+    return 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+_still_face_i = numba.njit(cache=True, inline="always")(_still_face.py_func)
+
+
+@numba.njit(cache=True)
+def still_water(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, out, o):
+    """Exact hydrostatics of the box in still water (η ≡ 0) at the pose (xw, zw, θ).
+
+    (xw, zw) [m]: the reference point in water coordinates; c, s = cos θ, sin θ; ξ_a, ξ_b,
+    ζ_b = −d, ζ_t = Z − d [m] the box in body coordinates; beam B [m]; ρ [kg/m³], g [m/s²].
+    Writes out[o] = F⁰_x (0), out[o+1] = the buoyancy F⁰_z = ρ g B A_w [N], out[o+2] = its
+    moment about the reference point [N·m], out[o+3] = the potential E⁰ = −ρ g B ∫_{A_w} Z dA
+    [J] (F⁰ = −∂E⁰/∂q), out[o+4] = the submerged volume B A_w [m³]: the static pressure on the
+    faces' parts below Z = 0 (the divergence theorem closes the area at Z = 0, where Z = 0).
+    """
+    x0 = xw + xa * c - zb * s
+    z0 = zw + xa * s + zb * c
+    x1 = xw + xb * c - zb * s
+    z1 = zw + xb * s + zb * c
+    x2 = xw + xb * c - zt * s
+    z2 = zw + xb * s + zt * c
+    x3 = xw + xa * c - zt * s
+    z3 = zw + xa * s + zt * c
+    a = _still_face(x0, z0, x1, z1, s, -c, xw, zw)
+    b = _still_face(x1, z1, x2, z2, c, s, xw, zw)
+    d = _still_face(x2, z2, x3, z3, -s, c, xw, zw)
+    e = _still_face(x3, z3, x0, z0, -c, -s, xw, zw)
+    rgb = rho * g * beam
+    out[o] = rgb * (a[0] + b[0] + d[0] + e[0])
+    out[o + 1] = rgb * (a[1] + b[1] + d[1] + e[1])
+    out[o + 2] = rgb * (a[2] + b[2] + d[2] + e[2])
+    out[o + 3] = -rgb * (a[4] + b[4] + d[4] + e[4])
+    out[o + 4] = beam * (a[3] + b[3] + d[3] + e[3])
+
+
+@numba.njit(cache=True)
+def still_water_polygon(xw, zw, th, xa, xb, zb, zt, beam, rho, g, out):
+    """:func:`still_water` by another route (the reference of the tests): the rectangle clipped at
+    Z < 0 (Sutherland–Hodgman) and integrated by the shoelace formulas, A = ½ Σ (X_i Z_{i+1} −
+    X_{i+1} Z_i), ∫X dA = ⅙ Σ (X_i + X_{i+1})(…), ∫Z dA likewise. θ [rad]; out[0:5] as there."""
+    c = math.cos(th)
+    s = math.sin(th)
+    px = (xw + xa * c - zb * s, xw + xb * c - zb * s, xw + xb * c - zt * s, xw + xa * c - zt * s)
+    pz = (zw + xa * s + zb * c, zw + xb * s + zb * c, zw + xb * s + zt * c, zw + xa * s + zt * c)
+    a2 = 0.0
+    mx = 0.0
+    mz = 0.0
+    have = False
+    fx = 0.0
+    fz = 0.0
+    lx = 0.0
+    lz = 0.0
+    for i in range(4):
+        ax = px[i]
+        az = pz[i]
+        bx = px[(i + 1) % 4]
+        bz = pz[(i + 1) % 4]
+        ain = az < 0.0
+        bin_ = bz < 0.0
+        for m in range(2):
+            emit = False
+            ex = 0.0
+            ez = 0.0
+            if m == 0:
+                if ain != bin_:
+                    u = az / (az - bz)
+                    ex = ax + u * (bx - ax)
+                    emit = True
+            elif bin_:
+                ex = bx
+                ez = bz
+                emit = True
+            if emit:
+                if not have:
+                    fx = ex
+                    fz = ez
+                    have = True
+                else:
+                    cr = lx * ez - ex * lz
+                    a2 += cr
+                    mx += (lx + ex) * cr
+                    mz += (lz + ez) * cr
+                lx = ex
+                lz = ez
+    if have:
+        cr = lx * fz - fx * lz
+        a2 += cr
+        mx += (lx + fx) * cr
+        mz += (lz + fz) * cr
+    area = 0.5 * a2
+    out[0] = 0.0
+    out[1] = rho * g * beam * area
+    out[2] = rho * g * beam * (mx / 6.0 - xw * area)
+    out[3] = -rho * g * beam * mz / 6.0
+    out[4] = beam * area
+
+
+# ---------------------------------------------------------------- the wetted surface under a regular wave
+
+
+@numba.njit(cache=True)
+def _root(az, dz, kdx, ep, lo, glo, hi, ghi):
+    """u ∈ (lo, hi) where g(u) = az + u dz − Re(ep e^{i kdx u}) = 0, g(lo) = glo and g(hi) = ghi of
+    opposite signs: Newton from the chord's root, kept in the bracket (regula falsi, Illinois,
+    when a step leaves it); stops when Newton's next correction is below 1e-13."""
+    u = lo + glo * (hi - lo) / (glo - ghi)
+    for it in range(60):
+        w = ep * _cexpi_i(kdx * u)
+        gu = az + u * dz - w.real
+        gp = dz + w.imag * kdx  # d/du of −Re(w) is Im(w) k dx
+        if gu == 0.0:
+            break
+        if (gu < 0.0) == (glo < 0.0):
+            lo = u
+            glo = gu
+            ghi *= 0.5
+        else:
+            hi = u
+            ghi = gu
+            glo *= 0.5
+        un = u - gu / gp if gp != 0.0 else -1.0
+        if not (lo < un < hi):
+            un = lo - glo * (hi - lo) / (ghi - glo)
+            if not (lo < un < hi):
+                un = 0.5 * (lo + hi)
+        elif 5.0 * abs(w.real) * kdx * kdx * (un - u) ** 2 < 1e-13 * abs(gp):
+            return un  # Newton's next correction, ≈ g''/(2g') δ², is below 1e-13
+        if abs(un - u) < 1e-13 or hi - lo < 1e-13:
+            return un
+        u = un
+    return u
+
+
+@numba.njit(cache=True)
+def _extremum(dz, kdx, ep, gpa, gpb):
+    """u ∈ (0, 1) where g'(u) = dz + Im(ep e^{i kdx u}) kdx = 0, given g'(0) = gpa, g'(1) = gpb of
+    opposite signs (bisection safeguarding Newton; g'' = Re(ep e^{i kdx u}) kdx²)."""
+    lo = 0.0
+    hi = 1.0
+    flo = gpa
+    u = gpa / (gpa - gpb)
+    for it in range(60):
+        w = ep * _cexpi_i(kdx * u)
+        fu = dz + w.imag * kdx
+        fp = w.real * kdx * kdx
+        if (fu < 0.0) == (flo < 0.0):
+            lo = u
+            flo = fu
+        else:
+            hi = u
+        un = u - fu / fp if fp != 0.0 else -1.0
+        if not (lo < un < hi):
+            un = 0.5 * (lo + hi)
+        if abs(un - u) < 1e-13:
+            return un
+        u = un
+    return u
+
+
+_root_i = numba.njit(cache=True, inline="always")(_root.py_func)
+_extremum_i = numba.njit(cache=True, inline="always")(_extremum.py_func)
+
+
+@numba.njit(cache=True)
+def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, out, o):
+    """:func:`box_forces` for one wave component and one segment per face (the regular-wave fast path).
+
+    Per face A→B (counter-clockwise: bottom, fore end, top, aft end): its part below Z = 0
+    (still water); its parts below η — g(u) = Z − η along the face has at most one extremum on a
+    segment no longer than λ/8, so the wet parts are one or two intervals, bounded by the roots
+    of g (:func:`_root`) on either side of that extremum (:func:`_extremum`) when the ends do not
+    tell — with the static and, with ``dynamic``, the dynamic pressure on them, and the volume
+    integrals. The crossings of the surface are recorded at out[o+_XS+3m : +3] = (X, Re e^{ikX},
+    Im e^{ikX}) for the cut's volume.
+    """
+    cx = (xa, xb, xb, xa)
+    cz = (zb, zb, zt, zt)
+    e = complex(er, ei)
+    length = xb - xa
+    height = zt - zb
+    # e^{ikX} and e^{kZ} at the corners: one exponential at the first corner, one per edge.
+    x0 = xw + xa * c - zb * s
+    z0 = zw + xa * s + zb * c
+    ph0 = _cexpi_i(k * x0)
+    ez0 = _exps_i(k * z0)
+    stl = _cexpi_i(k * length * c)
+    szl = _exps_i(k * length * s)
+    sth = _cexpi_i(-k * height * s)
+    szh = _exps_i(k * height * c)
+    ph1 = ph0 * stl
+    ph3 = ph0 * sth
+    ez1 = ez0 * szl
+    ez3 = ez0 * szh
+    php = (ph0, ph1, ph1 * sth, ph3)
+    ezp = (ez0, ez1, ez1 * szh, ez3)
+    # outward normals: R(θ) of (0, −1), (1, 0), (0, 1), (−1, 0)
+    fnx = (s, c, -s, -c)
+    fnz = (-c, s, c, -s)
+    for q in range(11):
+        out[o + q] = 0.0
+    nrm = 1.0 / (1.0 + qd)
+    has_wave = er != 0.0 or ei != 0.0
+    n_cr = 0
+    for fc in range(4):
+        nx = fnx[fc]
+        nz = fnz[fc]
+        i1 = (fc + 1) % 4
+        ax = xw + cx[fc] * c - cz[fc] * s
+        az = zw + cx[fc] * s + cz[fc] * c
+        bx = xw + cx[i1] * c - cz[i1] * s
+        bz = zw + cx[i1] * s + cz[i1] * c
+        pha = php[fc]
+        phb = php[i1]
+        eza = ezp[fc]
+        ezb = ezp[i1]
+        ga = az - (e * pha).real
+        gb = bz - (e * phb).real
+        wa = ga < 0.0
+        wb = gb < 0.0
+        r = _still_face_i(ax, az, bx, bz, nx, nz, xw, zw)
+        out[o] += r[0]
+        out[o + 1] += r[1]
+        out[o + 2] += r[2]
+        out[o + 9] += r[3]
+        dx = bx - ax
+        dz = bz - az
+        kdx = k * dx
+        ep = e * pha
+        # the wet intervals [u0, u1] (and [u2, u3]) of the face under η
+        n_iv = 0
+        u0 = 0.0
+        u1 = 1.0
+        u2 = 0.0
+        u3 = 1.0
+        if wa != wb:
+            u = _root_i(az, dz, kdx, ep, 0.0, ga, 1.0, gb)
+            if wa:
+                u1 = u
+            else:
+                u0 = u
+            n_iv = 1
+            out[o + _XS + 3 * n_cr] = u
+            out[o + _XS + 1 + 3 * n_cr] = fc
+            n_cr += 1
+        else:
+            n_iv = 1 if wa else 0
+            # A wet (dry) middle between dry (wet) ends needs the surface to bulge from its chord
+            # by more than the ends' margin: the bulge is at most |E| (k dx)²/8.
+            if has_wave and min(abs(ga), abs(gb)) < 0.125 * abs(e) * kdx * kdx:
+                gpa = dz + ep.imag * kdx
+                gpb = dz + (e * phb).imag * kdx
+                if (gpa < 0.0) != (gpb < 0.0):
+                    ue = _extremum_i(dz, kdx, ep, gpa, gpb)
+                    ge = az + ue * dz - (ep * _cexpi_i(kdx * ue)).real
+                    if (ge < 0.0) != wa:  # the middle is in the other state: two crossings
+                        ua = _root_i(az, dz, kdx, ep, 0.0, ga, ue, ge)
+                        ub = _root_i(az, dz, kdx, ep, ue, ge, 1.0, gb)
+                        out[o + _XS + 3 * n_cr] = ua
+                        out[o + _XS + 1 + 3 * n_cr] = fc
+                        out[o + _XS + 3 * n_cr + 3] = ub
+                        out[o + _XS + 1 + 3 * n_cr + 3] = fc
+                        n_cr += 2
+                        if wa:  # wet ends, dry middle
+                            u1 = ua
+                            u2 = ub
+                            n_iv = 2
+                        else:  # dry ends, wet middle
+                            u0 = ua
+                            u1 = ub
+                            n_iv = 1
+        for iv in range(n_iv):
+            ua = u0 if iv == 0 else u2
+            ub = u1 if iv == 0 else u3
+            if ua == 0.0:
+                sx, sz, sp, se = ax, az, pha, eza
+            else:
+                sx, sz, sp, se = ax + ua * dx, az + ua * dz, pha * _cexpi_i(kdx * ua), eza * _exps_i(k * dz * ua)
+            if ub == 1.0:
+                tx, tz, tp, te = bx, bz, phb, ezb
+            else:
+                tx, tz, tp, te = ax + ub * dx, az + ub * dz, pha * _cexpi_i(kdx * ub), eza * _exps_i(k * dz * ub)
+            r = _static_i(sx, sz, tx, tz, nx, nz, xw, zw)
+            out[o + 3] += r[0]
+            out[o + 4] += r[1]
+            out[o + 5] += r[2]
+            out[o + 10] += r[3]
+            if dynamic and has_wave:
+                # (4) on the wet piece S→T: each depth term the exponential of a linear function
+                pdx = tx - sx
+                pdz = tz - sz
+                ell = abs(pdx * nz - pdz * nx)
+                ea = e * sp * nrm
+                eb = e * tp * nrm
+                i0, i1v = _span_pair_i(k * pdz, k * pdx, ea * se, eb * te, ea * (qd / se), eb * (qd / te))
+                c0 = (sx - xw) * nz - (sz - zw) * nx
+                c1 = pdx * nz - pdz * nx
+                out[o + 6] -= ell * nx * i0
+                out[o + 7] -= ell * nz * i0
+                out[o + 8] -= ell * (c0 * i0 + c1 * i1v)
+    rgb = rho * g * beam
+    for q in range(9):
+        out[o + q] *= rgb
+    out[o + 9] *= beam
+    out[o + 11] = n_cr
+    vwet = out[o + 10]
+    out[o + 10] = 0.0
+    if volume:
+        cut = 0.0
+        if n_cr >= 2:
+            # The crossings (face, u) as (X, e^{ikX}), sorted by X: the surface is inside the
+            # body between the 1st and 2nd, the 3rd and 4th, …
+            base = o + _XS
+            for a in range(n_cr):
+                u = out[base + 3 * a]
+                fc = int(out[base + 3 * a + 1])
+                i1 = (fc + 1) % 4
+                ax = xw + cx[fc] * c - cz[fc] * s
+                bx = xw + cx[i1] * c - cz[i1] * s
+                pu = php[fc] * _cexpi(k * (bx - ax) * u)
+                out[base + 3 * a] = ax + u * (bx - ax)
+                out[base + 3 * a + 1] = pu.real
+                out[base + 3 * a + 2] = pu.imag
+            for a in range(1, n_cr):
+                b = a
+                while b > 0 and out[base + 3 * (b - 1)] > out[base + 3 * b]:
+                    for col in range(3):
+                        tmp = out[base + 3 * b + col]
+                        out[base + 3 * b + col] = out[base + 3 * (b - 1) + col]
+                        out[base + 3 * (b - 1) + col] = tmp
+                    b -= 1
+            for a in range(0, n_cr - 1, 2):
+                xa_ = out[base + 3 * a]
+                xb_ = out[base + 3 + 3 * a]
+                pa = complex(out[base + 1 + 3 * a], out[base + 2 + 3 * a])
+                pb = complex(out[base + 4 + 3 * a], out[base + 5 + 3 * a])
+                j0, _j1 = _span_integrals(complex(0.0, k * (xb_ - xa_)), e * pa, e * pb)
+                cut += j0.real * (xb_ - xa_)
+        out[o + 10] = beam * (vwet + cut)
+
+
+# ---------------------------------------------------------------- the general case
+
+
+@numba.njit(cache=True)
+def _surface(sc, pr, pim, f, n_comp, nc, seg, u, dx):
+    """η and dη/du at u along sub-segment ``seg`` (start-node phasors in pr/pim, stride nc; ΔX = dx)."""
+    eta = 0.0
+    deta = 0.0
+    base = seg * nc
+    for j in range(n_comp):
+        er = f[4 + 4 * j]
+        ei = f[5 + 4 * j]
+        if er == 0.0 and ei == 0.0:
+            continue
+        k = f[6 + 4 * j]
+        ph = complex(sc[pr + base + j], sc[pim + base + j]) * _cexpi(k * dx * u)
+        v = complex(er, ei) * ph
+        eta += v.real
+        deta += -(v.imag) * k * dx  # Re(i k dx v)
+    return eta, deta
+
+
+@numba.njit(cache=True)
+def _face_of(seg, n_len, n_hgt):
+    """Face (0 bottom, 1 fore end, 2 top, 3 aft end) of boundary sub-segment ``seg``."""
+    if seg < n_len:
+        return 0
+    if seg < n_len + n_hgt:
+        return 1
+    if seg < 2 * n_len + n_hgt:
+        return 2
+    return 3
+
+
+@numba.njit(cache=True)
+def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dynamic, volume, sc, so):
+    """Pressure forces on the box's wetted surface under the incident wave, (3) and (4).
+
+    Pose (xw, zw) [m] and c, s = cos θ, sin θ, box (ξ_a, ξ_b, ζ_b, ζ_t, beam [m]) as in
+    :func:`still_water`; ``f`` the forcing vector: f[4 + 4j : 8 + 4j] = (Re E_j, Im E_j,
+    k_j [rad/m], e^{−2 k_j h}) of each component (E_j [m] the ramped complex amplitude at the
+    phase origin at this time); ``n_len``, ``n_hgt`` sub-segments of the bottom/top and of the
+    ends. Writes sc[so : so + N_OUT]: [0:3] the still-water force F⁰ (x, z, θ) [N, N, N·m],
+    [3:6] the static pressure's force under η, F_hs (3), [6:9] with ``dynamic`` the
+    Froude–Krylov force F_FK (4), [9] the still-water volume [m³], [10] with ``volume`` the
+    volume under η [m³], [11] the number of free-surface crossings; the rest of ``sc`` from
+    ``so`` (at least :func:`scratch_size` entries) is scratch.
+    """
+    n_comp = (f.shape[0] - 4) // WAVE_COLUMNS
+    if n_len == 1 and n_hgt == 1 and n_comp <= 1:
+        if n_comp == 1:
+            _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f[4], f[5], f[6], f[7], dynamic, volume, sc, so)
+        else:
+            _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, 0.0, 0.0, 0.0, 0.0, dynamic, volume, sc, so)
+        return
+    still_water(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, sc, so + _XS)
+    sc[so] = sc[so + _XS]
+    sc[so + 1] = sc[so + _XS + 1]
+    sc[so + 2] = sc[so + _XS + 2]
+    sc[so + 9] = sc[so + _XS + 4]
+    for q in range(3, 9):
+        sc[so + q] = 0.0
+    sc[so + 10] = 0.0
+    o = so
+    so = so + _GS
+    nc = max(n_comp, 1)
+    n_nodes = 2 * n_len + 2 * n_hgt
+    # scratch layout
+    NX = so
+    NZ = NX + _MAXN
+    NG = NZ + _MAXN
+    PR = NG + _MAXN
+    PI = PR + _MAXN * nc
+    EZ = PI + _MAXN * nc
+    PC = EZ + _MAXN * nc  # pieces: segment, u0, u1 (3 × _MAXP)
+    CR = PC + 3 * _MAXP  # crossings: segment, u, X (3 × _MAXN)
+    # Faces in body coordinates (counter-clockwise): bottom, fore end, top, aft end.
+    fxi0 = (xa, xb, xb, xa)
+    fze0 = (zb, zb, zt, zt)
+    fxi1 = (xb, xb, xa, xa)
+    fze1 = (zb, zt, zt, zb)
+    fn = (n_len, n_hgt, n_len, n_hgt)
+    # outward normals in water coordinates: R(θ) of (0, −1), (1, 0), (0, 1), (−1, 0)
+    fnx = (s, c, -s, -c)
+    fnz = (-c, s, c, -s)
+    node = 0
+    for fc in range(4):
+        n = fn[fc]
+        for m in range(n):
+            t = m / n
+            xi = fxi0[fc] + t * (fxi1[fc] - fxi0[fc])
+            ze = fze0[fc] + t * (fze1[fc] - fze0[fc])
+            sc[NX + node] = xw + xi * c - ze * s
+            sc[NZ + node] = zw + xi * s + ze * c
+            node += 1
+    # Phasors e^{ikX}, e^{kZ} at the nodes: one complex exponential at the first corner and one
+    # step per face, by recurrence (rounding ~1e-15 over the loop).
+    length = xb - xa
+    height = zt - zb
+    for i in range(n_nodes):
+        sc[NG + i] = sc[NZ + i]
+    for j in range(n_comp):
+        er = f[4 + 4 * j]
+        ei = f[5 + 4 * j]
+        k = f[6 + 4 * j]
+        ph = _cexpi(k * sc[NX])
+        ez = math.exp(k * sc[NZ])
+        stl = _cexpi(k * length * c / n_len)
+        szl = _exps(k * length * s / n_len)
+        sth = _cexpi(-k * height * s / n_hgt)
+        szh = _exps(k * height * c / n_hgt)
+        e = complex(er, ei)
+        node = 0
+        for fc in range(4):
+            n = fn[fc]
+            if fc == 0:
+                st, sz = stl, szl
+            elif fc == 1:
+                st, sz = sth, szh
+            elif fc == 2:
+                st, sz = stl.conjugate(), 1.0 / szl
+            else:
+                st, sz = sth.conjugate(), 1.0 / szh
+            for m in range(n):
+                sc[PR + node * nc + j] = ph.real
+                sc[PI + node * nc + j] = ph.imag
+                sc[EZ + node * nc + j] = ez
+                sc[NG + node] -= (e * ph).real
+                ph = ph * st
+                ez = ez * sz
+                node += 1
+    # Wetted pieces of each sub-segment, and the crossings.
+    n_pc = 0
+    n_cr = 0
+    for i in range(n_nodes):
+        i1 = i + 1 if i + 1 < n_nodes else 0
+        ga = sc[NG + i]
+        gb = sc[NG + i1]
+        za = sc[NZ + i]
+        dx = sc[NX + i1] - sc[NX + i]
+        dz = sc[NZ + i1] - za
+        wa = ga < 0.0
+        wb = gb < 0.0
+        if not (wa or wb):
+            continue
+        u0 = 0.0
+        u1 = 1.0
+        if not (wa and wb):
+            # Newton on g(u) = Z(u) − η(X(u)), kept inside the bracket (Illinois when it leaves).
+            lo = 0.0
+            hi = 1.0
+            glo = ga
+            ghi = gb
+            u = ga / (ga - gb)
+            for it in range(60):
+                eta, deta = _surface(sc, PR, PI, f, n_comp, nc, i, u, dx)
+                gu = za + u * dz - eta
+                gp = dz - deta
+                if gu == 0.0:
+                    break
+                if (gu < 0.0) == (glo < 0.0):
+                    lo = u
+                    glo = gu
+                    ghi *= 0.5
+                else:
+                    hi = u
+                    ghi = gu
+                    glo *= 0.5
+                un = u - gu / gp if gp != 0.0 else -1.0
+                if not (lo < un < hi):
+                    un = lo - glo * (hi - lo) / (ghi - glo)
+                    if not (lo < un < hi):
+                        un = 0.5 * (lo + hi)
+                if abs(un - u) < 1e-13 or hi - lo < 1e-13:
+                    u = un
+                    break
+                u = un
+            if wa:
+                u1 = u
+            else:
+                u0 = u
+            sc[CR + 3 * n_cr] = i
+            sc[CR + 3 * n_cr + 1] = u
+            sc[CR + 3 * n_cr + 2] = sc[NX + i] + u * dx
+            n_cr += 1
+        if u1 > u0:
+            sc[PC + 3 * n_pc] = i
+            sc[PC + 3 * n_pc + 1] = u0
+            sc[PC + 3 * n_pc + 2] = u1
+            n_pc += 1
+    rgb = rho * g * beam
+    vol = 0.0
+    for q in range(n_pc):
+        i = int(sc[PC + 3 * q])
+        i1 = i + 1 if i + 1 < n_nodes else 0
+        u0 = sc[PC + 3 * q + 1]
+        u1 = sc[PC + 3 * q + 2]
+        fc = _face_of(i, n_len, n_hgt)
+        nx = fnx[fc]
+        nz = fnz[fc]
+        x0 = sc[NX + i]
+        z0 = sc[NZ + i]
+        dx = sc[NX + i1] - x0
+        dz = sc[NZ + i1] - z0
+        ax = x0 + u0 * dx
+        az = z0 + u0 * dz
+        bx = x0 + u1 * dx
+        bz = z0 + u1 * dz
+        r = _static(ax, az, bx, bz, nx, nz, xw, zw)
+        sc[o + 3] += rgb * r[0]
+        sc[o + 4] += rgb * r[1]
+        sc[o + 5] += rgb * r[2]
+        vol += r[3]
+        if dynamic:
+            du = u1 - u0
+            ell = du * math.sqrt(dx * dx + dz * dz)
+            s0 = 0.0
+            s1 = 0.0
+            for j in range(n_comp):
+                er = f[4 + 4 * j]
+                ei = f[5 + 4 * j]
+                if er == 0.0 and ei == 0.0:
+                    continue
+                k = f[6 + 4 * j]
+                qd = f[7 + 4 * j]
+                nrm = 1.0 / (1.0 + qd)
+                e = complex(er, ei) * nrm
+                ph = complex(sc[PR + i * nc + j], sc[PI + i * nc + j])
+                ezn = sc[EZ + i * nc + j]
+                if u0 == 0.0:
+                    pa = ph
+                    eza = ezn
+                else:
+                    pa = ph * _cexpi(k * dx * u0)
+                    eza = ezn * _exps(k * dz * u0)
+                if u1 == 1.0:
+                    pb = complex(sc[PR + i1 * nc + j], sc[PI + i1 * nc + j])
+                    ezb = sc[EZ + i1 * nc + j]
+                else:
+                    pb = ph * _cexpi(k * dx * u1)
+                    ezb = ezn * _exps(k * dz * u1)
+                ea = e * pa
+                eb = e * pb
+                j0, j1 = _span_pair(k * dz * du, k * dx * du, ea * eza, eb * ezb, ea * (qd / eza), eb * (qd / ezb))
+                s0 += j0
+                s1 += j1
+            c0 = (ax - xw) * nz - (az - zw) * nx
+            c1 = (bx - ax) * nz - (bz - az) * nx
+            sc[o + 6] -= rgb * ell * nx * s0
+            sc[o + 7] -= rgb * ell * nz * s0
+            sc[o + 8] -= rgb * ell * (c0 * s0 + c1 * s1)
+    sc[o + 11] = n_cr
+    if volume:
+        # The cut: the free surface between consecutive crossings (sorted by X) is inside the body.
+        for a in range(1, n_cr):
+            b = a
+            while b > 0 and sc[CR + 3 * (b - 1) + 2] > sc[CR + 3 * b + 2]:
+                for col in range(3):
+                    tmp = sc[CR + 3 * b + col]
+                    sc[CR + 3 * b + col] = sc[CR + 3 * (b - 1) + col]
+                    sc[CR + 3 * (b - 1) + col] = tmp
+                b -= 1
+        cut = 0.0
+        for a in range(0, n_cr - 1, 2):
+            ia = int(sc[CR + 3 * a])
+            ua = sc[CR + 3 * a + 1]
+            xa_ = sc[CR + 3 * a + 2]
+            ib = int(sc[CR + 3 * (a + 1)])
+            ub = sc[CR + 3 * (a + 1) + 1]
+            xb_ = sc[CR + 3 * (a + 1) + 2]
+            ia1 = ia + 1 if ia + 1 < n_nodes else 0
+            ib1 = ib + 1 if ib + 1 < n_nodes else 0
+            dxa = sc[NX + ia1] - sc[NX + ia]
+            dxb = sc[NX + ib1] - sc[NX + ib]
+            for j in range(n_comp):
+                er = f[4 + 4 * j]
+                ei = f[5 + 4 * j]
+                if er == 0.0 and ei == 0.0:
+                    continue
+                k = f[6 + 4 * j]
+                e = complex(er, ei)
+                pa = complex(sc[PR + ia * nc + j], sc[PI + ia * nc + j]) * _cexpi(k * dxa * ua)
+                pb = complex(sc[PR + ib * nc + j], sc[PI + ib * nc + j]) * _cexpi(k * dxb * ub)
+                j0, _j1 = _span_integrals(complex(0.0, k * (xb_ - xa_)), e * pa, e * pb)
+                cut += j0.real * (xb_ - xa_)
+        sc[o + 10] = beam * (vol + cut)
+
+
+# ---------------------------------------------------------------- linear Froude–Krylov (for the decomposition)
+
+
+def linear_froude_krylov(k, depth: float, length: float, beam: float, draft: float, center_x: float = 0.0, rho: float = 1030.0, g: float = 9.8) -> np.ndarray:
+    """Linear Froude–Krylov force of the box at rest per metre of wave amplitude, (…, 3) complex.
+
+    The incident pressure (2) integrated over the mean wetted surface (bottom at Z = −d,
+    ends X = x_c ∓ L/2 from Z = −d to 0), Capytaine's convention F(t) = Re(X A e^{−iωt}) with
+    the phase origin at X = 0, in the thesis's coordinates (surge [N/m], heave [N/m],
+    pitch θ [N·m/m], θ > 0 lifting the +x end, about (0, 0)); k [rad/m] (array), depth
+    h [m] (np.inf: deep water). The small-amplitude limit of :func:`box_forces` (4).
+    """
+    k = np.atleast_1d(np.asarray(k, float))
+    xa = center_x - 0.5 * length
+    xb = center_x + 0.5 * length
+    q = np.exp(-2.0 * k * depth) if np.isfinite(depth) else np.zeros_like(k)
+    nrm = 1.0 / (1.0 + q)
+    d = draft
+    ekd = np.exp(-k * d)
+    fb = (ekd + q / ekd) * nrm  # f(−d)
+    int_f = ((1.0 - ekd) / k + q * (1.0 / ekd - 1.0) / k) * nrm  # ∫_{−d}^0 f dZ
+    int_zf = ((-1.0 / k**2 + ekd * (d / k + 1.0 / k**2)) + q * (-1.0 / k**2 - (1.0 / ekd) * (d / k - 1.0 / k**2))) * nrm  # ∫ Z f dZ
+    ea = np.exp(1j * k * xa)
+    eb = np.exp(1j * k * xb)
+    ix = (eb - ea) / (1j * k)  # ∫ e^{ikX} dX over [xa, xb]
+    ixx = (xb * eb - xa * ea) / (1j * k) - (eb - ea) / (1j * k) ** 2  # ∫ X e^{ikX} dX
+    out = np.empty(k.shape + (3,), complex)
+    out[..., 0] = rho * g * beam * int_f * (ea - eb)
+    out[..., 1] = rho * g * beam * fb * ix
+    out[..., 2] = rho * g * beam * (fb * ixx - int_zf * (ea - eb))
+    return out

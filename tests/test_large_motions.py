@@ -1,0 +1,342 @@
+"""Large motions (issue 14): body-exact hydrostatics and Froude–Krylov forces, end stops, tie limits.
+
+docs/large-motions.md describes the model; the reference values here come from independent
+routes: the submerged prism's trapezoid and triangle formulas, the box's linear Froude–Krylov
+integral in closed form, the linear model itself in small motions, and the energy integrals.
+"""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from wavegrity.cases import load_case
+from wavegrity.dynamics import equations as eq
+from wavegrity.dynamics.batch import FLAGS, run_batch
+from wavegrity.dynamics.model import static_equilibrium, system_parameters
+from wavegrity.dynamics.simulate import NotSettledWarning, simulate, sweep
+from wavegrity.errors import InputError
+from wavegrity.hydro import nonlinear as nl
+from wavegrity.waves.dispersion import wavenumber
+
+HEAVE = "examples/thesis_heave.toml"
+TENS = "examples/thesis_tensegrity.toml"
+BOTH = {"hydro.hydrostatics": "nonlinear", "hydro.froude_krylov": "nonlinear"}
+RHO, G = 1030.0, 9.8
+L, B, Z, D = 2.0, 1.0, 0.5, 0.25  # the thesis float
+XA, XB, ZB, ZT = -L / 2, L / 2, -D, Z - D
+#: The box's hydrostatic pitch stiffness ρ g (I_wp + V z_B) − m g z_G with z_G = 0 (docs/thesis-audit.md).
+C55 = RHO * G * (B * L**3 / 12 - L * B * D * D / 2)
+
+
+def run(path, **over):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NotSettledWarning)
+        return simulate(load_case(path, over))
+
+
+def box(xw, zw, th, f=None, n_len=1, n_hgt=1):
+    """box_forces' block at a pose (water coordinates), in still water unless ``f``."""
+    f = np.zeros(4) if f is None else f
+    sc = np.zeros(nl.scratch_size(max((f.size - 4) // 4, 1)))
+    nl.box_forces(xw, zw, math.cos(th), math.sin(th), XA, XB, ZB, ZT, B, RHO, G, f, n_len, n_hgt, True, True, sc, 0)
+    return sc[: nl.N_OUT].copy()
+
+
+def prism(zw, th):
+    """Buoyancy [N] and its moment about the reference point [N·m] of the box at (0, zw, θ) in
+    still water, from the submerged cross-section as a trapezoid (the waterline crosses both
+    ends) or a triangle (an end and the bottom), in body coordinates — independent of the code."""
+    c, s = math.cos(th), math.sin(th)
+    zeta = lambda xi: -(zw + xi * s) / c  # noqa: E731  the waterline Z = 0 in body coordinates
+    ha, hb = zeta(XA) - ZB, zeta(XB) - ZB  # submerged heights of the ends above the bottom
+    if 0 <= ha <= Z and 0 <= hb <= Z:  # trapezoid
+        area = L * (ha + hb) / 2
+        xi = XA + L * (ha + 2 * hb) / (3 * (ha + hb))
+        ze = ZB + (ha * ha + ha * hb + hb * hb) / (3 * (ha + hb))
+    elif hb > 0 >= ha and hb <= Z:  # triangle at the fore end: the waterline meets the bottom at ξ*
+        xs = -(zw + ZB * c) / s
+        area = 0.5 * (XB - xs) * hb
+        xi, ze = XB - (XB - xs) / 3, ZB + hb / 3
+    elif ha > 0 >= hb and ha <= Z:  # triangle at the aft end
+        xs = -(zw + ZB * c) / s
+        area = 0.5 * (xs - XA) * ha
+        xi, ze = XA + (xs - XA) / 3, ZB + ha / 3
+    else:
+        raise ValueError("pose outside the trapezoid/triangle cases")
+    xc = xi * c - ze * s  # X of the centroid from the reference point
+    return RHO * G * B * area, RHO * G * B * area * xc
+
+
+# ---------------------------------------------------------------- exact cases in still water
+
+
+def pose(th, ha):
+    """zw putting the aft end's waterline ha above the bottom at pitch θ (ζ(ξ_a) = ζ_b + ha)."""
+    return -((ZB + ha) * math.cos(th) + XA * math.sin(th))
+
+
+# trapezoids (the waterline crosses both ends), and triangles at the aft end (θ > 0 lifts the
+# fore end out) and at the fore end (ha < 0)
+@pytest.mark.parametrize("th, ha", [(0.0, 0.25), (0.05, 0.2), (-0.1, 0.1), (0.12, 0.45), (-0.15, 0.05), (0.3, 0.2), (0.6, 0.45), (-0.3, -0.4), (-0.5, -0.9)])
+def test_prism_in_still_water(th, ha):
+    zw = pose(th, ha)
+    fz, m = prism(zw, th)
+    out = box(0.0, zw, th)
+    assert out[1] == pytest.approx(fz, rel=1e-12, abs=1e-9) and out[2] == pytest.approx(m, rel=1e-11, abs=1e-8)
+    assert abs(out[0]) < 1e-9
+    assert out[9] * RHO * G == pytest.approx(fz, rel=1e-12, abs=1e-9)  # V⁰ = F_z / ρg
+    # under a flat sea the "wave" forces are the still-water ones, and the FK force is zero
+    assert np.allclose(out[3:6], out[0:3], rtol=0, atol=1e-9) and np.all(out[6:9] == 0)
+    # the second route: the polygon clip
+    ref = np.zeros(5)
+    nl.still_water_polygon(0.0, zw, th, XA, XB, ZB, ZT, B, RHO, G, ref)
+    assert ref[1] == pytest.approx(fz, rel=1e-12, abs=1e-9) and ref[2] == pytest.approx(m, rel=1e-11, abs=1e-8)
+
+
+def test_emerged_gives_zero_and_submerged_gives_rho_g_v():
+    for th in (0.0, 0.3, -0.8):
+        assert np.all(box(0.0, 2.0, th)[:11] == 0.0)
+        out = box(0.0, -2.0, th)
+        assert out[1] == pytest.approx(RHO * G * L * B * Z, rel=1e-13)
+        # fully submerged: buoyancy at the box's centre, (0, Z/2 − d) in body coordinates
+        assert out[2] == pytest.approx(-RHO * G * L * B * Z * (Z / 2 - D) * math.sin(th), abs=1e-8)
+        assert out[9] == pytest.approx(L * B * Z, rel=1e-13)
+
+
+def test_still_water_force_is_minus_gradient_of_its_potential():
+    rng = np.random.default_rng(3)
+    out = np.zeros(5)
+
+    def pot(q):
+        nl.still_water(q[0], q[1], math.cos(q[2]), math.sin(q[2]), XA, XB, ZB, ZT, B, RHO, G, out, 0)
+        return out[3]
+
+    for _ in range(20):
+        q = np.array([0.0, rng.uniform(-0.3, 0.3), rng.uniform(-0.5, 0.5)])
+        pot(q)
+        f = out[:3].copy()
+        h = 1e-6
+        grad = np.array([(pot(q + h * e) - pot(q - h * e)) / (2 * h) for e in np.eye(3)])
+        assert np.allclose(f, -grad, rtol=1e-6, atol=1e-5)
+
+
+def test_hydrostatic_stiffness_is_the_box_s():
+    # Linearised at rest the body-exact hydrostatics give ρgA_wp and ρg(I_wp + V z_B) − m g z_G.
+    p = system_parameters(load_case(TENS, {"hydro.hydrostatics": "nonlinear"})).vector
+    q0 = np.array([3.0, 6.0, 0.0])
+    h = 1e-6
+    k = np.array([-(eq.conservative_forces(2, q0 + h * e, p) - eq.conservative_forces(2, q0 - h * e, p)) / (2 * h) for e in np.eye(3)]).T
+    pl = system_parameters(load_case(TENS)).vector
+    kl = np.array([-(eq.conservative_forces(2, q0 + h * e, pl) - eq.conservative_forces(2, q0 - h * e, pl)) / (2 * h) for e in np.eye(3)]).T
+    ties = kl - np.diag([0.0, RHO * G * L * B, pl[eq.IDX["stiffness_22"]]])
+    assert k[1, 1] - ties[1, 1] == pytest.approx(RHO * G * L * B, rel=1e-6)
+    assert k[2, 2] - ties[2, 2] == pytest.approx(C55, rel=1e-6)
+    # at rest the weight balances the buoyancy: the same net force as the linear model
+    assert np.allclose(eq.conservative_forces(2, q0, p), eq.conservative_forces(2, q0, pl), atol=1e-6)
+
+
+# ---------------------------------------------------------------- small motions: the linear model
+
+
+def test_forces_reproduce_the_linear_model_to_second_order():
+    om = 2 * math.pi / 6.0
+    k = float(wavenumber(om, 30.0, G))
+    q = math.exp(-2 * k * 30.0)
+    x = nl.linear_froude_krylov(k, 30.0, L, B, D, 0.0, RHO, G)[0]
+    errs = []
+    for a in (1e-2, 1e-3):
+        worst = np.zeros(3)
+        for wt in np.linspace(0, 2 * math.pi, 9)[:-1]:
+            e = a * np.exp(-1j * wt)
+            pose = (0.3 * a, -0.5 * a, 0.2 * a)  # motion of the order of the wave
+            out = box(*pose, np.array([0, 0, 0, 0, e.real, e.imag, k, q]))
+            fw = out[3:6] + out[6:9] - out[0:3]  # the wave's pressure force F_W
+            worst = np.maximum(worst, np.abs(fw - (x * e).real) / np.abs(x))
+            # the still-water part: C Δq to second order
+            c_dq = np.array([0.0, -RHO * G * L * B * pose[1], -C55 * pose[2]])
+            f0 = out[0:3] - [0.0, RHO * G * L * B * D, 0.0]
+            assert np.all(np.abs(f0 - c_dq) <= 50 * RHO * G * L * B * a * a)
+        errs.append(worst)
+    ratio = errs[0] / errs[1]
+    assert np.all(errs[1] < 1e-4) and np.all((ratio > 80) | (errs[0] < 1e-12))  # second order: ×100 per decade
+
+
+def test_the_general_path_agrees_with_the_regular_one():
+    om = 2 * math.pi / 4.0
+    k = float(wavenumber(om, 30.0, G))
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        e = rng.uniform(0, 0.5) * np.exp(1j * rng.uniform(0, 2 * math.pi))
+        pose = (rng.normal(0, 0.3), rng.uniform(-0.6, 0.6), rng.uniform(-1.0, 1.0))
+        f1 = np.array([0, 0, 0, 0, e.real, e.imag, k, math.exp(-60 * k)])
+        f2 = np.concatenate([f1, [0.0, 0.0, 0.0, 0.0]])  # a padded second component: the general code
+        a, b = box(*pose, f1), box(*pose, f2, 3, 2)
+        assert np.allclose(a[:11], b[:11], rtol=0, atol=1e-8 * RHO * G * L * B * Z)
+
+
+def test_small_motion_mean_power_matches_linear():
+    over = {"wave.height": 0.05, "pto.damping": 2000.0, "simulation.duration": 60.0, "simulation.time_step": 0.05}
+    lin = run(HEAVE, **over)
+    non = run(HEAVE, **over, **BOTH)
+    assert float(non.mean_power) == pytest.approx(float(lin.mean_power), rel=5e-3)
+    assert float(non.mean_absorbed_power) == pytest.approx(float(lin.mean_absorbed_power), rel=5e-3)
+    # the tensegrity, against a linear model with the box's own pitch stiffness
+    over = {"wave.height": 0.1, "pto.damping": 1500.0, "simulation.duration": 60.0, "simulation.time_step": 0.05}
+    lin = run(TENS, **over, **{"coefficients.restoring_pitch": C55})
+    non = run(TENS, **over, **BOTH)
+    assert float(non.mean_absorbed_power) == pytest.approx(float(lin.mean_absorbed_power), rel=5e-3)
+    assert non.attrs["hydrostatics"].startswith("body-exact") and lin.attrs["froude_krylov"] == "linear"
+
+
+# ---------------------------------------------------------------- static equilibrium
+
+
+def test_static_equilibrium_small_and_large_loads():
+    # Small loads: the thesis ties' pretension sinks the float 3.7 cm; kA ≠ kB pitches it a little.
+    over = {"ties.stiffness": None, "ties.stiffness_a": 200.0, "ties.stiffness_b": 260.0}
+    q_lin = static_equilibrium(system_parameters(load_case(TENS, {**over, "coefficients.restoring_pitch": C55})))
+    q_non = static_equilibrium(system_parameters(load_case(TENS, {**over, "hydro.hydrostatics": "nonlinear"})))
+    assert abs(q_lin[2]) > 1e-3
+    assert np.allclose(q_non, q_lin, rtol=0, atol=2e-4 * np.abs(q_lin - [3.0, 6.0, 0.0]).max())
+    # Large loads: stiff ties pull the float under; the buoyancy saturates at ρ g V.
+    big = {"ties.stiffness": 3000.0}
+    p = system_parameters(load_case(TENS, {**big, "hydro.hydrostatics": "nonlinear"}))
+    q = static_equilibrium(p)
+    n = p.named()
+    half = 0.5 * (n["base_length"] - L)  # the ties run from the base joints to the platform's ends
+
+    def net(z):  # buoyancy ρ g V − weight − the two ties' pull, the float fully under water
+        la = math.hypot(half, z)
+        return RHO * G * L * B * Z - n["body_mass"] * G - 2 * 3000.0 * (la - 4.32) * z / la
+
+    z_exact = brentq(net, 1.0, 6.0)
+    assert z_exact < 6.0 - (Z - D)  # below the depth where the deck submerges
+    assert q[1] == pytest.approx(z_exact, abs=1e-9) and abs(q[2]) < 1e-9
+    q_lin = static_equilibrium(system_parameters(load_case(TENS, big)))
+    assert abs(q_lin[1] - z_exact) > 0.1  # the linear buoyancy keeps growing: a different answer
+    # A large asymmetric load: the equilibrium balances the independent prism formula.
+    asym = {"ties.stiffness": None, "ties.stiffness_a": 400.0, "ties.stiffness_b": 900.0, "hydro.hydrostatics": "nonlinear"}
+    p = system_parameters(load_case(TENS, asym))
+    q = static_equilibrium(p)
+    fz, m = prism(q[1] - 6.0, q[2])
+    v = p.vector.copy()
+    v[eq.HSNL] = 0.0  # the ties alone (no hydrostatic stiffness in this vector)
+    ties = eq.conservative_forces(2, q, v)
+    weight = n["body_mass"] * G
+    assert abs(q[2]) > 0.05
+    assert ties[1] + fz - weight == pytest.approx(0.0, abs=1e-6)
+    assert ties[2] + m == pytest.approx(0.0, abs=1e-6)
+
+
+# ---------------------------------------------------------------- end stops and the energy balance
+
+
+def assert_balance(ds, rel):
+    stored = ds.stored_energy.values
+    scale = max(float(np.nanmax(np.abs(ds.work.values))), float(np.nanmax(np.abs(stored - stored[0]))))
+    assert float(np.nanmax(np.abs(ds.energy_balance_error.values))) <= rel * scale
+
+
+def test_energy_balance_with_end_stops():
+    over = {"pto.damping": 1500.0, "pto.stroke_min": -0.25, "pto.stroke_max": 0.25, "pto.end_stop_stiffness": 2e4,
+            "pto.end_stop_damping": 800.0, "simulation.duration": 60.0, "simulation.time_step": 0.0025}
+    ds = run(TENS, **over)
+    assert float(ds.end_stop_contact_time) > 0 and int(ds.end_stop_impacts) >= 2 and float(ds.max_end_stop_force) > 0
+    assert float(ds.end_stop_loss[-1]) > 0
+    assert_balance(ds, 1e-6)
+    # the absorbed power is the generators' c ṡ² alone: the end-stop loss is apart
+    t = ds.time.values
+    gen = np.trapezoid((ds.generator_power_2 + ds.generator_power_5).values, t)
+    assert float(ds.absorbed[-1]) == pytest.approx(gen, rel=2e-3)
+    assert float(ds.end_stop_loss[-1]) > 1e-3 * float(ds.absorbed[-1])
+    # the stroke stays near the stops: beyond them only by the stops' compliance
+    n = system_parameters(load_case(TENS, over)).named()
+    assert float(ds.s2.max()) < n["neutral_2"] + 0.25 + float(ds.max_end_stop_force) / 2e4 + 1e-6
+    # the heaving float's stops, with the body-exact model
+    hv = run(HEAVE, **{"wave.height": 0.3, "pto.damping": 500.0, "pto.stroke_min": -0.1, "pto.stroke_max": 0.1, "pto.end_stop_stiffness": 5e4,
+                       "pto.end_stop_damping": 1000.0, "simulation.duration": 30.0, "simulation.time_step": 0.0025}, **BOTH)
+    assert float(hv.end_stop_contact_time) > 0 and float(hv.end_stop_loss[-1]) > 0
+    assert_balance(hv, 1e-6)
+
+
+def test_energy_balance_of_the_body_exact_model():
+    ds = run(TENS, **{"simulation.duration": 60.0, "simulation.time_step": 0.01, "pto.damping": 800.0, **BOTH})
+    assert_balance(ds, 1e-6)
+
+
+# ---------------------------------------------------------------- out of the water, and broken ties
+
+
+def test_float_out_of_the_water_runs_and_reports_emergence():
+    ds = run(HEAVE, **{"wave.height": 0.9, "simulation.duration": 30.0, **BOTH})
+    assert np.all(np.isfinite(ds.position.values))
+    assert np.isfinite(float(ds.emergence_time)) and np.isfinite(float(ds.full_emergence_time))
+    assert float(ds.min_submerged_volume) == 0.0 and float(ds.submerged_volume.min()) == 0.0
+    assert float(ds.submerged_volume.max()) <= L * B * Z + 1e-12
+    b = run_batch([load_case(HEAVE, {"wave.height": 0.9, "simulation.duration": 30.0, **BOTH})])
+    assert int(b.flags[0]) & FLAGS["leaves_water"] and np.isfinite(float(b.full_emergence_time[0]))
+
+
+def test_tie_past_its_breaking_load_is_flagged():
+    over = {"ties.breaking_tension": 500.0, "simulation.duration": 30.0}
+    ds = run(TENS, **over)
+    t_a, t_b = float(ds.break_time_a), float(ds.break_time_b)
+    assert np.isfinite(t_a) or np.isfinite(t_b)
+    side = "a" if np.isfinite(t_a) and (not np.isfinite(t_b) or t_a <= t_b) else "b"
+    assert float(ds[f"break_tension_{side}"]) > 500.0
+    assert float(ds[f"max_tension_{side}"]) >= float(ds[f"break_tension_{side}"])
+    # the tension series agrees with the break time
+    ten = ds[f"tension_{side}"].values
+    first = ds.time.values[np.argmax(ten > 500.0)]
+    assert abs(first - float(ds[f"break_time_{side}"])) <= 0.05 + 1e-9
+    b = run_batch([load_case(TENS, over), load_case(TENS, {**over, "ties.breaking_tension": 1e6})])
+    assert int(b.flags[0]) & FLAGS["tie_breaking_load"] and not int(b.flags[1]) & FLAGS["tie_breaking_load"]
+    assert float(b.max_tension_a[1]) == pytest.approx(float(ds.max_tension_a), rel=1e-12)
+    sw = sweep(load_case(TENS, {"simulation.duration": 30.0}), [("ties.breaking_tension", np.array([500.0, 1e6]))])
+    assert np.isfinite(sw.max_tension_a.values).all() and np.isfinite(float(sw[f"break_time_{side}"][0])) and np.isnan(float(sw.break_time_a[1]))
+
+
+# ---------------------------------------------------------------- input
+
+
+@pytest.mark.parametrize("over, match", [
+    ({"pto.stroke_min": 0.2, "pto.end_stop_stiffness": 1e4}, r"pto.stroke_min must be <= 0 m.*got 0.2"),
+    ({"pto.stroke_max": -0.1, "pto.end_stop_stiffness": 1e4}, r"pto.stroke_max must be >= 0"),
+    ({"pto.stroke_max": 0.3}, r"pto.stroke_max = 0.3 m needs pto.end_stop_stiffness"),
+    ({"pto.end_stop_stiffness": 1e4}, r"pto.end_stop_stiffness = 10000 is given without any stroke range"),
+    ({"pto.stroke_min_2": -0.3, "pto.stroke_min": -0.2, "pto.end_stop_stiffness": 1e4}, r"pto.stroke_min .* and pto.stroke_min_2 are both given"),
+    ({"pto.end_stop_stiffness": -5.0, "pto.stroke_max": 0.3}, r"pto.end_stop_stiffness must be > 0 N/m, got -5"),
+    ({"ties.breaking_tension": 0.0}, r"ties.breaking_tension must be > 0 N, got 0"),
+    ({"ties.breaking_tension": 500.0, "ties.breaking_tension_a": 400.0}, r"both given"),
+    ({"hydro.hydrostatics": "exact"}, r"hydro.hydrostatics must be one of 'linear', 'nonlinear', got 'exact'"),
+    ({"hydro.froude_krylov": 1}, r"hydro.froude_krylov must be a string, got 1"),
+    ({"hydro.hydrostatics": "nonlinear", "coefficients.restoring_pitch": 6000.0}, r"coefficients.restoring_pitch = 6000 is a linear hydrostatic stiffness"),
+])
+def test_bad_input_names_key_and_value(over, match):
+    with pytest.raises(InputError, match=match):
+        load_case(TENS, over)
+
+
+def test_bad_input_per_system():
+    with pytest.raises(InputError, match=r"ties.breaking_tension = 500 N: only the tensegrity has ties"):
+        load_case(HEAVE, {"ties.breaking_tension": 500.0})
+    with pytest.raises(InputError, match=r"pto.stroke_max_2 = 0.3 m is for the tensegrity"):
+        load_case(HEAVE, {"pto.stroke_max_2": 0.3, "pto.end_stop_stiffness": 1e4})
+
+
+def test_end_stops_shorten_the_stable_step():
+    with pytest.raises(InputError, match=r"simulation.time_step too large .*the end stops, pto.end_stop_stiffness = 1e\+07 N/m"):
+        simulate(load_case(HEAVE, {"pto.stroke_max": 0.1, "pto.end_stop_stiffness": 1e7}))
+
+
+def test_example_case_and_figures():
+    from wavegrity.plots.dynamics import large_motion_figures
+
+    c = load_case("examples/large_motion_tensegrity.toml", {"simulation.duration": 12.0})
+    assert c["hydro"]["hydrostatics"] == "nonlinear" and c["pto"]["end_stop_stiffness"] > 0
+    ds = run("examples/large_motion_tensegrity.toml", **{"simulation.duration": 12.0})
+    figs = large_motion_figures(ds)
+    assert set(figs) == {"submerged_volume", "end_stop_force", "tie_tensions"}
