@@ -96,7 +96,7 @@ def main():
         n_periods = int(np.floor(args.duration / T + 1e-9))
         ref = reference_solution("tensegrity", initial_state(params), params.vector, params.harmonics, params.modes, n_periods * T, t_eval=[(n_periods - 1) * T, n_periods * T], rtol=1e-10, atol=1e-12)
         p_ref = (ref.y[-5, 1] - ref.y[-5, 0]) / T
-        err = abs(float(ds.mean_power.values[i]) - p_ref) / abs(p_ref)
+        err = abs(float(ds.mean_excitation_power.values[i]) - p_ref) / abs(p_ref)
         if err > worst:
             worst, worst_k = err, float(stiff[i])
     t_ref = time.perf_counter() - t0

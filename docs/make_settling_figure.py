@@ -36,7 +36,7 @@ periods = (ds.period_index.values + 1) * params.wave.period
 growth = np.polyfit(periods[10:60], np.log(ex[10:60]), 1)[0]
 print(f"surge excursion per period: {ex[1]:.4f} m at {periods[1]:.0f} s, {ex[19]:.4f} m at {periods[19]:.0f} s, {ex[-1]:.3f} m at {periods[-1]:.0f} s; "
       f"growth rate {growth:.4f} 1/s (e-folding {1 / growth:.0f} s)")
-pp = ds.mean_power_per_period.values
+pp = ds.mean_excitation_power_per_period.values
 print(f"per-period mean power: {pp[1]:.1f} W (6-12 s), {pp[19]:.1f} W (114-120 s), {pp[-1]:.1f} W (594-600 s)")
 spec = np.abs(np.fft.rfft(x[(t > 300)] - x[(t > 300)].mean()))
 freqs = np.fft.rfftfreq(int((t > 300).sum()), d=t[1] - t[0])

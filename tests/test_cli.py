@@ -12,7 +12,7 @@ WAVE_KEYS = {"wavelength", "wavenumber", "celerity", "angular_frequency", "group
 FLOAT_KEYS = {
     "mass", "added_mass_heave", "added_inertia_pitch", "radiation_damping_heave", "radiation_damping_pitch",
     "viscous_damping_heave", "heave_force_amplitude", "pitch_moment_amplitude", "natural_frequency_heave",
-    "critical_damping_heave", "phase_heave", "heave_amplitude", "mean_power",
+    "critical_damping_heave", "phase_heave", "heave_amplitude", "mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power",
 }
 
 
@@ -49,7 +49,8 @@ def test_float_json(capsys):
     assert FLOAT_KEYS <= data.keys()
     assert data["mass"] == pytest.approx(515)
     assert data["heave_amplitude"] == pytest.approx(0.63916, abs=5e-5)
-    assert data["mean_power"] == pytest.approx(data["power_dissipated"] + data["power_pto"], rel=1e-12)
+    assert data["mean_excitation_power"] == pytest.approx(data["mean_dissipated_power"] + data["mean_absorbed_power"], rel=1e-12)
+    assert "mean_power" not in data
 
 
 def test_float_with_pto(capsys):
@@ -58,7 +59,7 @@ def test_float_with_pto(capsys):
         "--wave-height", "0.6", "--period", "6", "--depth", "30", "--pto-damping", "4000", "--json",
     )
     data = json.loads(out)
-    assert code == 0 and data["power_pto"] > 0 and data["km"] == pytest.approx(0.68)
+    assert code == 0 and data["mean_absorbed_power"] > 0 and data["km"] == pytest.approx(0.68)
 
 
 @pytest.mark.parametrize(

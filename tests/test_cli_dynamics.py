@@ -23,15 +23,18 @@ def test_simulate_json_and_netcdf(capsys, tmp_path):
     code, out, err = run(capsys, "simulate", HEAVE, "--duration", "30", "--set", "simulation.time_step=0.01", "--out", str(nc), "--json")
     assert code == 0, err
     data = json.loads(out)
-    assert {"mean_power", "mean_power_per_period", "settled", "wave_power", "slack"} <= data.keys()
-    assert len(data["mean_power_per_period"]) == 5  # complete 6-s periods in 30 s
-    assert data["mean_power"] == pytest.approx(data["mean_power_per_period"][-1])
+    assert {"mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power", "capture_width", "flags", "mean_excitation_power_per_period", "settled", "wave_power", "slack"} <= data.keys()
+    assert "mean_power" not in data and "mean_power_per_period" not in data
+    assert len(data["mean_excitation_power_per_period"]) == 5  # complete 6-s periods in 30 s
+    assert data["mean_excitation_power"] == pytest.approx(data["mean_excitation_power_per_period"][-1])
+    assert data["mean_excitation_power"] == pytest.approx(data["mean_dissipated_power"] + data["mean_absorbed_power"], rel=1e-3)
     assert data["slack"] is None and data["settled"] is True
     assert data["wave_power"] == pytest.approx(2154.43, abs=0.01)  # (2-47) at h = 30 m
     ds = read_netcdf(nc)
     assert data["energy_balance_error"] <= 1e-6 * float(ds.work[-1])
     assert ds.settled.dtype == bool and ds.position.attrs["units"]
-    assert float(ds.mean_power) == pytest.approx(data["mean_power"])
+    assert float(ds.mean_excitation_power) == pytest.approx(data["mean_excitation_power"])
+    assert "mean_power" not in ds and "mean_power_per_period" not in ds
 
 
 def test_simulate_tensegrity_warns_and_reports(capsys, tmp_path):
@@ -73,11 +76,15 @@ def test_sweep_json_grid_order(capsys, tmp_path):
     assert code == 0, err
     data = json.loads(out)
     assert data["parameters"] == {"pto.damping": [0.0, 2000.0, 4000.0], "wave.height": [0.4, 0.6]}
-    p = np.array(data["mean_power"]).reshape(3, 2)
+    p = np.array(data["mean_excitation_power"]).reshape(3, 2)
+    a = np.array(data["mean_absorbed_power"]).reshape(3, 2)
+    assert np.all(a[0] == 0) and np.all(a[1:] > 0)  # no PTO, then absorbed power at every height
+    assert len(data["flags"]) == 6 and all(isinstance(f, list) for f in data["flags"])
     # With b_vz fixed the system is linear: power scales with H^2 at every damping (C order: wave.height fastest).
     assert np.allclose(p[:, 1] / p[:, 0], (0.6 / 0.4) ** 2, rtol=1e-6)
     ds = read_netcdf(nc)
-    assert ds.mean_power.dims == ("pto.damping", "wave.height")
+    assert ds.mean_absorbed_power.dims == ("pto.damping", "wave.height") and "mean_power" not in ds
+    assert ds.flags.attrs["flag_meanings"].split()[0] == "diverged"
 
 
 def test_plot_run_and_sweep(capsys, tmp_path):

@@ -41,10 +41,10 @@ def test_thesis_model_through_the_new_path_reproduces_v0_1(key):
     case = load_case(f"examples/{name}.toml", over).with_overrides({"simulation.duration": 60.0 if "irregular" not in name else 200.0})
     ds = quiet(simulate, case)
     ref = REF[key]
-    assert float(ds.mean_power) == pytest.approx(ref["mean_power"], rel=1e-9)
+    assert float(ds.mean_excitation_power) == pytest.approx(ref["mean_power"], rel=1e-9)
     assert float(ds.mean_absorbed_power) == pytest.approx(ref["mean_absorbed_power"], rel=1e-9, abs=1e-12)
     assert np.allclose(ds.position.isel(time=-1).values, ref["position_end"], rtol=1e-9, atol=1e-12)
-    assert np.allclose(ds.mean_power_per_period.values, ref["per_period"], rtol=1e-9)
+    assert np.allclose(ds.mean_excitation_power_per_period.values, ref["per_period"], rtol=1e-9)
 
 
 def test_thesis_dataset_holds_the_coefficients_the_model_uses():

@@ -66,7 +66,7 @@ def test_heave_steady_state_matches_frequency_domain():
     w = RegularWave(0.6, 6.0, 30.0)
     fc = float_coefficients(RectangularFloat(2, 1, 0.5, 0.25), w, km=case["float"]["km"], ki=case["float"]["ki"])
     fd = heave_steady_state(fc, 0.6, 30.0, 1.0)
-    assert float(ds.mean_power) == pytest.approx(fd.power_input, rel=1e-3)
+    assert float(ds.mean_excitation_power) == pytest.approx(fd.power_input, rel=1e-3)
     z = ds.position.sel(dof="heave").sel(time=slice(90, 120))
     assert float(z.max() - z.min()) / 2 == pytest.approx(fd.amplitude, rel=1e-3)
     assert params.coefficients["viscous_damping_heave"] == pytest.approx(fd.viscous_damping, rel=1e-12)
@@ -223,7 +223,7 @@ def test_sweep_grid_order_and_batch_equals_single():
         warnings.simplefilter("ignore", NotSettledWarning)
         ds = sweep(case, [("ties.stiffness", np.array([200.0, 600.0])), ("mechanism.base_length", np.array([5.0, 6.0, 7.0]))])
         single = simulate(load_case(TENS, {"simulation.duration": 30.0, "ties.stiffness": 600.0, "mechanism.base_length": 7.0}))
-    assert ds.mean_power.dims == ("ties.stiffness", "mechanism.base_length")
-    assert float(ds.mean_power.sel({"ties.stiffness": 600.0, "mechanism.base_length": 7.0})) == pytest.approx(float(single.mean_power), rel=1e-12)
-    flat = ds.mean_power.values.ravel()
-    assert flat[5] == pytest.approx(float(single.mean_power), rel=1e-12)  # C order: last key fastest
+    assert ds.mean_excitation_power.dims == ("ties.stiffness", "mechanism.base_length")
+    assert float(ds.mean_excitation_power.sel({"ties.stiffness": 600.0, "mechanism.base_length": 7.0})) == pytest.approx(float(single.mean_excitation_power), rel=1e-12)
+    flat = ds.mean_excitation_power.values.ravel()
+    assert flat[5] == pytest.approx(float(single.mean_excitation_power), rel=1e-12)  # C order: last key fastest

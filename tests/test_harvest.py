@@ -44,12 +44,12 @@ def test_heave_optimum_matches_closed_form():
     case = load_case(HEAVE, {"coefficients.viscous_damping_heave": 702.0, "simulation.duration": 60.0})
     r = optimize_pto(case)
     assert r.optimal_damping == pytest.approx(r.closed_form_damping, rel=5e-3)
-    assert r.mean_power == pytest.approx(r.closed_form_power, rel=5e-3)
+    assert r.mean_absorbed_power == pytest.approx(r.closed_form_power, rel=5e-3)
     # With b_vz amplitude-dependent (2-61) the iterated closed form is the optimum of a fixed b only;
     # the true maximiser moves by ~1.5 % in damping, the maximum power by < 0.05 %.
     r2 = optimize_pto(load_case(HEAVE, {"simulation.duration": 60.0}))
-    assert r2.mean_power == pytest.approx(r2.closed_form_power, rel=5e-3)
-    assert r2.mean_power >= r2.closed_form_power * (1 - 1e-6)
+    assert r2.mean_absorbed_power == pytest.approx(r2.closed_form_power, rel=5e-3)
+    assert r2.mean_absorbed_power >= r2.closed_form_power * (1 - 1e-6)
 
 
 def test_tensegrity_optimum_common_and_per_generator():
@@ -57,9 +57,9 @@ def test_tensegrity_optimum_common_and_per_generator():
         warnings.simplefilter("ignore", NotSettledWarning)
         common = optimize_pto(load_case(TENS, {"simulation.duration": 60.0}))
         per = optimize_pto(load_case(TENS, {"simulation.duration": 60.0}), "per_generator")
-    assert common.mean_power > 0 and per.mean_power >= common.mean_power * (1 - 1e-3)
+    assert common.mean_absorbed_power > 0 and per.mean_absorbed_power >= common.mean_absorbed_power * (1 - 1e-3)
     assert len(per.optimal_damping) == 2
-    assert common.curve_power.max() <= common.mean_power * (1 + 1e-6)  # the refined optimum beats the grid
+    assert common.curve_power.max() <= common.mean_absorbed_power * (1 + 1e-6)  # the refined optimum beats the grid
     with pytest.raises(InputError, match="per_generator"):
         optimize_pto(load_case(HEAVE), "per_generator")
 
@@ -76,7 +76,7 @@ def test_energy_balance_with_pto_and_springs():
     last = t >= t[-1] - 6.0
     p = np.trapezoid((ds.generator_power_2 + ds.generator_power_5).values[last], t[last]) / 6.0
     assert p == pytest.approx(float(ds.mean_absorbed_power), rel=5e-3)
-    assert float(ds.electrical_power) == pytest.approx(0.8 * float(ds.mean_absorbed_power))
+    assert float(ds.mean_electrical_power) == pytest.approx(0.8 * float(ds.mean_absorbed_power))
     assert float(ds.mean_generator_power_2 + ds.mean_generator_power_5) == pytest.approx(float(ds.mean_absorbed_power), rel=5e-3)
 
 
@@ -130,8 +130,13 @@ def test_flags_exactly_when_they_should():
     assert below.flags == []
     above = check_power(1.01 * pb, w, 1.0, 1.0, 0.25, 0.25, 0.26, strokes={"1S2": 2.1}, stroke_limit=2.0)
     text = " | ".join(above.flags)
-    assert "Budal" in text and "leaves the water" in text and "submerged" in text and "1S2" in text
+    assert "Budal" in text and "leaves the water" in text and "goes under" in text and "1S2" in text
     assert "point-absorber" not in text
+    # One amplitude past the draft and the freeboard: one flag, not two (codes: wavegrity.flags).
+    assert above.flag_codes == ["above_budal_bound", "leaves_water_and_submerged", "stroke_above_limit"] and len(above.flags) == 3
+    assert [f["code"] for f in above.flag_list()] == above.flag_codes
+    only_draft = check_power(0.5 * pb, w, 1.0, 1.0, 0.25, 0.5, 0.3)
+    assert only_draft.flag_codes == ["leaves_water"] and "leaves the water" in only_draft.flags[0]
     huge = check_power(1.01 * point_absorber_limit(above.incident_wave_power, w.wavelength), w, 1.0, 100.0, 2.0, 2.0, 0.1)
     assert any("point-absorber limit in heave" in f for f in huge.flags)
     all_modes = check_power(1.01 * point_absorber_limit(above.incident_wave_power, w.wavelength), w, 1.0, 100.0, 2.0, 2.0, 0.1, modes="all")
@@ -144,10 +149,10 @@ def test_cli_optimize_pto(capsys):
     out = capsys.readouterr()
     assert code == 0, out.err
     d = json.loads(out.out)
-    assert {"optimal_damping", "mean_power", "electrical_power", "capture_width", "bounds", "flags"} <= d.keys()
+    assert {"optimal_damping", "mean_absorbed_power", "mean_electrical_power", "capture_width", "bounds", "flags"} <= d.keys()
     assert {"point_absorber_heave", "point_absorber_all_modes", "budal"} <= d["bounds"].keys()
-    assert any("Budal" in f for f in d["flags"])  # the thesis float model absorbs more than Budal's bound
-    assert d["electrical_power"] == pytest.approx(0.8 * d["mean_power"])
+    assert any(f["code"] == "above_budal_bound" and "Budal" in f["message"] for f in d["flags"])  # the thesis float model absorbs more than Budal's bound
+    assert d["mean_electrical_power"] == pytest.approx(0.8 * d["mean_absorbed_power"])
     code = main(["optimize-pto", HEAVE, "--per-generator"])
     assert code == 2 and "per_generator" in capsys.readouterr().err
 

@@ -90,7 +90,7 @@ def test_narrow_line_reproduces_regular_wave(tmp_path):
     irr = simulate(line)
     assert irr.attrs["hm0"] / math.sqrt(2) == pytest.approx(0.6, rel=1e-12)  # the equivalent regular wave is the line
     assert float(irr.mean_absorbed_power) == pytest.approx(float(reg.mean_absorbed_power), rel=1e-3)
-    assert float(irr.mean_power) == pytest.approx(float(reg.mean_power), rel=1e-3)
+    assert float(irr.mean_excitation_power) == pytest.approx(float(reg.mean_excitation_power), rel=1e-3)
     assert float(irr.wave_power) == pytest.approx(float(reg.wave_power), rel=1e-9)
 
 
@@ -149,7 +149,7 @@ def test_cli_spectrum_and_power_matrix(capsys, tmp_path):
     sc.write_text("hm0,5.5\n0.5,1\n")
     code = main(["power-matrix", IRR, "--scatter", str(sc), "--set", "simulation.duration=150", "--out", str(tmp_path / "pm.nc"), "--json"])
     d = json.loads(capsys.readouterr().out)
-    assert code == 0 and d["annual_energy"] == pytest.approx(d["mean_power"][0][0] * HOURS_PER_YEAR)
+    assert code == 0 and d["annual_energy"] == pytest.approx(d["mean_absorbed_power"][0][0] * HOURS_PER_YEAR)
     assert main(["plot", str(tmp_path / "pm.nc"), "--out", str(tmp_path / "f")]) == 0
     assert (tmp_path / "f" / "power_matrix.png").stat().st_size > 10_000
     assert main(["power-matrix", "examples/thesis_heave.toml", "--scatter", str(sc)]) == 2
@@ -175,4 +175,6 @@ def test_simulate_reports_bounds_and_flags(capsys):
     d = json.loads(capsys.readouterr().out)
     assert code == 0 and {"capture_width", "bounds", "flags"} <= d.keys()
     assert d["capture_width"] == pytest.approx(d["mean_absorbed_power"] / d["wave_power"])
-    assert any("Budal" in f for f in d["flags"]) and any("draft" in f for f in d["flags"])
+    assert any(f["code"] == "above_budal_bound" and "Budal" in f["message"] for f in d["flags"])
+    assert any(f["code"] == "leaves_water_and_submerged" and "draft" in f["message"] for f in d["flags"])
+    assert len({f["code"] for f in d["flags"]}) == len(d["flags"])  # no code twice

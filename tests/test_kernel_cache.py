@@ -13,7 +13,7 @@ from wavegrity.cases import load_case
 from wavegrity.dynamics.simulate import simulate
 from wavegrity.dynamics.integrators import cache_stats
 ds = simulate(load_case("examples/thesis_tensegrity.toml", {"simulation.duration": 12.0}))
-print(json.dumps({**cache_stats(), "mean_power": float(ds.mean_power)}))
+print(json.dumps({**cache_stats(), "mean_excitation_power": float(ds.mean_excitation_power)}))
 """
 
 
@@ -26,7 +26,7 @@ def test_a_second_process_compiles_nothing():
     first = _run()  # compiles if the cache is cold, else loads
     second = _run()
     assert second["cache_misses"] == 0 and second["cache_hits"] >= 1
-    assert second["mean_power"] == first["mean_power"]
+    assert second["mean_excitation_power"] == first["mean_excitation_power"]
 
 
 def test_a_changed_kernel_source_drops_the_stale_cache(tmp_path, monkeypatch):

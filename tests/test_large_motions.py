@@ -181,7 +181,7 @@ def test_small_motion_mean_power_matches_linear():
     over = {"wave.height": 0.05, "pto.damping": 2000.0, "simulation.duration": 60.0, "simulation.time_step": 0.05}
     lin = run(HEAVE, **over)
     non = run(HEAVE, **over, **BOTH)
-    assert float(non.mean_power) == pytest.approx(float(lin.mean_power), rel=5e-3)
+    assert float(non.mean_excitation_power) == pytest.approx(float(lin.mean_excitation_power), rel=5e-3)
     assert float(non.mean_absorbed_power) == pytest.approx(float(lin.mean_absorbed_power), rel=5e-3)
     # the tensegrity, against a linear model with the box's own pitch stiffness
     over = {"wave.height": 0.1, "pto.damping": 1500.0, "simulation.duration": 60.0, "simulation.time_step": 0.05}

@@ -59,8 +59,13 @@ def emit(result: dict[str, Any], as_json: bool, units: dict[str, str] | None = N
             text = ", ".join(f"{v:.6g}" if isinstance(v, float) else str(v) for v in value)
         else:
             text = str(value)
-        unit = units.get(key, "")
+        unit = pretty_unit(units.get(key, ""))
         click.echo(f"  {key:<{width}}  {text} {unit}".rstrip())
+
+
+def pretty_unit(unit: str) -> str:
+    """A unit of the JSON (ASCII: ``N*s/m``, ``m^3``) as tables and help print it (``N·s/m``, ``m³``)."""
+    return unit.replace("*", "·").replace("^2", "²").replace("^3", "³").replace("^-1", "⁻¹")
 
 
 # ----------------------------------------------------------------- shared options
@@ -92,6 +97,7 @@ LAZY_COMMANDS = {
     "optimize": ("wavegrity.studies.study_cli", "Design optimisation of a study's keys."),
     "xframe": ("wavegrity.mechanism.cli", "Position and velocity analysis of the X-frame mechanism."),
     "explore": ("wavegrity.explore.cli", "An interactive explorer of the harvester in the browser."),
+    "animate": ("wavegrity.plots.cli", "An animation of a run: the harvester, the float and the sea (GIF or MP4)."),
 }
 
 
@@ -207,11 +213,11 @@ def _float_units() -> dict[str, str]:
         "phase_heave": "rad",
         "heave_amplitude": "m",
         "pto_damping": "N*s/m",
-        "mean_power": "W",
-        "power_radiated": "W",
-        "power_viscous": "W",
-        "power_dissipated": "W",
-        "power_pto": "W",
+        "mean_excitation_power": "W",
+        "mean_radiated_power": "W",
+        "mean_viscous_power": "W",
+        "mean_dissipated_power": "W",
+        "mean_absorbed_power": "W",
         "wave_power": "W",
         "wave_power_deep": "W",
         "available_power": "W",
@@ -237,11 +243,11 @@ def float_summary(length, beam, height, draft, wave_height, period, depth, km=No
         phase_heave=s.phase,
         heave_amplitude=s.amplitude,
         pto_damping=s.pto_damping,
-        mean_power=s.power_input,
-        power_radiated=s.power_radiated,
-        power_viscous=s.power_viscous,
-        power_dissipated=s.power_dissipated,
-        power_pto=s.power_pto,
+        mean_excitation_power=s.power_input,
+        mean_radiated_power=s.power_radiated,
+        mean_viscous_power=s.power_viscous,
+        mean_dissipated_power=s.power_dissipated,
+        mean_absorbed_power=s.power_pto,
         wave_power=s.wave_power,
         wave_power_deep=s.wave_power_deep,
         available_power=s.available_power,
@@ -269,8 +275,9 @@ def float_(length, beam, height, draft, wave_height, period, depth, km, ki, pto_
     Mass (2-54), added masses (2-56, 3-37, 2-57), radiation damping (2-58,
     3-53), viscous damping linearised at the solved amplitude (2-60, 2-61),
     excitation (2-63, 2-65), and the steady heave (2-66 to 2-70).
-    mean_power [W] is the mean power of the wave force on the float, equal to
-    power_dissipated (radiation + viscous) + power_pto (absorbed by b_pz).
+    mean_excitation_power [W] is the mean power of the wave force on the float,
+    equal to mean_dissipated_power (mean_radiated_power + mean_viscous_power)
+    + mean_absorbed_power (absorbed by b_pz); docs/conventions.md.
     """
     emit(float_summary(length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking), as_json, _float_units())
 

@@ -107,7 +107,7 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
         if mp.sea is not None:
             st = _window_stats(b[i], periods[i], _discard_periods(c, mp, rows.size - 1)) if rows.size > 1 else None
             if st:
-                res["exc"][i], res["abs"][i] = st["mean_power"], st["mean_absorbed_power"]
+                res["exc"][i], res["abs"][i] = st["mean_excitation_power"], st["mean_absorbed_power"]
                 k0 = _discard_periods(c, mp, rows.size - 1)
                 res["dis"][i] = (b[i, rows[-1], 1] + b[i, rows[-1], 2] - b[i, k0, 1] - b[i, k0, 2]) / ((rows[-1] - k0) * periods[i])
                 res["stop"][i] = (b[i, rows[-1], 4] - b[i, k0, 4]) / ((rows[-1] - k0) * periods[i])

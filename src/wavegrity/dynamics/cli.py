@@ -14,12 +14,28 @@ set_option = click.option("--set", "overrides", multiple=True, metavar="SECTION.
 
 
 def _load(case_path, overrides, duration):
-    from ..cases import load_case, parse_override
+    from ..api import load_case
+    from ..cases import parse_override
 
     over = dict(parse_override(o) for o in overrides)
     if duration is not None:
         over["simulation.duration"] = float(duration)
     return load_case(case_path, over)
+
+
+def _fmt(value, unit: str = "", digits: int = 4, none: str = "never") -> str:
+    """A number with its unit for a table; None (an event that never happened) as ``none``."""
+    if value is None:
+        return none
+    return f"{value:.{digits}g} {unit}".rstrip()
+
+
+def _yes_no(value) -> str:
+    return "yes" if value else "no"
+
+
+#: Units of the powers, the same names in every command (docs/conventions.md).
+POWER_UNITS = {"mean_excitation_power": "W", "mean_dissipated_power": "W", "mean_absorbed_power": "W", "mean_electrical_power": "W", "capture_width": "m"}
 
 
 def _finite_or_none(x):
@@ -36,10 +52,13 @@ def _finite_or_none(x):
 def simulate(case_path, duration, overrides, out_path, as_json):
     """Time-domain simulation of a case (heave: 2-53; tensegrity: 3-55).
 
-    Prints mean_power [W] (mean power of the wave forces over the last full
-    wave period, 4-2; in an irregular sea over the analysis window after
-    simulation.discard), mean_absorbed_power [W], mean_power_per_period [W],
-    settled, wave_power [W per metre of crest, 2-47 or the sea's energy flux]
+    Prints the mean powers [W] over the last full wave period (4-2; in an
+    irregular sea over the analysis window after simulation.discard):
+    mean_excitation_power (the wave forces), mean_dissipated_power (radiation
+    and viscous damping), mean_absorbed_power (the PTO), mean_electrical_power
+    (pto.efficiency x absorbed); capture_width [m]; flags (a list of {"code",
+    "message"}, docs/conventions.md); mean_excitation_power_per_period [W];
+    settled; wave_power [W per metre of crest, 2-47 or the sea's energy flux]
     and slack (time of the first slack tie [s], or null). Irregular seas add
     the seed, the standard error of the absorbed power and the run length
     needed for a 5 % standard error. Large motions (docs/large-motions.md):
@@ -50,21 +69,27 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     tensegrity, each tie's maximum tension [N], breaking load [N] and the time
     [s] and tension [N] when it was first exceeded (null: never).
     """
-    from ..dynamics.simulate import NotSettledWarning, SimulationError, simulate as run
+    from ..api import _attach_flags, run_flags
+    from ..dynamics.simulate import NotSettledWarning, SimulationError, simulate as run, without_legacy_aliases
+    from ..harvest.bounds import run_bounds
     from ..io import write_netcdf
 
     case = _load(case_path, overrides, duration)
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", NotSettledWarning)
-            ds = run(case)
+            ds = without_legacy_aliases(run(case))
     except SimulationError as exc:
         if out_path and exc.partial is not None:
-            write_netcdf(exc.partial, out_path)
+            write_netcdf(without_legacy_aliases(exc.partial), out_path)
             raise SimulationError(f"{exc} (partial result written to {out_path})") from None
         raise
     for w in caught:
         click.echo(f"wavegrity: warning: {w.message}", err=True)
+    bounds = run_bounds(ds, case)
+    flags = run_flags(ds, case, bounds)
+    ds["capture_width"] = ((), bounds.capture_width, {"units": "m", "long_name": "capture width, mean absorbed power / incident wave power per metre"})
+    _attach_flags(ds, flags)
     if out_path:
         write_netcdf(ds, out_path)
     slack = None
@@ -72,36 +97,44 @@ def simulate(case_path, duration, overrides, out_path, as_json):
         times = [t for t in (float(ds.slack_time_a), float(ds.slack_time_b)) if np.isfinite(t)]
         slack = min(times) if times else None
     result = {
-        "mean_power": float(ds.mean_power),
+        "mean_excitation_power": float(ds.mean_excitation_power),
+        "mean_dissipated_power": float(ds.mean_dissipated_power),
         "mean_absorbed_power": float(ds.mean_absorbed_power),
-        "mean_power_per_period": [float(x) for x in ds.mean_power_per_period.values],
+        "mean_electrical_power": float(ds.mean_electrical_power),
+        "capture_width": bounds.capture_width,
+        "flags": flags,
+        "mean_excitation_power_per_period": [float(x) for x in ds.mean_excitation_power_per_period.values],
         "settled": bool(ds.settled),
         "wave_power": float(ds.wave_power),
         "slack": slack,
         "energy_balance_error": float(np.abs(ds.energy_balance_error).max()),
         "time_step": ds.attrs["time_step"],
+        "bounds": bounds.bounds_dict(),
     }
-    from ..harvest.bounds import run_bounds
-
-    bounds = run_bounds(ds, case)
-    result.update(electrical_power=float(ds.electrical_power), capture_width=bounds.capture_width, bounds=bounds.bounds_dict(), flags=bounds.flags)
     if "mean_generator_power_2" in ds:
         eff = case["pto"]["efficiency"]
         result["generators"] = {
-            name: {"mean_power": float(ds[f"mean_generator_power_{g}"]), "electrical_power": eff * float(ds[f"mean_generator_power_{g}"]), "stroke": float(ds[f"stroke_{g}"])}
+            name: {"mean_absorbed_power": float(ds[f"mean_generator_power_{g}"]), "mean_electrical_power": eff * float(ds[f"mean_generator_power_{g}"]), "stroke": float(ds[f"stroke_{g}"])}
             for name, g in (("1S2", "2"), ("4S5", "5"))
         }
     result.update(_large_motion_result(ds))
     if "seed" in ds.attrs:
         result.update(seed=int(ds.attrs["seed"]), absorbed_standard_error=float(ds.absorbed_standard_error), run_length_for_5_percent=float(ds.run_length_for_5_percent), repeat_period=float(ds.attrs["repeat_period"]), analysis_window=float(ds.attrs["analysis_window"]))
-    if not as_json:
-        result["mean_power_per_period"] = f"{len(ds.mean_power_per_period)} values, last {float(ds.mean_power_per_period[-1]):.6g}"
-        result["bounds"] = ", ".join(f"{k} {v:.4g}" for k, v in result["bounds"].items())
-        result["flags"] = "; ".join(result["flags"]) or "none"
-        if "generators" in result:
-            result["generators"] = "; ".join(f"{k}: {v['mean_power']:.4g} W, stroke {v['stroke']:.3g} m" for k, v in result["generators"].items())
-        _large_motion_text(result)
-    emit(result, as_json, {**({"emergence_time": "s", "full_emergence_time": "s", "full_submersion_time": "s"} if as_json else {}), "mean_power": "W", "mean_absorbed_power": "W", "absorbed_standard_error": "W", "run_length_for_5_percent": "s", "repeat_period": "s", "analysis_window": "s", "wave_power": "W/m", "slack": "s", "energy_balance_error": "J", "time_step": "s", "mean_power_per_period": "W", "capture_width": "m", "electrical_power": "W"})
+    units = {**POWER_UNITS, "absorbed_standard_error": "W", "run_length_for_5_percent": "s", "repeat_period": "s", "analysis_window": "s", "wave_power": "W/m", "slack": "s", "energy_balance_error": "J", "time_step": "s", "mean_excitation_power_per_period": "W"}
+    if as_json:
+        emit(result, True, {**units, "emergence_time": "s", "full_emergence_time": "s", "full_submersion_time": "s"})
+        return
+    pp = ds.mean_excitation_power_per_period.values
+    result["mean_excitation_power_per_period"] = f"{len(pp)} periods, the last {float(pp[-1]):.6g} W"
+    result["settled"] = _yes_no(result["settled"])
+    result["slack"] = _fmt(slack, "s")
+    result["bounds"] = ", ".join(f"{k} {v:.4g} {'W/m' if 'per_metre' in k else 'W'}" for k, v in result["bounds"].items())
+    result["flags"] = "; ".join(f"{f['message']} [{f['code']}]" for f in flags) or "none"
+    if "generators" in result:
+        result["generators"] = "; ".join(f"{k}: {v['mean_absorbed_power']:.4g} W, stroke {v['stroke']:.3g} m" for k, v in result["generators"].items())
+    _large_motion_text(result)
+    text_units = {k: v for k, v in units.items() if k not in ("slack", "mean_excitation_power_per_period")}
+    emit(result, False, text_units)
 
 
 def _large_motion_result(ds) -> dict:
@@ -132,7 +165,7 @@ def _large_motion_text(result: dict) -> None:
     """`simulate`'s large-motion entries as one line each for the table."""
     v = result["submerged_volume"]
     fmt = lambda x, u: "never" if x is None else f"{x:.4g} {u}"  # noqa: E731
-    result["submerged_volume"] = f"{fmt(v['min'], 'm^3')} to {fmt(v['max'], 'm^3')} of {v['total']:.4g} m^3"
+    result["submerged_volume"] = f"{fmt(v['min'], 'm³')} to {fmt(v['max'], 'm³')} of {v['total']:.4g} m³"
     for key in ("emergence_time", "full_emergence_time", "full_submersion_time"):
         result[key] = fmt(result[key], "s")
     e = result["end_stops"]
@@ -155,57 +188,67 @@ def _large_motion_text(result: dict) -> None:
 def sweep(case_path, varies, duration, overrides, out_path, as_json):
     """Run every combination of the --vary keys as one batch.
 
-    --json prints {"parameters": {key: [values]}, "mean_power": [W, in grid
-    order: C order over the --vary options as given], "settled", and the
-    large-motion peaks of every configuration in the same order: the ties'
+    --json prints {"parameters": {key: [values]}, then per configuration, in
+    grid order (C order over the --vary options as given):
+    mean_excitation_power, mean_dissipated_power, mean_absorbed_power,
+    mean_electrical_power [W], capture_width [m], settled, flags (a list of
+    {"code", "message"} each), and the large-motion peaks: the ties'
     max_tension_a/_b [N] and break_time_a/_b [s, null: never] (tensegrity),
     max_end_stop_force [N], end_stop_contact_time [s], emergence_time [s]}.
     The table adds the tie tensions and end-stop contact when present.
     """
     from tqdm import tqdm
 
-    from ..dynamics.simulate import SimulationError, parse_vary, sweep as run
+    from ..api import flag_lists, parse_vary, sweep as run
     from ..io import write_netcdf
 
     case = _load(case_path, overrides, duration)
     grid = [parse_vary(v) for v in varies]
     total = int(np.prod([len(g) for _, g in grid]))
-    bar = tqdm(total=total, desc="preparing", unit="config", disable=not sys.stderr.isatty(), file=sys.stderr)
+    bar = tqdm(total=total, desc="sweep", unit="config", disable=not sys.stderr.isatty(), file=sys.stderr)
 
-    def progress(done, n, stage):
-        bar.set_description(stage)
+    def progress(done, n):
         bar.n = done
         bar.refresh()
 
     try:
         ds = run(case, grid, progress=progress)
-    except SimulationError as exc:
+    finally:
         bar.close()
-        if out_path and exc.partial is not None:
-            write_netcdf(exc.partial, out_path)
-            raise SimulationError(f"{exc} (partial result written to {out_path})") from None
-        raise
-    bar.close()
     if out_path:
         write_netcdf(ds, out_path)
     params = {k: [float(v) for v in g] for k, g in grid}
-    result = {"parameters": params, "mean_power": [float(x) for x in ds.mean_power.values.ravel()], "settled": [bool(x) for x in ds.settled.values.ravel()]}
+    flags = flag_lists(ds)
+    result = {"parameters": params}
+    for k in ("mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power", "capture_width"):
+        result[k] = [_finite_or_none(x) for x in ds[k].values.ravel()]
+    result["settled"] = [bool(x) for x in ds.settled.values.ravel()]
+    result["flags"] = flags
     peaks = [k for k in ("max_tension_a", "max_tension_b", "break_time_a", "break_time_b", "max_end_stop_force", "end_stop_contact_time", "emergence_time") if k in ds]
     for k in peaks:
         result[k] = [_finite_or_none(x) for x in ds[k].values.ravel()]
+    n_unsettled = int((~ds.settled.values).sum())
+    if n_unsettled:
+        click.echo(f"wavegrity: warning: {n_unsettled} of {total} configurations have not settled (flag not_settled): their mean powers depend on the run length", err=True)
+    if ds.failed.values.any():
+        click.echo(f"wavegrity: warning: {int(ds.failed.values.sum())} of {total} configurations diverged (flag diverged; their powers are not usable)", err=True)
     if as_json:
-        emit(result, True, {"mean_power": "W", "max_tension_a": "N", "max_tension_b": "N", "break_time_a": "s", "break_time_b": "s", "max_end_stop_force": "N", "end_stop_contact_time": "s", "emergence_time": "s"})
+        emit(result, True, {**POWER_UNITS, "max_tension_a": "N", "max_tension_b": "N", "break_time_a": "s", "break_time_b": "s", "max_end_stop_force": "N", "end_stop_contact_time": "s", "emergence_time": "s"})
         return
     keys = list(params)
     extra = [k for k in ("max_tension_a", "max_tension_b") if k in result]
     if any(x for x in result.get("end_stop_contact_time", [])):
         extra.append("end_stop_contact_time")
-    heads = {"max_tension_a": "T_A max (N)", "max_tension_b": "T_B max (N)", "end_stop_contact_time": "stop contact (s)"}
-    click.echo("  " + "  ".join(f"{k:>24}" for k in keys) + f"  {'mean_power (W)':>16}  settled" + "".join(f"  {heads[k]:>16}" for k in extra))
-    for idx, (p, s) in enumerate(zip(result["mean_power"], result["settled"])):
+    heads = {"max_tension_a": "T_A max [N]", "max_tension_b": "T_B max [N]", "end_stop_contact_time": "stop contact [s]"}
+    cols = [("mean_excitation_power", "P_exc [W]"), ("mean_absorbed_power", "P_abs [W]"), ("capture_width", "width [m]")]
+    click.echo("  " + "  ".join(f"{k:>20}" for k in keys) + "".join(f"  {h:>11}" for _, h in cols) + "  settled" + "".join(f"  {heads[k]:>16}" for k in extra) + "  flags")
+    for idx in range(total):
         where = np.unravel_index(idx, tuple(len(v) for v in params.values()))
-        cols = "".join(f"  {result[k][idx]:>16.6g}" if result[k][idx] is not None else f"  {'-':>16}" for k in extra)
-        click.echo("  " + "  ".join(f"{params[k][i]:>24.6g}" for k, i in zip(keys, where)) + f"  {p:>16.6g}  {str(s):>7}" + cols)
+        vals = "".join(f"  {result[k][idx]:>11.5g}" if result[k][idx] is not None else f"  {'-':>11}" for k, _ in cols)
+        ext = "".join(f"  {result[k][idx]:>16.6g}" if result[k][idx] is not None else f"  {'-':>16}" for k in extra)
+        codes = ", ".join(f["code"] for f in flags[idx]) or "none"
+        click.echo("  " + "  ".join(f"{params[k][i]:>20.6g}" for k, i in zip(keys, where)) + vals + f"  {_yes_no(result['settled'][idx]):>7}" + ext + f"  {codes}")
+    click.echo("  flags: see docs/conventions.md; --json gives each configuration's messages")
 
 
 @cli.command()

@@ -234,7 +234,8 @@ def _window_stats(boundaries: np.ndarray, period: float, k0: int) -> dict:
     std = float(np.std(per, ddof=1)) if n > 1 else float("nan")
     se = std / math.sqrt(n) if n > 1 else float("nan")
     needed = (std / (0.05 * abs(absorbed))) ** 2 * period if absorbed and n > 1 else float("nan")
-    return {"mean_power": float(work), "mean_absorbed_power": float(absorbed), "absorbed_std_per_period": std, "absorbed_standard_error": se, "window": span, "run_length_for_5_percent": float(needed)}
+    dissipated = (boundaries[last, 1] + boundaries[last, 2] - boundaries[k0, 1] - boundaries[k0, 2]) / span
+    return {"mean_excitation_power": float(work), "mean_dissipated_power": float(dissipated), "mean_absorbed_power": float(absorbed), "absorbed_std_per_period": std, "absorbed_standard_error": se, "window": span, "run_length_for_5_percent": float(needed)}
 
 
 def simulate(case: Case) -> xr.Dataset:
@@ -262,6 +263,16 @@ def simulate(case: Case) -> xr.Dataset:
         warnings.warn(
             f"the per-period mean power has not settled within {sim['duration']:g} s "
             f"(over the last {sim['settle_periods']} periods the mean power or an excursion changes by more than {sim['settle_tolerance']:.0%})",
+            NotSettledWarning,
+            stacklevel=2,
+        )
+    elif not bool(ds["settled"]):
+        se, p = float(ds["absorbed_standard_error"]), float(ds["mean_absorbed_power"])
+        need = float(ds["run_length_for_5_percent"])
+        warnings.warn(
+            f"the mean absorbed power of this irregular sea has not settled: its standard error is "
+            + (f"{se / abs(p):.0%} of it (above 5 %) over the {ds.attrs['analysis_window']:g}-s analysis window; "
+               f"a window of about {need:.0f} s would bring it to 5 %" if p and math.isfinite(se) and math.isfinite(need) else "undetermined (too few wave periods in the analysis window)"),
             NotSettledWarning,
             stacklevel=2,
         )
@@ -334,12 +345,13 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
         "end_stop_loss": (("time",), e[:, 4], _attrs("J", "energy lost in generator end stops since t = 0")),
         "stored_energy": (("time",), stored, _attrs("J", "kinetic + potential energy (3-37, 3-47)")),
         "energy_balance_error": (("time",), balance, _attrs("J", "work − dissipated − radiated − absorbed − end-stop loss − Δ stored energy")),
-        "mean_power_per_period": (("period_index",), per_period, _attrs("W", "mean power of the wave forces over each wave period from t = 0 (4-2)")),
-        "mean_dissipated_per_period": (("period_index",), dissipated_pp, _attrs("W", "mean dissipated power over each wave period")),
-        "mean_radiated_per_period": (("period_index",), radiated_pp, _attrs("W", "mean power radiated through the radiation memory over each wave period")),
-        "mean_absorbed_per_period": (("period_index",), absorbed_pp, _attrs("W", "mean PTO power over each wave period")),
+        "mean_excitation_power_per_period": (("period_index",), per_period, _attrs("W", "mean power of the wave forces over each wave period from t = 0 (4-2)")),
+        "mean_dissipated_power_per_period": (("period_index",), dissipated_pp, _attrs("W", "mean dissipated power over each wave period")),
+        "mean_radiated_power_per_period": (("period_index",), radiated_pp, _attrs("W", "mean power radiated through the radiation memory over each wave period")),
+        "mean_absorbed_power_per_period": (("period_index",), absorbed_pp, _attrs("W", "mean PTO power over each wave period")),
         "excursion_per_period": (("period_index", "dof"), ranges, _attrs("m or rad", "peak-to-peak excursion of each coordinate within each wave period")),
-        "mean_power": ((), mean_power, _attrs("W", "mean power over the last full wave period (4-2)")),
+        "mean_excitation_power": ((), mean_power, _attrs("W", "mean power of the wave forces over the last full wave period (4-2)")),
+        "mean_dissipated_power": ((), _last_finite(dissipated_pp + radiated_pp), _attrs("W", "mean power dissipated by radiation and viscous damping over the last full wave period")),
         "settled": ((), settled, _attrs("1", f"last {sim['settle_periods']} periods: mean power and excursions within {sim['settle_tolerance']:.0%}")),
         "wave_power": ((), float(wave_power(params.wave.height, period, params.wave.depth, params.wave.rho, params.wave.g)), _attrs("W/m", "incident wave power per metre of crest (2-47)")),
     }
@@ -351,7 +363,7 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
     absorbed_last = float(absorbed_pp[np.isfinite(absorbed_pp)][-1]) if np.isfinite(absorbed_pp).any() else float("nan")
     eff = case["pto"]["efficiency"]
     data["mean_absorbed_power"] = ((), absorbed_last, _attrs("W", "mean power absorbed by the PTO over the last full wave period"))
-    data["electrical_power"] = ((), eff * absorbed_last, _attrs("W", f"mean electrical power, efficiency {eff:g}"))
+    data["mean_electrical_power"] = ((), eff * absorbed_last, _attrs("W", f"mean electrical power over the last full wave period, efficiency {eff:g}"))
     data["relative_heave_amplitude"] = ((), float(np.nanmax(np.abs(data["relative_heave"][1][last]))) if last.any() else float("nan"), _attrs("m", "max |z − η| over the last full wave period"))
     data.update(_large_motion_variables(params, out, ser, b, period, large))
     if system == "heave":
@@ -414,9 +426,10 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
         k0 = _discard_periods(case, params, per_period.size)
         stats = _window_stats(b, period, k0)
         data["eta"] = (("time",), eta, _attrs("m", "surface elevation at the float η(t)"))
-        data["mean_power"] = ((), stats["mean_power"], _attrs("W", "mean power of the wave forces over the analysis window"))
+        data["mean_excitation_power"] = ((), stats["mean_excitation_power"], _attrs("W", "mean power of the wave forces over the analysis window"))
+        data["mean_dissipated_power"] = ((), stats["mean_dissipated_power"], _attrs("W", "mean power dissipated by radiation and viscous damping over the analysis window"))
         data["mean_absorbed_power"] = ((), stats["mean_absorbed_power"], _attrs("W", "mean absorbed power over the analysis window"))
-        data["electrical_power"] = ((), case["pto"]["efficiency"] * stats["mean_absorbed_power"], _attrs("W", "mean electrical power over the analysis window"))
+        data["mean_electrical_power"] = ((), case["pto"]["efficiency"] * stats["mean_absorbed_power"], _attrs("W", "mean electrical power over the analysis window"))
         data["absorbed_standard_error"] = ((), stats["absorbed_standard_error"], _attrs("W", "standard error of the mean absorbed power (batch means over wave periods of T_p)"))
         data["absorbed_std_per_period"] = ((), stats["absorbed_std_per_period"], _attrs("W", "standard deviation of the per-period mean absorbed power"))
         data["run_length_for_5_percent"] = ((), stats["run_length_for_5_percent"], _attrs("s", "analysis window needed for a 5 % standard error of the mean absorbed power"))
@@ -431,7 +444,32 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
             analysis_window=stats["window"],
             note="frequency-dependent coefficients (radiation damping, linearised viscous damping) evaluated at T_p and H = H_m0/√2",
         )
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    return _with_legacy_aliases(xr.Dataset(data, coords=coords, attrs=attrs))
+
+
+def _last_finite(values: np.ndarray) -> float:
+    ok = values[np.isfinite(values)]
+    return float(ok[-1]) if ok.size else float("nan")
+
+
+#: Old names that simulate() and sweep() still add, only while studies/reproduce.py reads
+#: them (issue #12: the one vocabulary is mean_excitation_power, ...; docs/conventions.md).
+#: Every public entry point (the CLI, wavegrity.simulate, NetCDF files) drops them with
+#: :func:`without_legacy_aliases`. Remove both once reproduce.py uses the new names.
+LEGACY_ALIASES = {"mean_power": "mean_excitation_power", "mean_power_per_period": "mean_excitation_power_per_period"}
+
+
+def _with_legacy_aliases(ds: xr.Dataset) -> xr.Dataset:
+    for old, new in LEGACY_ALIASES.items():
+        if new in ds:
+            ds[old] = ds[new].copy()
+            ds[old].attrs = {**ds[new].attrs, "deprecated": f"use {new}"}
+    return ds
+
+
+def without_legacy_aliases(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` without the old names of :data:`LEGACY_ALIASES`."""
+    return ds.drop_vars([k for k in LEGACY_ALIASES if k in ds])
 
 
 #: The run's peaks (:data:`.integrators.PEAKS`) that sweeps and batches report, with units and meaning.
@@ -520,7 +558,8 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
     """Every combination of the varied keys (C order over ``varies``), integrated as one batch.
 
     Returns a Dataset with one dimension per varied key (named ``section.key``)
-    holding ``mean_power``, ``mean_power_per_period``, ``settled`` and, for the
+    holding ``mean_excitation_power``, ``mean_excitation_power_per_period``,
+    ``mean_absorbed_power``, ``settled`` and, for the
     tensegrity, the slack times. ``progress``: optional callable(n_done, n_total).
     """
     if not varies:
@@ -555,15 +594,15 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
         for i, p in enumerate(prepared):
             n_p = int(np.isfinite(out["boundaries"][i, :, 0]).sum()) - 1
             st = _window_stats(out["boundaries"][i], periods[i], _discard_periods(case, p[0], n_p))
-            mean_power[i], mean_absorbed[i] = st["mean_power"], st["mean_absorbed_power"]
+            mean_power[i], mean_absorbed[i] = st["mean_excitation_power"], st["mean_absorbed_power"]
     active = list(ACTIVE[system])
     settled = np.array([_settled(row, rng[:, active], sim["settle_periods"], sim["settle_tolerance"]) for row, rng in zip(per_period, out["period_stats"])])
     shape = tuple(len(g) for g in grids)
     dims = tuple(keys)
     coords = {k: (k, g) for k, g in zip(keys, grids)}
     data = {
-        "mean_power": (dims, mean_power.reshape(shape), _attrs("W", "mean power of the wave forces over the analysis window" if irregular else "mean power of the wave forces over the last full wave period (4-2)")),
-        "mean_power_per_period": (dims + ("period_index",), per_period.reshape(shape + (per_period.shape[1],)), _attrs("W", "mean power over each wave period (4-2)")),
+        "mean_excitation_power": (dims, mean_power.reshape(shape), _attrs("W", "mean power of the wave forces over the analysis window" if irregular else "mean power of the wave forces over the last full wave period (4-2)")),
+        "mean_excitation_power_per_period": (dims + ("period_index",), per_period.reshape(shape + (per_period.shape[1],)), _attrs("W", "mean power of the wave forces over each wave period (4-2)")),
         "mean_absorbed_power": (dims, mean_absorbed.reshape(shape), _attrs("W", "mean power absorbed by the PTO over the analysis window" if irregular else "mean power absorbed by the PTO over the last full wave period")),
         "settled": (dims, settled.reshape(shape), _attrs("1", "per-period mean power settled")),
     }
@@ -576,7 +615,7 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
     attrs = {"system": system, "case": case.source, "grid_order": "C order over " + ", ".join(keys)}
     if np.ptp(wp) == 0:
         attrs["wave_power"] = wp[0]
-    ds = xr.Dataset(data, coords={**coords, "period_index": np.arange(per_period.shape[1])}, attrs=attrs)
+    ds = _with_legacy_aliases(xr.Dataset(data, coords={**coords, "period_index": np.arange(per_period.shape[1])}, attrs=attrs))
     failed = np.flatnonzero(out["fail_step"] >= 0)
     if failed.size:
         i = int(failed[0])

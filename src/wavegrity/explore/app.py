@@ -775,8 +775,8 @@ class Explorer:
 
         rows = [
             ("mean absorbed power", val("mean_absorbed_power", s.get("mean_absorbed_power"), "W")),
-            ("electrical power", val("electrical_power", s.get("electrical_power"), "W")),
-            ("mean wave-force power", val("mean_power", s.get("mean_power"), "W")),
+            ("electrical power", val("mean_electrical_power", s.get("mean_electrical_power"), "W")),
+            ("mean wave-force power", val("mean_excitation_power", s.get("mean_excitation_power"), "W")),
             ("incident wave power J", val("wave_power", s.get("wave_power"), "W/m")),
         ]
         if "absorbed_standard_error" in s:

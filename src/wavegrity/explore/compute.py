@@ -122,7 +122,7 @@ def simulate_views(case: Case, check: Callable[[], None] = _noop) -> dict:
     series["p_wave"] = ds["power"].values
     series["eta"] = series["heave"] - ds["relative_heave"].values if "relative_heave" in ds else np.zeros_like(t)
     period = float(ds.attrs.get("wave_period", params.wave.period))
-    pp = ds["mean_absorbed_per_period"].values
+    pp = ds["mean_absorbed_power_per_period"].values
     periods = {"t_end": (np.arange(pp.size) + 1.0) * period, "p": pp}
 
     # Animation frames.
@@ -182,7 +182,7 @@ def simulate_views(case: Case, check: Callable[[], None] = _noop) -> dict:
         "height": height, "draft": float(f["draft"]), "xmin": xmin, "xmax": xmax, "ymin": ymin, "ymax": ymax,
         "n_frames": int(idx.size), "n_surface": N_SURFACE, "frame_dt": float(tf[1] - tf[0]) if tf.size > 1 else 1.0,
     }
-    summary = {k: float(ds[k]) for k in ("mean_absorbed_power", "electrical_power", "mean_power", "wave_power", "relative_heave_amplitude", "absorbed_standard_error") if k in ds}
+    summary = {k: float(ds[k]) for k in ("mean_absorbed_power", "mean_electrical_power", "mean_excitation_power", "mean_dissipated_power", "wave_power", "relative_heave_amplitude", "absorbed_standard_error") if k in ds}
     summary["settled"] = bool(ds["settled"])
     summary["time_step"] = float(ds.attrs.get("time_step", float("nan")))
     summary["wave_period"] = period

@@ -67,6 +67,13 @@ class PowerBounds:
     draft: float
     freeboard: float
     flags: list[str] = field(default_factory=list)
+    flag_codes: list[str] = field(default_factory=list)  # one code (wavegrity.flags.CODES) per message of ``flags``
+
+    def flag_list(self) -> list[dict]:
+        """The flags as ``[{"code", "message"}]`` (wavegrity.flags)."""
+        from ..flags import merge
+
+        return merge([{"code": c, "message": m} for c, m in zip(self.flag_codes, self.flags)])
 
     def bounds_dict(self) -> dict[str, float]:
         """Each bound in W (and the incident power per metre in W/m)."""
@@ -125,20 +132,29 @@ def check_power(
     pa_h = point_absorber_limit(j, wave.wavelength, "heave")
     pa_all = point_absorber_limit(j, wave.wavelength, "all")
     pb = budal_upper_bound(wave.height, wave.period, volume, wave.rho, wave.g)
-    flags = []
+    flags, codes = [], []
     limit = pa_h if modes == "heave" else pa_all
     if absorbed_power > limit:
         what = "heave" if modes == "heave" else "heave, surge and pitch"
         flags.append(f"absorbed power {absorbed_power:.4g} W exceeds the point-absorber limit in {what} ({limit:.4g} W)")
+        codes.append("above_point_absorber_limit")
     if absorbed_power > pb:
         flags.append(f"absorbed power {absorbed_power:.4g} W exceeds Budal's upper bound ({pb:.4g} W)")
-    if relative_heave_amplitude > draft:
+        codes.append("above_budal_bound")
+    leaves, under = relative_heave_amplitude > draft, relative_heave_amplitude > freeboard
+    if leaves and under:  # one amplitude, one flag
+        flags.append(f"heave amplitude relative to the wave {relative_heave_amplitude:.3g} m exceeds the draft {draft:.3g} m and the freeboard {freeboard:.3g} m: the float leaves the water and goes under (outside linear theory)")
+        codes.append("leaves_water_and_submerged")
+    elif leaves:
         flags.append(f"heave amplitude relative to the wave {relative_heave_amplitude:.3g} m exceeds the draft {draft:.3g} m: the float leaves the water (outside linear theory)")
-    if relative_heave_amplitude > freeboard:
+        codes.append("leaves_water")
+    elif under:
         flags.append(f"heave amplitude relative to the wave {relative_heave_amplitude:.3g} m exceeds the freeboard {freeboard:.3g} m: the float is submerged (outside linear theory)")
-    for name, stroke in (strokes or {}).items():
-        if stroke_limit is not None and stroke > stroke_limit:
-            flags.append(f"stroke of generator {name} {stroke:.3g} m exceeds the limit {stroke_limit:.3g} m")
+        codes.append("submerged")
+    over = {name: stroke for name, stroke in (strokes or {}).items() if stroke_limit is not None and stroke > stroke_limit}
+    if over:  # one flag for the generators past the limit
+        flags.append("stroke of generator " + " and ".join(f"{name} {stroke:.3g} m" for name, stroke in over.items()) + f" exceeds the limit {stroke_limit:.3g} m")
+        codes.append("stroke_above_limit")
     return PowerBounds(
         absorbed_power=float(absorbed_power),
         incident_wave_power=j,
@@ -151,6 +167,7 @@ def check_power(
         draft=float(draft),
         freeboard=float(freeboard),
         flags=flags,
+        flag_codes=codes,
     )
 
 

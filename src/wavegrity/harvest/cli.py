@@ -18,15 +18,17 @@ def optimize_pto_cmd(case_path, per_generator, overrides, as_json):
     """PTO damping that maximises the mean absorbed power in the case's regular sea.
 
     Prints optimal_damping [N·s/m] (a list, per generator, with
-    --per-generator), mean_power [W absorbed], electrical_power [W, with
+    --per-generator), mean_absorbed_power [W], mean_electrical_power [W, with
     pto.efficiency], capture_width [m], bounds (incident power per metre
-    [W/m], point-absorber limits and Budal's bound [W]) and flags (results
-    above a bound or outside linear theory, generator strokes above
-    pto.stroke_limit).
+    [W/m], point-absorber limits and Budal's bound [W]) and flags (a list of
+    {"code", "message"}: results above a bound or outside linear theory,
+    generator strokes above pto.stroke_limit, an unsettled run, an optimum at
+    a bound of the search range 10 to 2e5 N·s/m).
     """
     from tqdm import tqdm
 
-    from ..cases import load_case, parse_override
+    from ..api import load_case
+    from ..cases import parse_override
     from .optimal import optimize_pto
 
     case = load_case(case_path, dict(parse_override(o) for o in overrides))
@@ -42,11 +44,12 @@ def optimize_pto_cmd(case_path, per_generator, overrides, as_json):
     d = result.as_dict()
     if isinstance(d["optimal_damping"], list):
         d["optimal_damping"] = [float(x) for x in d["optimal_damping"]]
-    units = {"optimal_damping": "N*s/m", "mean_power": "W", "electrical_power": "W", "capture_width": "m", "capture_width_ratio": "-", "closed_form_damping": "N*s/m", "closed_form_power": "W"}
+    units = {"optimal_damping": "N*s/m", "mean_absorbed_power": "W", "mean_electrical_power": "W", "capture_width": "m", "capture_width_ratio": "-", "closed_form_damping": "N*s/m", "closed_form_power": "W"}
     if as_json:
         emit(d, True, units)
         return
     flat = {k: v for k, v in d.items() if k not in ("bounds", "flags", "strokes")}
+    flat = {k: ("none" if v is None else ("yes" if v else "no") if isinstance(v, bool) else v) for k, v in flat.items()}
     emit(flat, False, units)
     click.echo("  bounds:")
     for k, v in d["bounds"].items():
@@ -54,4 +57,4 @@ def optimize_pto_cmd(case_path, per_generator, overrides, as_json):
     click.echo("  strokes: " + ", ".join(f"{k} {v:.3g} m" for k, v in d["strokes"].items()))
     click.echo("  flags:" + ("" if d["flags"] else " none"))
     for f in d["flags"]:
-        click.echo(f"    - {f}")
+        click.echo(f"    - {f['message']} [{f['code']}]")

@@ -65,8 +65,8 @@ class OptimalPTO:
     system: str
     mode: str
     optimal_damping: float | list[float]
-    mean_power: float  # absorbed, mechanical [W]
-    electrical_power: float
+    mean_absorbed_power: float  # absorbed, mechanical [W]
+    mean_electrical_power: float  # efficiency × absorbed [W]
     bounds: PowerBounds
     strokes: dict[str, float]
     curve_damping: np.ndarray
@@ -76,18 +76,33 @@ class OptimalPTO:
     evaluations: int = 0
     settled: bool = True
     notes: list[str] = field(default_factory=list)
+    at_search_bound: bool = False  # the optimum lies at a bound of DAMPING_RANGE
+
+    # Old names, only while studies/reproduce.py reads them (issue #12); use the mean_* fields.
+    @property
+    def mean_power(self) -> float:
+        return self.mean_absorbed_power
+
+    @property
+    def electrical_power(self) -> float:
+        return self.mean_electrical_power
+
+    def flag_list(self) -> list[dict]:
+        """The flags as ``[{"code", "message"}]`` (wavegrity.flags)."""
+        return self.bounds.flag_list()  # optimize_pto adds not_settled and optimum_at_search_bound there
 
     def as_dict(self) -> dict:
         return {
             "system": self.system,
             "mode": self.mode,
             "optimal_damping": self.optimal_damping,
-            "mean_power": self.mean_power,
-            "electrical_power": self.electrical_power,
+            "mean_absorbed_power": self.mean_absorbed_power,
+            "mean_electrical_power": self.mean_electrical_power,
             "capture_width": self.bounds.capture_width,
             "capture_width_ratio": self.bounds.capture_width_ratio,
             "bounds": self.bounds.bounds_dict(),
-            "flags": list(self.bounds.flags),
+            "flags": self.flag_list(),
+            "at_search_bound": self.at_search_bound,
             "strokes": self.strokes,
             "closed_form_damping": self.closed_form_damping,
             "closed_form_power": self.closed_form_power,
@@ -139,10 +154,12 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NotSettledWarning)
         grid = np.geomspace(lo, hi, n_grid)
-        sw = sweep(base, [("pto.damping", grid)])
-        curve = sw.mean_absorbed_power.values.astype(float)
-        evaluations += n_grid
-        tick()
+        curve = np.empty(n_grid)
+        for start in range(0, n_grid, 4):  # in chunks, so that progress moves with the work
+            sw = sweep(base, [("pto.damping", grid[start : start + 4])])
+            curve[start : start + 4] = sw.mean_absorbed_power.values.astype(float)
+            evaluations = min(start + 4, n_grid)
+            tick()
         i = int(np.nanargmax(curve))
         cache: dict = {}
 
@@ -179,17 +196,22 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
         system=case.system,
         mode=mode,
         optimal_damping=best[0] if mode == "common" else best,
-        mean_power=float(ds.mean_absorbed_power),
-        electrical_power=float(ds.electrical_power),
+        mean_absorbed_power=float(ds.mean_absorbed_power),
+        mean_electrical_power=float(ds.mean_electrical_power),
         bounds=bounds,
         strokes=strokes,
         curve_damping=grid,
         curve_power=curve,
         evaluations=evaluations,
         settled=bool(ds.settled),
+        at_search_bound=any(min(abs(math.log(b / lo)), abs(math.log(b / hi))) < 1e-3 for b in best),
     )
     if not result.settled:
         result.bounds.flags.append("the run at the optimum has not settled: its mean power depends on the run length")
+        result.bounds.flag_codes.append("not_settled")
+    if result.at_search_bound:
+        result.bounds.flags.append(f"the optimal damping lies at a bound of the search range {lo:g} to {hi:g} N·s/m: the true optimum may lie outside it")
+        result.bounds.flag_codes.append("optimum_at_search_bound")
     if case.system == "heave" and f["viscous"] == "linearised" and case["hydro"]["model"] != "thesis":
         from ..dynamics.frequency_domain import optimal_linear_pto
 

@@ -116,7 +116,7 @@ def settling_figure(ds: xr.Dataset) -> Figure:
     f = Figure(figsize=(11, 4), layout="constrained")
     a, b = f.subplots(1, 2)
     k = ds.period_index.values + 1
-    a.plot(k * ds.attrs["wave_period"], ds.mean_power_per_period, "o-", ms=2)
+    a.plot(k * ds.attrs["wave_period"], ds.mean_excitation_power_per_period, "o-", ms=2)
     a.set(xlabel="end of wave period (s)", ylabel="mean power per period (W)", title="Per-period mean power (4-2)")
     for dof in ds.dof.values:
         b.semilogy(k * ds.attrs["wave_period"], ds.excursion_per_period.sel(dof=dof), label=str(dof))
@@ -128,17 +128,22 @@ def settling_figure(ds: xr.Dataset) -> Figure:
 
 
 def sweep_figures(ds: xr.Dataset) -> dict[str, Figure]:
-    """Mean power against each swept key; with one key, also as % of the wave power (Figure 4-9 style)."""
+    """Mean excitation and absorbed powers against each swept key; with one key, also as % of the
+    wave power (Figure 4-9 style)."""
     figs = {}
-    keys = [d for d in ds.mean_power.dims]
+    keys = [d for d in ds.mean_excitation_power.dims]
     for key in keys:
         f = Figure(figsize=(6, 4))
         ax = f.add_subplot()
         other = [d for d in keys if d != key]
-        series = ds.mean_power.transpose(key, *other).values.reshape(ds.sizes[key], -1)
-        for j in range(series.shape[1]):
-            ax.plot(ds[key].values, series[:, j], "o-", ms=3)
-        ax.set(xlabel=key, ylabel="mean power (W)", title=f"Mean power of the wave forces vs {key}")
+        for name, style, label in (("mean_excitation_power", "o-", "wave forces"), ("mean_absorbed_power", "s--", "absorbed by the PTO")):
+            if name not in ds:
+                continue
+            series = ds[name].transpose(key, *other).values.reshape(ds.sizes[key], -1)
+            for j in range(series.shape[1]):
+                ax.plot(ds[key].values, series[:, j], style, ms=3, label=label if j == 0 else None)
+        ax.legend(fontsize=7)
+        ax.set(xlabel=key, ylabel="mean power (W)", title=f"Mean powers vs {key}")
         ax.grid(True, lw=0.3)
         if "wave_power" in ds.attrs:
             sec = ax.secondary_yaxis("right", functions=(lambda p, w=ds.attrs["wave_power"]: 100 * p / w, lambda q, w=ds.attrs["wave_power"]: q * w / 100))

@@ -75,10 +75,17 @@ def spectrum(kind, hm0, tp, te, gamma, fmin, fmax, n, depth, rho, g, plot_path, 
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None, help="Also draw the matrices to this PNG/SVG file.")
 @json_option
 def power_matrix_cmd(case_path, scatter_path, overrides, out_path, plot_path, as_json):
-    """Mean absorbed power and capture width over (H_m0, T_e) bins, and the annual energy [Wh] of a scatter diagram."""
+    """Mean powers, capture width and validity flags over (H_m0, T_e) bins, and the annual energy [Wh] of a scatter diagram.
+
+    --json prints hm0 [m], te [s], the matrices (rows H_m0, columns T_e; null for bins that
+    do not occur) mean_excitation_power, mean_dissipated_power, mean_absorbed_power,
+    mean_electrical_power [W], capture_width [m], settled, flags (per bin a list of
+    {"code", "message"}), annual_energy [Wh] and the seed.
+    """
     from tqdm import tqdm
 
-    from ..cases import load_case, parse_override
+    from ..api import flag_lists, load_case
+    from ..cases import parse_override
     from ..io import write_netcdf
     from .power_matrix import power_matrix, read_scatter
 
@@ -102,19 +109,34 @@ def power_matrix_cmd(case_path, scatter_path, overrides, out_path, plot_path, as
 
         p = Path(plot_path)
         save_figure(power_matrix_figure(ds), p.parent, p.stem, (p.suffix.lstrip(".") or "png",))
+    run = ds.probability.values > 0
+    fl = np.empty(ds.flags.shape, dtype=object)
+    for k, f in enumerate(flag_lists(ds)):
+        fl[np.unravel_index(k, ds.flags.shape)] = f
+
+    def matrix(name):
+        return [[None if not np.isfinite(x) else float(x) for x in row] for row in ds[name].values]
+
     result = {
         "hm0": ds.hm0.values,
         "te": ds.te.values,
-        "mean_power": [[None if not np.isfinite(x) else float(x) for x in row] for row in ds.mean_absorbed_power.values],
-        "capture_width": [[None if not np.isfinite(x) else float(x) for x in row] for row in ds.capture_width.values],
+        **{name: matrix(name) for name in ("mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power", "capture_width")},
+        "settled": [[bool(s) if r else None for s, r in zip(row, rr)] for row, rr in zip(ds.settled.values, run)],
+        "flags": [[list(fl[i, j]) if run[i, j] else None for j in range(ds.te.size)] for i in range(ds.hm0.size)],
         "annual_energy": float(ds.annual_energy),
         "seed": int(ds.attrs["seed"]),
     }
+    units = {"hm0": "m", "te": "s", "mean_excitation_power": "W", "mean_dissipated_power": "W", "mean_absorbed_power": "W", "mean_electrical_power": "W", "capture_width": "m", "annual_energy": "Wh"}
     if as_json:
-        emit(result, True, {"hm0": "m", "te": "s", "mean_power": "W", "capture_width": "m", "annual_energy": "Wh"})
+        emit(result, True, units)
         return
-    click.echo("  mean absorbed power [W]; rows H_m0 [m], columns T_e [s]")
-    click.echo("  " + " " * 8 + "".join(f"{t:>9.3g}" for t in ds.te.values))
-    for h, row in zip(ds.hm0.values, ds.mean_absorbed_power.values):
-        click.echo(f"  {h:>8.3g}" + "".join(f"{x:>9.4g}" if np.isfinite(x) else f"{'-':>9}" for x in row))
+    for name, what, fmt in (("mean_absorbed_power", "mean absorbed power [W]", ".4g"), ("capture_width", "capture width [m]", ".3g")):
+        click.echo(f"  {what}; rows H_m0 [m], columns T_e [s]; * flagged (below)")
+        click.echo("  " + " " * 8 + "".join(f"{t:>10.3g}" for t in ds.te.values))
+        for i, (h, row) in enumerate(zip(ds.hm0.values, ds[name].values)):
+            click.echo(f"  {h:>8.3g}" + "".join((f"{x:>9{fmt}}" + ("*" if fl[i, j] else " ")) if np.isfinite(x) else f"{'-':>9} " for j, x in enumerate(row)))
+    flagged = [(ds.hm0.values[i], ds.te.values[j], fl[i, j]) for i in range(ds.hm0.size) for j in range(ds.te.size) if run[i, j] and fl[i, j]]
+    click.echo("  flags:" + ("" if flagged else " none"))
+    for h, t, f in flagged:
+        click.echo(f"    H_m0 {h:g} m, T_e {t:g} s: " + "; ".join(x["message"] for x in f))
     click.echo(f"  annual energy production: {float(ds.annual_energy) / 1e6:.4g} MWh (illustrative if the scatter is)")

@@ -100,7 +100,7 @@ def power_table(thesis_heave: Case, thesis_tens: Case, bem_heave: Case, bem_tens
 
     for name, tc, bc in (("heaving float", thesis_heave, bem_heave), ("tensegrity", thesis_tens, bem_tens)):
         t_run, b_run = run(tc), run(bc)
-        rows.append({"quantity": f"{name}, no PTO: mean excitation power (time domain)", "unit": "W", "thesis": float(t_run.mean_power), "bem": float(b_run.mean_power),
+        rows.append({"quantity": f"{name}, no PTO: mean excitation power (time domain)", "unit": "W", "thesis": float(t_run.mean_excitation_power), "bem": float(b_run.mean_excitation_power),
                      "note": "the thesis's tensegrity never settles (surge grows); BEM's surge excitation and coupling act" if name == "tensegrity" else "linearised viscous damping (2-61) in both"})
         t_opt, b_opt = optimal_linear_pto(tc), optimal_linear_pto(bc)
         rows.append({"quantity": f"{name}: optimal resistive PTO damping", "unit": "N·s/m", "thesis": t_opt.damping[0], "bem": b_opt.damping[0], "note": "one damping on every generator" if name == "tensegrity" else "b_pz = the modulus of Z(ω), the intrinsic impedance"})

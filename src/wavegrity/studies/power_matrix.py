@@ -2,7 +2,8 @@
 
 Orchestration only: each (H_m0, T_e) bin is the case's irregular sea with
 ``wave.hm0`` and ``wave.te`` set to the bin centre, all bins integrated as
-one batch by :func:`wavegrity.dynamics.simulate.sweep`. The scatter diagram
+batches of :func:`wavegrity.dynamics.batch.run_batch`, with the powers, capture
+width and validity flags of every bin. The scatter diagram
 is a CSV of occurrences (counts or probabilities; normalised to
 probabilities): header ``hm0`` then the T_e bin centres [s], one row per
 H_m0 bin centre [m].
@@ -57,33 +58,55 @@ def read_scatter(path: str | Path) -> xr.DataArray:
     )
 
 
-def power_matrix(case: Case, scatter: xr.DataArray, progress=None, only_occurring: bool = True) -> xr.Dataset:
-    """Mean absorbed power and capture width over the scatter diagram's bins, and the AEP.
+#: Per-bin variables of the power matrix, from :func:`wavegrity.dynamics.batch.run_batch`.
+BIN_VARIABLES = ("mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power", "capture_width",
+                 "budal_bound", "point_absorber_limit", "relative_heave_amplitude", "max_stroke", "settled", "failed")
 
-    ``only_occurring``: skip bins of zero probability (NaN in the matrices).
+
+def power_matrix(case: Case, scatter: xr.DataArray, progress=None, only_occurring: bool = True, chunk: int = 4) -> xr.Dataset:
+    """Mean powers, capture width and validity flags over the scatter diagram's bins, and the AEP.
+
+    Every bin is one configuration of :func:`wavegrity.dynamics.batch.run_batch`, in batches of
+    ``chunk`` bins of one T_e column; ``progress(done, total)`` is called after each batch.
+    Returns ``mean_excitation_power``, ``mean_dissipated_power``, ``mean_absorbed_power``,
+    ``mean_electrical_power`` [W], ``energy_flux`` [W/m], ``capture_width`` [m],
+    ``capture_width_ratio``, ``budal_bound``, ``point_absorber_limit`` [W], ``settled``,
+    ``flags`` (CF bit field, :mod:`wavegrity.flags`) per (hm0, te) bin, and ``annual_energy``
+    [Wh]. ``only_occurring``: skip bins of zero probability (NaN in the matrices, no flags).
     """
-    from ..dynamics.simulate import sweep
+    from ..dynamics.batch import run_batch
+    from ..flags import cf_attrs
 
     if case["wave"]["type"] not in ("jonswap", "pierson_moskowitz"):
         raise InputError(f"power-matrix needs a case with a parametric sea (wave.type jonswap or pierson_moskowitz), got {case['wave']['type']!r}")
     hm0, te = scatter.hm0.values, scatter.te.values
-    power = np.full((hm0.size, te.size), np.nan)
-    flux = np.full_like(power, np.nan)
+    shape = (hm0.size, te.size)
+    values = {k: np.full(shape, np.nan) for k in BIN_VARIABLES + ("incident_wave_power",)}
+    flags = np.zeros(shape, np.int32)
+    attrs: dict = {}
     cells = [(i, j) for i in range(hm0.size) for j in range(te.size) if not only_occurring or scatter.values[i, j] > 0]
-    # One batch per T_e column (the same time grid), every H_m0 of that column together.
+    done = 0
     for j in sorted({j for _, j in cells}):
         rows = [i for i, jj in cells if jj == j]
         col = case.with_overrides({"wave.tp": None, "wave.te": float(te[j])})
-        ds = sweep(col, [("wave.hm0", hm0[rows])])
-        power[rows, j] = ds.mean_absorbed_power.values
-        flux[rows, j] = ds.wave_power.values
-        if progress:
-            progress(sum(1 for _, jj in cells if jj <= j), len(cells))
+        for start in range(0, len(rows), chunk):
+            part = rows[start : start + chunk]
+            ds = run_batch([col.with_overrides({"wave.hm0": float(hm0[i])}) for i in part])
+            for k in values:
+                values[k][part, j] = ds[k].values.astype(float)
+                attrs.setdefault(k, dict(ds[k].attrs))
+            flags[part, j] = ds.flags.values.astype(np.int32)
+            done += len(part)
+            if progress:
+                progress(done, len(cells))
+    data = {k: (("hm0", "te"), values[k], attrs.get(k, {})) for k in BIN_VARIABLES}
+    for k in ("settled", "failed"):  # bins not run: false
+        data[k] = (("hm0", "te"), np.nan_to_num(values[k], nan=0.0).astype(bool), attrs.get(k, {}))
     out = xr.Dataset(
         {
-            "mean_absorbed_power": (("hm0", "te"), power, {"units": "W", "long_name": "mean absorbed power"}),
-            "energy_flux": (("hm0", "te"), flux, {"units": "W/m", "long_name": "energy flux of the sea per metre of crest"}),
-            "capture_width": (("hm0", "te"), power / flux, {"units": "m", "long_name": "capture width P/J"}),
+            **data,
+            "energy_flux": (("hm0", "te"), values["incident_wave_power"], {"units": "W/m", "long_name": "energy flux of the sea per metre of crest"}),
+            "flags": (("hm0", "te"), flags, cf_attrs("validity flags of the bin (bit field; 0 for bins not run)")),
             "probability": scatter,
         },
         coords={"hm0": scatter.hm0, "te": scatter.te},

@@ -1,0 +1,93 @@
+"""Validity flags in one machine-readable form, for every command, the API and the files.
+
+A flag is information about a result, never an error: a power above a
+physical bound, a motion outside linear theory, a run that has not settled.
+Each flag has a stable ``code`` (below) and a human ``message`` with the
+numbers. In JSON a result carries ``"flags": [{"code": ..., "message": ...}]``
+(one list per configuration or bin for sweeps and power matrices); in NetCDF
+a ``flags`` variable holds one bit per code with the CF attributes
+``flag_masks`` and ``flag_meanings`` (the codes, space-separated), and a run
+also lists its codes and messages in the dataset attributes ``flag_codes`` and
+``flag_messages``. docs/conventions.md lists the codes.
+
+A list never holds a code twice; when one relative heave amplitude exceeds
+both the draft and the freeboard, the two conditions are reported as one
+flag, ``leaves_water_and_submerged`` (both bits set in NetCDF).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["CODES", "flag", "merge", "from_bits", "bits", "cf_attrs", "as_text"]
+
+#: Every flag code, its bit in NetCDF, and what it means.
+CODES: dict[str, tuple[int, str]] = {
+    "diverged": (1, "the run diverged (its results are not usable)"),
+    "not_settled": (2, "the mean power has not settled: it depends on the run length"),
+    "above_point_absorber_limit": (4, "absorbed power above the point-absorber limit"),
+    "above_budal_bound": (8, "absorbed power above Budal's upper bound"),
+    "leaves_water": (16, "heave amplitude relative to the wave above the draft: the float leaves the water (outside linear theory)"),
+    "submerged": (32, "heave amplitude relative to the wave above the freeboard: the float goes under (outside linear theory)"),
+    "stroke_above_limit": (64, "generator stroke above pto.stroke_limit"),
+    "slack_tie": (128, "a tie went slack"),
+    "end_stop_contact": (256, "a generator hit its end stop"),
+    "tie_breaking_load": (512, "a tie exceeded its breaking load"),
+    "optimum_at_search_bound": (1024, "the optimum lies at a bound of the search range: the true optimum may lie outside it"),
+    "inaccurate": (2048, "refused: the integration did not meet its tolerance (step control or energy balance); its powers are not reported"),
+}
+
+#: The text-and-JSON code for leaves_water and submerged set together (one amplitude, one flag).
+MERGED = "leaves_water_and_submerged"
+
+
+def flag(code: str, message: str | None = None) -> dict:
+    """One flag ``{"code", "message"}``; the message defaults to the code's meaning."""
+    if code not in CODES and code != MERGED:
+        raise KeyError(f"unknown flag code {code!r}")
+    return {"code": code, "message": message or (CODES[code][1] if code in CODES else "")}
+
+
+def merge(*groups) -> list[dict]:
+    """Flags of ``groups`` (lists of flag dicts) with each code once (first message kept),
+    leaves_water + submerged merged into one flag."""
+    out: dict[str, dict] = {}
+    for group in groups:
+        for f in group or ():
+            out.setdefault(f["code"], dict(f))
+    if "leaves_water" in out and "submerged" in out:
+        lw, sub = out.pop("leaves_water"), out.pop("submerged")
+        msg = lw["message"] if lw["message"] == sub["message"] else f"{lw['message']}; {sub['message']}"
+        out = {MERGED: {"code": MERGED, "message": msg}, **out}
+    return list(out.values())
+
+
+def bits(flags: list[dict]) -> int:
+    """The NetCDF bit field of ``flags``."""
+    b = 0
+    for f in flags:
+        codes = ("leaves_water", "submerged") if f["code"] == MERGED else (f["code"],)
+        for c in codes:
+            b |= CODES[c][0]
+    return b
+
+
+def from_bits(value: int, messages: dict[str, str] | None = None) -> list[dict]:
+    """The flags set in the bit field ``value`` (messages from ``messages`` or the codes' meanings)."""
+    messages = messages or {}
+    return merge([flag(c, messages.get(c)) for c, (bit, _) in CODES.items() if int(value) & bit])
+
+
+def cf_attrs(long_name: str = "validity flags (bit field)") -> dict:
+    """CF attributes of a ``flags`` bit-field variable (int32 for netCDF3)."""
+    return {
+        "units": "1",
+        "long_name": long_name,
+        "flag_masks": np.array([b for b, _ in CODES.values()], dtype=np.int32),
+        "flag_meanings": " ".join(CODES),
+    }
+
+
+def as_text(flags: list[dict]) -> str:
+    """One line for a table: the messages joined, or "none"."""
+    return "; ".join(f["message"] for f in flags) or "none"
