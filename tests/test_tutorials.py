@@ -1,0 +1,24 @@
+"""The tutorials of docs/tutorials/ run to the end (short runs), so they cannot rot."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+TUTORIALS = Path(__file__).resolve().parents[1] / "docs" / "tutorials"
+
+
+@pytest.mark.parametrize("name", ["thesis_case.py", "pto_design.py"])
+def test_tutorial_runs(name, tmp_path):
+    # From a folder outside the repository: the tutorials use the bundled examples.
+    env = {**os.environ, "WAVEGRITY_TUTORIAL_QUICK": "1", "MPLBACKEND": "Agg"}
+    r = subprocess.run([sys.executable, str(TUTORIALS / name), str(tmp_path / "out")], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "mean_absorbed_power" in r.stdout and "Traceback" not in r.stderr
+    if name == "thesis_case.py":
+        assert (tmp_path / "out" / "run.nc").stat().st_size > 10_000
+        assert "leaves_water_and_submerged" in r.stdout
+    else:
+        assert "above_budal_bound" in r.stdout and "optimal damping" in r.stdout
