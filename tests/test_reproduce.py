@@ -4,8 +4,7 @@ import csv
 import re
 
 import pytest
-
-from wavegrity.cli import main
+from _quick_report import quick_report
 
 FIGURES = ["2-4", "3-4", "3-5", "3-6", "4-2", "4-3", "4-4", "4-5", "4-6", "4-7", "4-8", "4-9A", "4-9B"]
 
@@ -22,9 +21,7 @@ REQUIRED = {
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
-    out = tmp_path_factory.mktemp("reproduction")
-    assert main(["reproduce", "--quick", "--out", str(out)]) == 0
-    return out
+    return quick_report(tmp_path_factory)  # one build per session, shared with test_report.py
 
 
 def read(path):

@@ -7,7 +7,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-__all__ = ["run_figures", "sweep_figures", "settling_figure", "large_motion_figures"]
+__all__ = ["run_figures", "sweep_figures", "settling_figure", "large_motion_figures", "tie_free_lengths"]
 
 
 def _window(ds: xr.Dataset, t_max: float | None):
@@ -21,25 +21,53 @@ def _pos_vel(ax, t, x, v, xl, vl, scale=1.0):
     ax.plot(t, v * scale, "--", label=vl)
     ax.set_xlabel("t (s)")
     ax.grid(True, lw=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=10)  # readable when the multi-panel figure is scaled to a page's width
 
 
-def run_figures(ds: xr.Dataset, t_max: float | None = 12.0) -> dict[str, Figure]:
+def run_figures(ds: xr.Dataset, t_max: float | None = 12.0, free_lengths: tuple[float, float] | None = None) -> dict[str, Figure]:
     """The thesis's figures of a single run, over [0, t_max] s as in the thesis (None: the whole run).
 
     Heave: 4-3 (force), 4-4 (motion, power). Tensegrity: 4-5 (forces), 4-6
     (surge, heave, pitch), 4-7 (power), 4-8 (generators and ties). A run with the
     large-motion model, end stops or a tie breaking load adds :func:`large_motion_figures`
-    (over the whole run).
+    (over the whole run). ``free_lengths``: the ties' free lengths (LA0, LB0) [m] for Figure 4-8;
+    by default the run's attributes, else fitted from its tie tensions (:func:`tie_free_lengths`).
     """
-    figs = _thesis_figures(ds, t_max)
+    figs = _thesis_figures(ds, t_max, free_lengths)
     large = any(str(ds.attrs.get(k, "linear")) != "linear" for k in ("hydrostatics", "froude_krylov"))
     if large or "end_stop_stiffness" in ds.attrs or any(f"breaking_tension_{s}" in ds and np.isfinite(float(ds[f"breaking_tension_{s}"])) for s in "ab"):
         figs.update(large_motion_figures(ds))
     return figs
 
 
-def _thesis_figures(ds: xr.Dataset, t_max: float | None) -> dict[str, Figure]:
+def tie_free_lengths(ds: xr.Dataset) -> tuple[float | None, float | None]:
+    """The free lengths LA0, LB0 [m] of a tensegrity run's ties.
+
+    From the attributes ``coefficient_free_length_a``/``_b`` (or ``free_length_a``/``_b``) if the
+    run has them, else from its series: a taut tie pulls T = k (L − L0) (3-47), so a straight-line
+    fit of ``tension_a`` against ``la`` over the taut samples gives L0 where it crosses zero. The
+    fit is kept only if it is exact to 1e-6 of the tensions (a linear tie); None otherwise.
+    """
+    out: list[float | None] = []
+    for side, length in (("a", "la"), ("b", "lb")):
+        given = ds.attrs.get(f"coefficient_free_length_{side}", ds.attrs.get(f"free_length_{side}"))
+        if given is not None:
+            out.append(float(given))
+            continue
+        value = None
+        if f"tension_{side}" in ds and length in ds:
+            tension, ell = ds[f"tension_{side}"].values, ds[length].values
+            taut = np.isfinite(tension) & np.isfinite(ell) & (tension > 0)
+            if taut.sum() >= 3 and np.ptp(ell[taut]) > 0:
+                k, c = np.polyfit(ell[taut], tension[taut], 1)
+                resid = np.abs(k * ell[taut] + c - tension[taut]).max()
+                if k > 0 and resid <= 1e-6 * max(np.abs(tension[taut]).max(), 1.0):
+                    value = float(-c / k)
+        out.append(value)
+    return out[0], out[1]
+
+
+def _thesis_figures(ds: xr.Dataset, t_max: float | None, free_lengths: tuple[float, float] | None = None) -> dict[str, Figure]:
     w = _window(ds, t_max)
     t = w.time.values
     figs: dict[str, Figure] = {}
@@ -94,18 +122,18 @@ def _thesis_figures(ds: xr.Dataset, t_max: float | None) -> dict[str, Figure]:
     axes[1, 0].plot(t, w.v2, label="$^1v_2$")
     axes[1, 0].plot(t, w.v5, label="$^4v_5$")
     axes[1, 0].set(ylabel="Velocity (m/s)", xlabel="t (s)")
-    la0, lb0 = ds.attrs.get("coefficient_free_length_a"), ds.attrs.get("coefficient_free_length_b")
+    la0, lb0 = free_lengths if free_lengths is not None else tie_free_lengths(ds)
     axes[0, 1].plot(t, w.la, label="$L_A$")
     axes[1, 1].plot(t, w.lb, label="$L_B$")
-    if la0:
-        axes[0, 1].axhline(la0, color="k", ls="--", lw=1, label="$L_{A0}$")
-    if lb0:
-        axes[1, 1].axhline(lb0, color="k", ls="--", lw=1, label="$L_{B0}$")
+    if la0 is not None:
+        axes[0, 1].axhline(la0, color="k", ls="--", lw=1, label=f"$L_{{A0}}$ = {la0:.3g} m (free length)")
+    if lb0 is not None:
+        axes[1, 1].axhline(lb0, color="k", ls="--", lw=1, label=f"$L_{{B0}}$ = {lb0:.3g} m (free length)")
     axes[0, 1].set(ylabel="Length (m)", title="B  Length of elastic ties")
     axes[1, 1].set(ylabel="Length (m)", xlabel="t (s)")
     for x in axes.flat:
         x.grid(True, lw=0.3)
-        x.legend(fontsize=7)
+        x.legend(fontsize=10)
     f.suptitle("Figure 4-8. Tensegrity: motion in generators and ties")
     figs["figure_4-8"] = f
     return figs
@@ -123,7 +151,7 @@ def settling_figure(ds: xr.Dataset) -> Figure:
     b.set(xlabel="end of wave period (s)", ylabel="peak-to-peak per period (m or rad)", title="Excursion per wave period")
     for x in (a, b):
         x.grid(True, lw=0.3)
-    b.legend(fontsize=7)
+    b.legend(fontsize=9)
     return f
 
 

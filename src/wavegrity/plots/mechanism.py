@@ -39,7 +39,7 @@ def figure_3_5(ds=None) -> Figure:
     draw_xframe(ax, TABLE_3_2_FRAME, float(ds.x[0]), float(ds.z[0]), np.radians(ds.attrs["phi_deg"]))
     ax.plot(ds.x, ds.z, "k--", lw=1, label="path of p")
     _mechanism_axes(ax)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=9, loc="upper right")
     ax.set_title("A  Mechanism and Cartesian path")
     t = ds.time.values
     a1 = fig.add_subplot(2, 2, 2)
@@ -47,7 +47,7 @@ def figure_3_5(ds=None) -> Figure:
     a1.plot(t, ds.z, label="z")
     a1.set_ylabel("Position (m)")
     a1.set_ylim(0, 4)
-    a1.legend(fontsize=7)
+    a1.legend(fontsize=9)
     a1.set_title("B  Position and velocity of point p")
     a2 = fig.add_subplot(2, 2, 4)
     a2.plot(t, ds.xdot, label="x")
@@ -55,7 +55,7 @@ def figure_3_5(ds=None) -> Figure:
     a2.set_ylabel("Velocity (m/s)")
     a2.set_xlabel("Time (s)")
     a2.set_ylim(-1, 1)
-    a2.legend(fontsize=7)
+    a2.legend(fontsize=9)
     for a in (a1, a2):
         a.grid(True, lw=0.3)
     fig.suptitle("Figure 3-5. Velocity analysis numerical example")
@@ -83,7 +83,7 @@ def figure_3_6(ds=None) -> Figure:
     for a in axes.flat:
         a.grid(True, lw=0.3)
         if a.get_legend_handles_labels()[0]:
-            a.legend(fontsize=7)
+            a.legend(fontsize=9)
     for a in axes[1]:
         a.set_xlabel("Time (s)")
     fig.suptitle("Figure 3-6. Velocity analysis numerical example results")

@@ -13,22 +13,32 @@ from __future__ import annotations
 
 import base64
 import csv
-import html
+import hashlib
+import importlib.metadata
 import math
+import os
+import platform
+import re
+import subprocess
 import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import jinja2
 import numpy as np
+from markdown_it import MarkdownIt
+from markupsafe import Markup
 
 from ..cases import Case, load_case
 from ..dynamics.simulate import NotSettledWarning, simulate, sweep
+from ..harvest.optimal import DAMPING_RANGE
 from ..plots import save_figure
+from ..plots.animation import save_animation
 from ..waves import wave_power_deep
 from .comparison import COLUMNS, compare
 from .examples import THESIS_SEA_STATE, section_2_5, section_4_2_1, table_4_1
-from .mechanism_examples import table_3_2
+from .mechanism_examples import TABLE_3_2_PATH, TABLE_3_2_PUBLISHED, table_3_2, table_3_2_data
 
 __all__ = ["Section", "reproduce", "EXAMPLES_DIR", "thesis_case"]
 
@@ -36,10 +46,11 @@ EXAMPLES_DIR = Path(__file__).resolve().parents[3] / "examples"
 
 
 def _examples_dir() -> Path:
-    """The shipped cases: the repository's examples/ (the package is installed from its checkout)."""
-    if not (EXAMPLES_DIR / "thesis_heave.toml").exists():
-        raise FileNotFoundError(f"the shipped thesis cases are not found in {EXAMPLES_DIR}; install wavegrity from its repository (make install)")
-    return EXAMPLES_DIR
+    """The shipped cases: package data (wavegrity/examples) where present, else the checkout's examples/."""
+    for folder in (Path(__file__).resolve().parents[1] / "examples", EXAMPLES_DIR):
+        if (folder / "thesis_heave.toml").exists():
+            return folder
+    raise FileNotFoundError(f"the shipped thesis cases are not found in {EXAMPLES_DIR}; install wavegrity from its repository (make install)")
 
 
 def thesis_case(name: str, overrides: dict | None = None) -> Case:
@@ -58,6 +69,8 @@ class Section:
     figures: list[str] = field(default_factory=list)
     after: str = ""
     table: list[dict] | None = None  # free-form rows (any columns), written to <key>_table.csv
+    matrix: dict | None = None  # a table laid out as in the thesis (Table 3-2), shown in place of the rows
+    show_rows: bool = True  # show the comparison rows in the report (they always go to <key>.csv)
 
 
 def _quiet(fn, *args, **kwargs):
@@ -67,6 +80,29 @@ def _quiet(fn, *args, **kwargs):
 
 
 # --------------------------------------------------------------------------- sections
+
+# The results' names: issue #12 renames mean_power to mean_excitation_power (datasets) and
+# mean_absorbed_power (optimal PTO); these read either, so the report runs across the change.
+def _excitation(ds):
+    """Mean power of the wave forces [W] of a run or sweep (4-2)."""
+    return ds["mean_excitation_power"] if "mean_excitation_power" in ds else ds["mean_power"]
+
+
+def _per_period(ds):
+    """Mean power of the wave forces per wave period [W] (4-2)."""
+    return ds["mean_excitation_power_per_period"] if "mean_excitation_power_per_period" in ds else ds["mean_power_per_period"]
+
+
+def _absorbed(r) -> float:
+    """Mean absorbed (PTO) power of an optimal-PTO result [W]."""
+    return float(r.mean_absorbed_power if hasattr(r, "mean_absorbed_power") else r.mean_power)
+
+
+def _electrical(r) -> float:
+    """Mean electrical power of an optimal-PTO result [W]."""
+    return float(r.mean_electrical_power if hasattr(r, "mean_electrical_power") else r.electrical_power)
+
+
 
 
 def _chapter_2(out: Path) -> list[Section]:
@@ -95,7 +131,8 @@ def _chapter_3(out: Path) -> Section:
         f"0θ1 {float(circle.theta1.min()):.2f}°–{float(circle.theta1.max()):.2f}°, |0ω1| ≤ {float(abs(circle.omega1).max()):.3f} rad/s. "
         "The axis ticks of the thesis's Figure 3-6 (3.5–5.5 m, 35°–50°) suggest a slightly different range for 1S2 and 0θ1; without the figure's data we cannot say more."
     )
-    return Section("table_3_2", "Table 3-2 and §3.3.3: position and velocity analysis of the X-frame", text, table_3_2(), ["figure_3-4", "figure_3-5", "figure_3-6"])
+    return Section("table_3_2", "Table 3-2 and §3.3.3: position and velocity analysis of the X-frame", text, table_3_2(), ["figure_3-4", "figure_3-5", "figure_3-6"],
+                   matrix=_table_3_2_matrix(), show_rows=False)
 
 
 def _table_4_2() -> list[dict]:
@@ -142,9 +179,12 @@ def _runs(out: Path, quick: bool):
     fine = {"simulation.time_step": 0.01}
     heave12 = _quiet(simulate, thesis_case("thesis_heave", {**fine, "simulation.duration": 12.0}))
     tens12 = _quiet(simulate, thesis_case("thesis_tensegrity", {**fine, "simulation.duration": 12.0}))
-    for ds in (heave12, tens12):
-        for name, fig in run_figures(ds, 12.0).items():
+    ties = thesis_case("thesis_tensegrity")["ties"]
+    for ds, free in ((heave12, None), (tens12, (ties["free_length_a"], ties["free_length_b"]))):
+        for name, fig in run_figures(ds, 12.0, free_lengths=free).items():
             save_figure(fig, out, name, ("png",))
+    # One wave period of the tensegrity run as a short GIF (about 50 frames: a few seconds of the report's run time).
+    save_animation(tens12, thesis_case("thesis_tensegrity", {**fine, "simulation.duration": 12.0}), out / "animation_tensegrity.gif", t_start=6.0, t_end=12.0, fps=8.0, dpi=60.0)
     heave_long = _quiet(simulate, thesis_case("thesis_heave", {"simulation.duration": 120.0}))
     tens_long = _quiet(simulate, thesis_case("thesis_tensegrity", {"simulation.duration": 120.0}))
     return heave12, tens12, heave_long, tens_long
@@ -156,19 +196,19 @@ def _power_results(heave12, tens12, heave_long, tens_long) -> Section:
     from ..hydro import FloatCoefficients
 
     pw = float(wave_power_deep(THESIS_SEA_STATE["height"], THESIS_SEA_STATE["period"]))  # 2.125 kW, (2-48), as §4.3
-    p_h = float(heave12.mean_power_per_period[-1])  # last full period of the 12-s window
-    p_t = float(tens12.mean_power_per_period[-1])
+    p_h = float(_per_period(heave12)[-1])  # last full period of the 12-s window
+    p_t = float(_per_period(tens12)[-1])
     c = system_parameters(thesis_case("thesis_heave")).coefficients
     fc = FloatCoefficients(**{k: c[k] for k in FloatCoefficients.__dataclass_fields__})
     fd = heave_steady_state(fc, 0.6, 30.0, 1.0)
     p_pub = 0.5 * fc.heave_force_amplitude * fc.omega * 0.6327 * math.sin(0.2090)
     heave_note = (
-        f"the last full period of our 12-s run (6–12 s) gives {p_h:.1f} W; the steady state (120 s) {float(heave_long.mean_power):.1f} W, equal to the frequency-domain "
+        f"the last full period of our 12-s run (6–12 s) gives {p_h:.1f} W; the steady state (120 s) {float(_excitation(heave_long)):.1f} W, equal to the frequency-domain "
         f"½F_zo ω Z_o sin ε_z = {fd.power_input:.1f} W. The published 0.82 kW is that same formula with the published Z_o = 0.6327 m and ε_z = 0.2090 rad "
         f"({p_pub:.1f} W), which do not solve (2-67) with the table's own coefficients (see Table 4-1)"
     )
     tens_note = (
-        f"the last full period of our 12-s run (6–12 s) gives {p_t:.1f} W, {float(tens_long.mean_power):.1f} W at 120 s (not settled: see the audit). "
+        f"the last full period of our 12-s run (6–12 s) gives {p_t:.1f} W, {float(_excitation(tens_long)):.1f} W at 120 s (not settled: see the audit). "
         "Not reproduced, and we found no input that gives it: starting at the static equilibrium, removing the tie pretension, removing the ties or ramping the waves in "
         "all give 431–457 W in the same window. The tensegrity's heave damping, b_rz + 6.95 ≈ 2045 N·s/m, is well below the heaving float's ≈ 2740 N·s/m, "
         "which is why it dissipates less. The thesis's Figure 4-6A also shows a surge reaching −1.2 m within 12 s; ours stays within "
@@ -196,7 +236,7 @@ def _power_results(heave12, tens12, heave_long, tens_long) -> Section:
         "viscous damping once the motion is periodic, and 'available for take-off' is the wave power minus it (4-3). Both runs start at rest with the waves on at t = 0 "
         "(docs/conventions.md); the figures show the thesis's 12-s window."
     )
-    return Section("power_results", "§4.3–4.5 Power results", text, rows, ["figure_4-3", "figure_4-4", "figure_4-5", "figure_4-6", "figure_4-7", "figure_4-8"])
+    return Section("power_results", "§4.3–4.5 Power results", text, rows, ["figure_4-3", "figure_4-4", "figure_4-5", "figure_4-6", "figure_4-7", "figure_4-8", "animation_tensegrity"])
 
 
 def _figure_4_9(out: Path, quick: bool) -> Section:
@@ -216,15 +256,15 @@ def _figure_4_9(out: Path, quick: bool) -> Section:
     ):
         fig = Figure(figsize=(5.5, 4))
         ax = fig.add_subplot()
-        ax.plot(ds[key], 100 * ds.mean_power / pw, "o-", label="last period of a 12-s run (the thesis's window)")
-        ax.plot(ds_long[key], 100 * ds_long.mean_power / pw, "s--", label="last period of a 120-s run")
+        ax.plot(ds[key], 100 * _excitation(ds) / pw, "o-", label="last period of a 12-s run (the thesis's window)")
+        ax.plot(ds_long[key], 100 * _excitation(ds_long) / pw, "s--", label="last period of a 120-s run")
         ax.axhspan(*pub, color="0.9", label="range of the thesis's axis")
         ax.set(xlabel=label, ylabel="$P_{ave}$ (%)", title=f"{name.replace('figure_', 'Figure ')}. Variation of $P_{{ave}}$ with {label.split(' (')[0]}")
         ax.grid(True, lw=0.3)
         ax.legend(fontsize=7)
         save_figure(fig, out, name, ("png",))
-    v = 100 * l0.mean_power.values / pw
-    w = 100 * kk.mean_power.values / pw
+    v = 100 * _excitation(l0).values / pw
+    w = 100 * _excitation(kk).values / pw
     text = (
         "P_ave is the mean power of the wave forces (no PTO) as a percentage of the wave power per metre, 2.125 kW. "
         f"Over L0 = 2–10 m we find {v.min():.1f}–{v.max():.1f} % (thesis axis: 28–32 %); over kA = kB = 200–2000 N/m, {w.min():.1f}–{w.max():.1f} % (thesis axis: 29–36 %). "
@@ -256,7 +296,7 @@ def _iterate_linearised(case_name: str, base: dict, duration: float, iterations:
         if case_name == "thesis_tensegrity":
             xo = 0.5 * float(ex.sel(dof="surge"))
             new_bx = 8 / (3 * math.pi) * omega * xo * bx_hat
-        history.append((bz, bx, float(ds.mean_power)))
+        history.append((bz, bx, float(_excitation(ds))))
         converged = abs(new_bz - bz) <= 1e-3 * bz and abs(new_bx - bx) <= 1e-2 * max(bx, 1.0)
         bz, bx = new_bz, new_bx
         if converged:
@@ -281,29 +321,29 @@ def _audit(out: Path, quick: bool, heave_long, tens_long, pto: dict) -> Section:
     ]
     rows = []
     for label, h, t in variants:
-        ph, pt = float(h.mean_power), float(t.mean_power)
+        ph, pt = float(_excitation(h)), float(_excitation(t))
         rows.append(compare(f"{label}: heaving float dissipated", "P_ave", "% of P", None, 100 * ph / pw, f"settled: {bool(h.settled)}"))
         rows.append(compare(f"{label}: tensegrity dissipated", "P_ave", "% of P", None, 100 * pt / pw, f"settled: {bool(t.settled)}"))
         rows.append(compare(f"{label}: tensegrity advantage in share available", "Δ", "points", None, 100 * (ph - pt) / pw, ""))
     rows.append(compare("tensegrity b_vz from (2-61) at its own heave amplitude", "b_vz", "N·s/m", None, bz_t, f"{len(hist)} iterations of {dur:g}-s runs"))
     rows.append(compare("tensegrity b_vx from (2-61) at its own surge amplitude (frontal area B·d)", "b_vx", "N·s/m", None, bx_t, "the published 6.95 N·s/m is 1/100 of the heave value"))
 
-    best_h = pto["heave"].mean_power
-    best_t = max(pto["tensegrity"].mean_power, pto["tensegrity_per_generator"].mean_power)
+    best_h = _absorbed(pto["heave"])
+    best_t = max(_absorbed(pto["tensegrity"]), _absorbed(pto["tensegrity_per_generator"]))
     fig = Figure(figsize=(7, 4))
     ax = fig.add_subplot()
     for label, ds, style in (("heave, as published", heave_long, "-"), ("tensegrity, as published", tens_long, "-"), ("heave, quadratic drag", heave_q, "--"), ("tensegrity, quadratic drag", tens_q, "--")):
         k = ds.period_index.values + 1
-        ax.plot(k * 6.0, 100 * ds.mean_power_per_period / pw, style, label=label)
+        ax.plot(k * 6.0, 100 * _per_period(ds) / pw, style, label=label)
     ax.set(xlabel="end of wave period (s)", ylabel="dissipated, % of wave power", ylim=(0, 60), title="Per-period mean power of the wave forces")
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=7)
     save_figure(fig, out, "audit_settling", ("png",))
 
-    adv = [100 * (float(h.mean_power) - float(t.mean_power)) / pw for _, h, t in variants]
+    adv = [100 * (float(_excitation(h)) - float(_excitation(t))) / pw for _, h, t in variants]
 
     def drift(ds, n=10):
-        pp = ds.mean_power_per_period.values[-n:]
+        pp = _per_period(ds).values[-n:]
         return 100 * (pp.max() - pp.min()) / abs(pp.mean())
 
     unsettled = [t for _, _, t in variants[1:] if not bool(t.settled)]
@@ -322,7 +362,7 @@ def _audit(out: Path, quick: bool, heave_long, tens_long, pto: dict) -> Section:
         f"With the same hydrodynamics for both systems the tensegrity's advantage in 'share available' is {adv[1]:.1f} points ((2-61) at each system's own amplitude) "
         f"and {adv[2]:.1f} points (quadratic drag in both), against {adv[0]:.1f} points with the published inputs (and 9.29 in the thesis). {verdict_core}{settle_note}"
     )
-    a_h, a_t = pw - float(heave_q.mean_power), pw - float(tens_q.mean_power)
+    a_h, a_t = pw - float(_excitation(heave_q)), pw - float(_excitation(tens_q))
     ranking = (
         f"With a PTO the ranking reverses: the heaving float absorbs more than the tensegrity ({best_h:.0f} W against {best_t:.0f} W)."
         if best_h > best_t else f"With a PTO the tensegrity absorbs more ({best_t:.0f} W against {best_h:.0f} W)."
@@ -355,6 +395,49 @@ def _optimal_ptos(quick: bool) -> dict:
     }
 
 
+def _search_bound_note(values: list[float], key: str) -> str:
+    """Say which optimal dampings sit at a bound of the search (DAMPING_RANGE): the optimum may lie beyond."""
+    lo, hi = DAMPING_RANGE
+    names = ["c₂ (1S2)", "c₅ (4S5)"] if len(values) == 2 else ["the damping"]
+    hits = []
+    for name, v in zip(names, values):
+        if v <= lo * (1 + 1e-3):
+            hits.append(f"{name} at the lower search bound {lo:g} N·s/m")
+        elif v >= hi * (1 - 1e-3):
+            hits.append(f"{name} at the upper search bound {hi:g} N·s/m")
+    return (", ".join(hits) + "; the optimum may lie beyond it") if hits else ""
+
+
+def _absorbed_figure(pto: dict, labels: dict):
+    """Absorbed power against the PTO damping; each optimum on its curve and in the legend."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.5, 5.2), layout="constrained")
+    ax = fig.add_subplot()
+    for key, color in (("heave", "tab:blue"), ("tensegrity", "tab:orange")):
+        r = pto[key]
+        od = float(r.optimal_damping)
+        # The optimum comes from a refined search between grid points: put it into the curve so the marker lies on it.
+        d = np.append(np.asarray(r.curve_damping, float), od)
+        p = np.append(np.asarray(r.curve_power, float), _absorbed(r))
+        order = np.argsort(d)
+        ax.semilogx(d[order], p[order], "-", color=color, lw=1.5, label=labels[key])
+        ax.semilogx(r.curve_damping, r.curve_power, "o", color=color, ms=3.5)
+        flag = " (at the search bound)" if _search_bound_note([od], key) else ""
+        ax.semilogx([od], [_absorbed(r)], "*", color=color, mec="k", ms=14, zorder=5, label=f"optimum: {od:.4g} N·s/m, {_absorbed(r):.0f} W{flag}")
+    r = pto["tensegrity_per_generator"]
+    c2, c5 = (float(x) for x in r.optimal_damping)
+    flag = " (at the search bound)" if _search_bound_note([c2, c5], "tensegrity_per_generator") else ""
+    ax.axhline(_absorbed(r), color="tab:green", ls=":", lw=1.5,
+               label=f"{labels['tensegrity_per_generator']}: optimum c₂ = {c2:.3g}, c₅ = {c5:.3g} N·s/m, {_absorbed(r):.0f} W{flag}")
+    b = pto["heave"].bounds
+    ax.axhline(b.budal, color="tab:red", ls="--", lw=1, label=f"Budal's upper bound ({b.budal:.0f} W)")
+    ax.set(xlabel="PTO damping (N·s/m)", ylabel="mean absorbed power (W)", title="Absorbed power against PTO damping (same hydrodynamics)")
+    ax.grid(True, lw=0.3)
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncols=2, fontsize=8, frameon=False)  # off the curves
+    return fig
+
+
 def _absorbed_comparison(out: Path, pto: dict) -> Section:
     from matplotlib.figure import Figure
 
@@ -362,10 +445,12 @@ def _absorbed_comparison(out: Path, pto: dict) -> Section:
     rows = []
     for key, r in pto.items():
         lab = labels[key]
-        damping = f"{r.optimal_damping:.4g}" if isinstance(r.optimal_damping, float) else " / ".join(f"{float(x):.4g}" for x in r.optimal_damping)
-        rows.append(compare(f"{lab}: optimal PTO damping", "b_opt", "N·s/m", None, r.optimal_damping if isinstance(r.optimal_damping, float) else float(r.optimal_damping[0]), f"{damping} N·s/m"))
-        rows.append(compare(f"{lab}: mean absorbed power", "P_pto", "W", None, r.mean_power, "; ".join(r.bounds.flags) or "no flag"))
-        rows.append(compare(f"{lab}: electrical power (efficiency 0.8)", "P_el", "W", None, r.electrical_power))
+        values = [r.optimal_damping] if isinstance(r.optimal_damping, float) else [float(x) for x in r.optimal_damping]
+        damping = " / ".join(f"{v:.4g}" for v in values)
+        bound = _search_bound_note(values, key)
+        rows.append(compare(f"{lab}: optimal PTO damping", "b_opt", "N·s/m", None, values[0], f"{damping} N·s/m" + (f"; AT SEARCH BOUND: {bound}" if bound else "")))
+        rows.append(compare(f"{lab}: mean absorbed power", "P_pto", "W", None, _absorbed(r), "; ".join(r.bounds.flags) or "no flag"))
+        rows.append(compare(f"{lab}: electrical power (efficiency 0.8)", "P_el", "W", None, _electrical(r)))
         rows.append(compare(f"{lab}: capture width", "P/J", "m", None, r.bounds.capture_width, f"capture-width ratio {r.bounds.capture_width_ratio:.3f} (beam 1 m)"))
         rows.append(compare(f"{lab}: largest generator stroke", "stroke", "m", None, max(r.strokes.values()), ", ".join(f"{k} {v:.3g} m" for k, v in r.strokes.items())))
     b = pto["heave"].bounds
@@ -373,25 +458,16 @@ def _absorbed_comparison(out: Path, pto: dict) -> Section:
     rows.append(compare("point-absorber limit, heave (J λ/2π)", "P_max", "W", None, b.point_absorber_heave))
     rows.append(compare("point-absorber limit, heave + surge + pitch (3 J λ/2π)", "P_max", "W", None, b.point_absorber_all_modes))
     rows.append(compare("Budal's upper bound, (π/4) ρ g H V / T, V = L·B·Z", "P_B", "W", None, b.budal))
-    fig = Figure(figsize=(6.5, 4.2))
-    ax = fig.add_subplot()
-    for key, marker in (("heave", "o-"), ("tensegrity", "s-")):
-        r = pto[key]
-        ax.semilogx(r.curve_damping, r.curve_power, marker, ms=4, label=labels[key])
-        od = r.optimal_damping if isinstance(r.optimal_damping, float) else None
-        if od:
-            ax.plot([od], [r.mean_power], "k*", ms=10)
-    ax.axhline(b.budal, color="tab:red", ls="--", lw=1, label="Budal's upper bound")
-    ax.set(xlabel="PTO damping (N·s/m)", ylabel="mean absorbed power (W)", title="Absorbed power against PTO damping (same hydrodynamics)")
-    ax.grid(True, lw=0.3)
-    ax.legend(fontsize=7)
-    save_figure(fig, out, "absorbed_power_vs_damping", ("png",))
-    h, t, tp = pto["heave"].mean_power, pto["tensegrity"].mean_power, pto["tensegrity_per_generator"].mean_power
+    save_figure(_absorbed_figure(pto, labels), out, "absorbed_power_vs_damping", ("png",))
+    h, t, tp = _absorbed(pto["heave"]), _absorbed(pto["tensegrity"]), _absorbed(pto["tensegrity_per_generator"])
     text = (
         "The comparison of §4.5 made on what a generator takes: each system with the PTO that maximises its mean absorbed power, in the same sea "
         "(H = 0.6 m, T = 6 s, h = 30 m) and with the same hydrodynamics (quadratic drag, C_d = 1.2, as in the audit), the PTO in the equations of motion "
         "(a damper b_pz on the heaving float; dampers on the generator joints 1S2 and 4S5 of the tensegrity, through the mechanism's Jacobian). "
         f"The heaving float absorbs {h:.0f} W; the tensegrity {t:.0f} W with one damping on both generators and {tp:.0f} W with one each. "
+        + "".join(f"**{labels[k].capitalize()}: optimum at the search bound ({note})** (the search stopped there, so its power is a lower estimate of the optimum). "
+                  for k, note in ((k, _search_bound_note([r.optimal_damping] if isinstance(r.optimal_damping, float) else [float(x) for x in r.optimal_damping], k))
+                                  for k, r in pto.items()) if note)
         + ("The tensegrity does not beat the heaving float. " if max(t, tp) < h else "The tensegrity absorbs more than the heaving float. ")
         + f"Every one of these results is flagged: each exceeds Budal's upper bound for a body of the float's volume ({b.budal:.0f} W), and the float's motion "
         "relative to the wave exceeds its draft and freeboard, so the linear model is outside its validity. Both point to the excitation (2-63), which in long waves is "
@@ -430,19 +506,6 @@ def _rows_markdown(rows: list[dict]) -> str:
     return head + "\n".join(body) + "\n"
 
 
-def _rows_html(rows: list[dict]) -> str:
-    out = ["<table><thead><tr>" + "".join(f"<th>{c}</th>" for c in ("quantity", "symbol", "unit", "published", "computed", "rel. diff.", "status", "note")) + "</tr></thead><tbody>"]
-    for r in rows:
-        rel = "" if r["relative_difference"] is None else f"{r['relative_difference']:+.2%}"
-        cls = html.escape(r["status"])
-        out.append(
-            f"<tr class='{cls}'><td>{html.escape(r['quantity'])}</td><td>{html.escape(r['symbol'])}</td><td>{html.escape(r['unit'])}</td>"
-            f"<td>{_cell(r['published'])}</td><td>{_cell(r['computed'])}</td><td>{rel}</td><td>{cls}</td><td>{html.escape(r['note'] or '')}</td></tr>"
-        )
-    out.append("</tbody></table>")
-    return "\n".join(out)
-
-
 def _fmt(v) -> str:
     if isinstance(v, float):
         return "" if not np.isfinite(v) else f"{v:.4g}"
@@ -452,13 +515,6 @@ def _fmt(v) -> str:
 def _table_markdown(rows: list[dict]) -> str:
     cols = list(rows[0])
     return "| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n" + "\n".join("| " + " | ".join(_fmt(r[c]).replace("|", "/") for c in cols) + " |" for r in rows) + "\n"
-
-
-def _table_html(rows: list[dict]) -> str:
-    cols = list(rows[0])
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r[c]))}</td>" for c in cols) + "</tr>" for r in rows)
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
 def _hydro_vs_bem(out: Path, quick: bool) -> list[Section]:
@@ -502,49 +558,173 @@ def _hydro_vs_bem(out: Path, quick: bool) -> list[Section]:
     return [s1, s2]
 
 
-def _md_to_html(text: str) -> str:
-    import re
+_MARKDOWN = MarkdownIt("commonmark", {"html": False, "typographer": False}).enable("table")
 
-    parts = []
-    for para in text.strip().split("\n\n"):
-        p = html.escape(para)
-        p = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", p)
-        lines = p.split("\n")
-        if all(re.match(r"^\d+\. ", ln) for ln in lines if ln):
-            parts.append("<ol>" + "".join(f"<li>{re.sub(r'^[0-9]+. ', '', ln)}</li>" for ln in lines if ln) + "</ol>")
-        else:
-            parts.append(f"<p>{p}</p>")
-    return "\n".join(parts)
+#: Each figure of the report: (label, caption). The caption says what the figure shows and which
+#: figure of the thesis it corresponds to; the label is the thesis's number where there is one.
+FIGURE_CAPTIONS = {
+    "figure_2-4": ("Figure 2-4.", "Water particles of the §2.5 wave (H = 2 m, T = 3 s, h = 10 m) displaced from their rest positions at t = 0 by (2-36), and the closed orbit of one surface particle. The thesis's Figure 2-4, 'example water particles motion'."),
+    "figure_4-2": ("Figure 4-2.", "Wave power per metre of crest (2-48) over wave heights 0.4–0.6 m and periods 4–6 s at the Isla Fuerte site (9.408° N, 76.180° W, h = 30 m). The thesis's Figure 4-2."),
+    "figure_3-4": ("Figure 3-4.", "The X-frame (L = 3 m, L0 = 4.5 m, Lpxz = 1.5 m) in the last pose of the straight path of Table 3-2, with the desired path and the points the forward analysis returns from the reverse analysis's joint variables. The thesis's Figure 3-4."),
+    "figure_3-5": ("Figure 3-5.", "The circle of §3.3.3 (radius 0.5 m about (2.5, 3) m, travelled in 5 s at φ = 190°): (A) the mechanism and the path of p; (B) the position and velocity of p along x and z. The thesis's Figure 3-5."),
+    "figure_3-6": ("Figure 3-6.", "Along the same circle, the joint variables from the reverse position and screw-theory velocity analyses: (A) the generator lengths 1S2, 4S5 and their rates; (B) the angle 0θ1 and its rate 0ω1. The thesis's Figure 3-6."),
+    "figure_4-3": ("Figure 4-3.", "Heaving float, first 12 s: the wave-induced heave force F_z(t) (2-62). The thesis's Figure 4-3."),
+    "figure_4-4": ("Figure 4-4.", "Heaving float, first 12 s from rest: (A) heave displacement and velocity; (B) instantaneous power of the wave force (4-1). The thesis's Figure 4-4."),
+    "figure_4-5": ("Figure 4-5.", "Tensegrity, first 12 s: the wave-induced heave force F_z(t) and pitch moment M_θ(t) (2-62, 2-64). The thesis's Figure 4-5."),
+    "figure_4-6": ("Figure 4-6.", "Tensegrity, first 12 s from the rest pose: (A) surge, (B) heave and (C) pitch of the float, with their rates. The thesis's Figure 4-6."),
+    "figure_4-7": ("Figure 4-7.", "Tensegrity, first 12 s: the instantaneous power of the wave forces (4-1), which the thesis calls 'instant dissipated power'. The thesis's Figure 4-7."),
+    "figure_4-8": ("Figure 4-8.", "Tensegrity, first 12 s: (A) the generator lengths 1S2, 4S5 and their rates; (B) the tie lengths LA, LB with their free lengths LA0, LB0 (dashed); a tie shorter than its free length is slack. The thesis's Figure 4-8, 'motion in generators and springs'."),
+    "figure_4-9A": ("Figure 4-9A.", "Mean power of the wave forces as a share of the wave power against the base length L0, over the thesis's 12-s window and after 120 s, with the range of the thesis's axis shaded. The thesis's Figure 4-9A."),
+    "figure_4-9B": ("Figure 4-9B.", "The same share against the tie stiffness kA = kB. The thesis's Figure 4-9B."),
+    "audit_settling": ("Audit figure.", "Per-period mean power of the wave forces (4-2) as a share of the wave power, heaving float and tensegrity, with the published viscous damping and with quadratic drag in both: whether and when each run settles. No counterpart in the thesis."),
+    "absorbed_power_vs_damping": ("Absorbed-power figure.", "Mean power absorbed by the PTO against its damping (one damping on both generators for the tensegrity), in the same quadratic-drag hydrodynamics, with each optimum marked on its curve and Budal's upper bound. No counterpart in the thesis (§4.5 compares dissipated powers)."),
+    "thesis_vs_bem_coefficients": ("BEM figure.", "The thesis's hydrodynamic coefficients of the float (§2.6, §3.4) against a Capytaine boundary-element solution of the same box, over wave periods 3–10 s. No counterpart in the thesis."),
+    "animation_tensegrity": ("Animation.", "The thesis's tensegrity harvester over one wave period, 6–12 s after starting from rest: the X-frame (base, generators 1S2 and 4S5 as prismatic joints, platform), the float, the free surface of the incident wave and the ties (dashed red when slack), with the time and the instantaneous power of the wave forces. Made by `wavegrity animate`; no counterpart in the thesis."),
+}
 
+#: The shipped cases the report is computed from.
+INPUT_CASES = ("thesis_heave", "thesis_tensegrity", "bem_heave", "bem_tensegrity")
 
 _CSS = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;line-height:1.45;color:#222}
 table{border-collapse:collapse;font-size:0.85em;margin:1em 0}th,td{border:1px solid #ccc;padding:3px 6px;vertical-align:top}
 th{background:#f0f0f0}tr.differs td:nth-child(7){color:#b00;font-weight:bold}tr.match td:nth-child(7){color:#070}
-img{max-width:100%;border:1px solid #ddd;margin:0.5em 0}figure{margin:1em 0}figcaption{font-size:0.85em;color:#555}"""
+table.matrix td{text-align:right;font-variant-numeric:tabular-nums}table.matrix td.differs{color:#b00}
+table.matrix caption{caption-side:top;text-align:left;font-weight:bold;padding-bottom:0.3em}
+.scroll{overflow-x:auto}img{max-width:100%;height:auto;border:1px solid #ddd;margin:0.5em 0}figure{margin:1.5em 0}
+figcaption{font-size:0.9em;color:#444}figcaption a.file{color:#777;font-size:0.9em}
+nav#contents{background:#f7f7f7;border:1px solid #ddd;padding:0.3em 1em}
+p.back{font-size:0.8em;text-align:right}p.csv{font-size:0.9em}footer{border-top:1px solid #ccc;margin-top:2em;font-size:0.9em}
+footer dt{font-weight:bold;float:left;clear:left;width:9em}footer dd{margin-left:10em;overflow-wrap:anywhere}
+@media (max-width:600px){footer dt{float:none;width:auto}footer dd{margin-left:1em}}"""
+
+_ROW_COLUMNS = ("quantity", "symbol", "unit", "published", "computed", "rel. diff.", "status", "note")
 
 
-def _write_report(out: Path, sections: list[Section], header: str, elapsed: float) -> None:
-    md = [f"# wavegrity: reproduction of the thesis\n\n{header}\n"]
-    body = [f"<h1>wavegrity: reproduction of the thesis</h1>{_md_to_html(header)}"]
+def _markdown_html(text: str) -> Markup:
+    """Markdown prose to HTML by markdown-it-py (CommonMark; raw HTML in the source is escaped)."""
+    return Markup(_MARKDOWN.render(text.strip()))
+
+
+def _rel(r) -> str:
+    return "" if r["relative_difference"] is None else f"{r['relative_difference']:+.2%}"
+
+
+def _row_view(r: dict) -> dict:
+    return dict(quantity=r["quantity"], symbol=r["symbol"], unit=r["unit"], published=_cell(r["published"]), computed=_cell(r["computed"]),
+                rel=_rel(r), status=r["status"], note=r["note"] or "")
+
+
+def _table_3_2_matrix() -> dict:
+    """Table 3-2 laid out as in the thesis: one row per point of the path, with the original
+    path, the reverse kinematics (1S2, 4S5, 0θ1) and the forward kinematics (xm, zm, φ)."""
+    ds = table_3_2_data()
+    groups = [{"title": "Original path", "span": 3}, {"title": "Reverse kinematics", "span": 3}, {"title": "Forward kinematics", "span": 3}]
+    columns = ["xmd (m)", "zmd (m)", "φd (deg)", "1S2 (m)", "4S5 (m)", "0θ1 (deg)", "xm (m)", "zm (m)", "φ (deg)"]
+    rows, md_rows, n_diff = [], [], 0
+    for i, (xd, zd, phid) in enumerate(TABLE_3_2_PATH):
+        cells = [{"text": f"{xd:.2f}", "status": "", "title": "", "published": ""}, {"text": f"{zd:.2f}", "status": "", "title": "", "published": ""},
+                 {"text": f"{phid:.0f}", "status": "", "title": "", "published": ""}]
+        published = [*TABLE_3_2_PUBLISHED[i], f"{xd:.4f}", f"{zd:.4f}", f"{phid:.4f}"]
+        computed = [float(ds.s2[i]), float(ds.s5[i]), float(ds.theta1[i]), float(ds.x[i]), float(ds.z[i]), float(ds.phi[i])]
+        for pub, val in zip(published, computed):
+            status = compare("Table 3-2 cell", "", "", pub, val, "see table_3_2.csv")["status"]
+            n_diff += status == "differs"
+            cells.append({"text": f"{val:.4f}", "status": status, "title": f"thesis: {pub}", "published": pub if status == "differs" else ""})
+        rows.append(cells)
+        md_rows.append("| " + " | ".join(c["text"] + (f" (thesis {c['published']})" if c["published"] else "") for c in cells) + " |")
+    note = ("Every computed value equals the thesis's at its printed precision (four decimals)." if n_diff == 0
+            else f"{n_diff} computed values differ from the thesis's at its printed precision; the thesis's value is given with each.")
+    head = [f"{g['title']}: {c}" if j == 0 else c for k, g in enumerate(groups) for j, c in enumerate(columns[3 * k:3 * k + 3])]
+    caption = "Table 3-2. Position analysis numerical example results, computed"
+    markdown = f"{caption}.\n\n| " + " | ".join(head) + " |\n|" + "---:|" * len(columns) + "\n" + "\n".join(md_rows) + f"\n\n{note}"
+    return {"caption": caption + " (hover a cell for the thesis's value)", "groups": groups, "columns": columns, "rows": rows, "note": note, "markdown": markdown}
+
+
+def _image_size(path: Path) -> tuple[int, int] | None:
+    """Width and height [px] of a PNG or GIF, from its header."""
+    head = path.read_bytes()[:24]
+    if head[:8] == b"\x89PNG\r\n\x1a\n":
+        return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+    if head[:6] in (b"GIF87a", b"GIF89a"):
+        return int.from_bytes(head[6:8], "little"), int.from_bytes(head[8:10], "little")
+    return None
+
+
+def _figure_view(out: Path, name: str) -> dict:
+    path = next((out / f"{name}.{ext}" for ext in ("png", "gif") if (out / f"{name}.{ext}").exists()), None)
+    if path is None:
+        raise FileNotFoundError(f"figure {name} was not written to {out}")
+    label, caption = FIGURE_CAPTIONS.get(name, (name.replace("_", " ") + ".", ""))
+    mime = "image/gif" if path.suffix == ".gif" else "image/png"
+    size = _image_size(path)
+    return {
+        "id": name, "file": path.name, "label": label, "caption": caption, "alt": f"{label} {caption.split(': ')[0].split('. ')[0]}",
+        "src": f"data:{mime};base64," + base64.b64encode(path.read_bytes()).decode("ascii"),
+        "width": size[0] if size else None, "height": size[1] if size else None,
+    }
+
+
+def _git_commit() -> str:
+    """The commit of the checkout wavegrity runs from, or 'unknown' (an installed wheel, no git)."""
+    here = Path(__file__).resolve().parent
+    try:
+        sha = subprocess.run(["git", "-C", str(here), "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True, timeout=10)
+        if sha.returncode != 0 or not sha.stdout.strip():
+            return "unknown"
+        dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True, timeout=10)
+        return sha.stdout.strip() + (" (with uncommitted changes)" if dirty.returncode == 0 and dirty.stdout.strip() else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _footer(elapsed: float, quick: bool) -> list[tuple[str, str]]:
+    """Provenance: version, commit, date, machine, run time and the input cases (with digests)."""
+    try:
+        version = importlib.metadata.version("wavegrity")
+    except importlib.metadata.PackageNotFoundError:
+        version = "unknown"
+    cases = []
+    for name in INPUT_CASES:
+        path = _examples_dir() / f"{name}.toml"
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()[:12] if path.exists() else "missing"
+        cases.append(f"{path.name} (sha256 {digest})")
+    machine = (f"{platform.node() or 'unknown host'}: {platform.system()} {platform.release()} {platform.machine()}, "
+               f"{os.cpu_count()} CPUs, Python {platform.python_version()}")
+    return [
+        ("wavegrity", version),
+        ("commit", _git_commit()),
+        ("date", time.strftime("%Y-%m-%d %H:%M %Z")),
+        ("machine", machine),
+        ("run time", f"{elapsed:.1f} s" + (" (quick: coarser sweeps, shorter audit runs)" if quick else "")),
+        ("input cases", ", ".join(cases) + f", in {_examples_dir()}"),
+    ]
+
+
+def _write_report(out: Path, sections: list[Section], header: str, elapsed: float, quick: bool = False) -> None:
+    """report.html (self-contained: figures embedded) and its twin report.md, from the Jinja2 templates."""
+    views = []
     for s in sections:
-        md.append(f"\n## {s.title}\n\n{s.text}\n")
-        body.append(f"<h2>{html.escape(s.title)}</h2>{_md_to_html(s.text)}")
-        if s.rows:
-            md.append(f"\nCSV: `{s.key}.csv`\n\n" + _rows_markdown(s.rows))
-            body.append(_rows_html(s.rows))
+        table = None
         if s.table:
             _write_csv(out / f"{s.key}_table.csv", s.table, list(s.table[0]))
-            md.append(f"\nCSV: `{s.key}_table.csv`\n\n" + _table_markdown(s.table))
-            body.append(_table_html(s.table))
-        for fig in s.figures:
-            md.append(f"\n![{fig}]({fig}.png)\n")
-            data = base64.b64encode((out / f"{fig}.png").read_bytes()).decode("ascii")
-            body.append(f"<figure><img alt='{fig}' src='data:image/png;base64,{data}'><figcaption>{fig}.png</figcaption></figure>")
-    foot = f"Generated by wavegrity in {elapsed:.1f} s on {time.strftime('%Y-%m-%d')}."
-    md.append(f"\n---\n{foot}\n")
-    body.append(f"<hr><p>{foot}</p>")
-    (out / "report.md").write_text("\n".join(md))
-    (out / "report.html").write_text(f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>wavegrity: reproduction</title><style>{_CSS}</style></head><body>{''.join(body)}</body></html>")
+            cols = list(s.table[0])
+            table = {"columns": cols, "rows": [[_fmt(r[c]) for c in cols] for r in s.table], "markdown": _table_markdown(s.table)}
+        views.append({
+            "key": s.key, "title": s.title, "text": s.text.strip(), "html": _markdown_html(s.text),
+            "rows": [_row_view(r) for r in s.rows] if s.rows else None, "show_rows": s.show_rows,
+            "rows_markdown": _rows_markdown(s.rows) if s.rows else "", "table": table, "matrix": s.matrix,
+            "csvs": ([f"{s.key}.csv"] if s.rows else []) + ([f"{s.key}_table.csv"] if s.table else []),
+            "figures": [_figure_view(out, f) for f in s.figures],
+        })
+    title = "wavegrity: reproduction of the thesis"
+    footer = _footer(elapsed, quick)
+    env = jinja2.Environment(loader=jinja2.PackageLoader("wavegrity.studies", "templates"), autoescape=jinja2.select_autoescape(["html.j2"]),
+                             keep_trailing_newline=True, trim_blocks=True, lstrip_blocks=True, undefined=jinja2.StrictUndefined)
+    page = env.get_template("report.html.j2").render(title=title, header_html=_markdown_html(header), sections=views, footer=footer,
+                                                      css=Markup(_CSS), row_columns=_ROW_COLUMNS)
+    md = env.get_template("report.md.j2").render(title=title, header=header.strip(), sections=views, footer=footer)
+    (out / "report.html").write_text(page)
+    (out / "report.md").write_text(re.sub(r"\n{3,}", "\n\n", md))
 
 
 def reproduce(out_dir: str | Path = "reproduction", quick: bool = False, progress=None) -> list[Section]:
@@ -595,6 +775,6 @@ def reproduce(out_dir: str | Path = "reproduction", quick: bool = False, progres
         "Computed numbers are never adjusted toward published ones. "
         + ("This is the quick version (coarser sweeps, shorter audit runs)." if quick else "")
     )
-    _write_report(out, sections, header, time.perf_counter() - start)
+    _write_report(out, sections, header, time.perf_counter() - start, quick)
     tick(7, "done")
     return sections
