@@ -19,8 +19,10 @@ from pathlib import Path
 from typing import Any
 
 from .errors import InputError
+from .waves.regular import check_sea_breaking
+from .waves.spectra import check_gamma, peak_period_from_energy_period
 
-__all__ = ["SCHEMA", "Case", "load_case", "case_from_dict", "apply_override", "parse_override"]
+__all__ = ["SCHEMA", "Case", "load_case", "case_from_dict", "apply_override", "parse_override", "vary_values"]
 
 _POS = "positive"
 _NONNEG = "non-negative"
@@ -42,7 +44,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "hm0": (float, None, _POS, "m", "irregular: significant wave height H_m0"),
         "tp": (float, None, _POS, "s", "irregular: peak period T_p (or give te)"),
         "te": (float, None, _POS, "s", "irregular: energy period T_e (instead of tp)"),
-        "gamma": (float, 3.3, _POS, "-", "jonswap: peak enhancement factor (>= 1)"),
+        "gamma": (float, 3.3, _POS, "-", "jonswap: peak enhancement factor (1 to 20)"),
         "spectrum_file": (str, None, None, "", "spectrum_file: CSV of frequency [Hz], density [m^2/Hz], relative to the case file"),
         "fmin": (float, None, _POS, "Hz", "irregular: lowest component frequency (default 0.5/T_p)"),
         "fmax": (float, None, _POS, "Hz", "irregular: highest component frequency (default 3/T_p)"),
@@ -249,8 +251,9 @@ def _check_wave(data: dict, source: str) -> None:
             raise InputError(f"missing required key wave.hm0 for a {kind} sea")
         if (w["tp"] is None) == (w["te"] is None):
             raise InputError(f"give exactly one of wave.tp and wave.te for a {kind} sea")
-        if w["gamma"] < 1:
-            raise InputError(f"wave.gamma must be >= 1, got {w['gamma']:g}")
+        check_gamma(w["gamma"], "wave.gamma")
+        tp = w["tp"] if w["tp"] is not None else float(peak_period_from_energy_period(w["te"], w["gamma"] if kind == "jonswap" else 1.0))
+        check_sea_breaking(w["hm0"], tp, w["depth"], w["g"], w["allow_breaking"])
     if kind == "spectrum_file":
         if not w["spectrum_file"]:
             raise InputError("missing required key wave.spectrum_file for a spectrum_file sea")
@@ -363,6 +366,10 @@ def load_case(path: str | Path, overrides: dict[str, Any] | None = None) -> Case
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"case file {path} is not valid TOML: {exc}") from None
     for dotted, value in (overrides or {}).items():
+    except IsADirectoryError:
+        raise InputError(f"case file {path} is a directory") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"case file {path} is not UTF-8 text (byte {exc.start})") from None
         apply_override(raw, dotted, value)
     return case_from_dict(raw, str(path))
 
@@ -370,6 +377,31 @@ def load_case(path: str | Path, overrides: dict[str, Any] | None = None) -> Case
 def parse_override(text: str) -> tuple[str, Any]:
     """Parse ``section.key=value`` (value in TOML syntax; a bare word is a string)."""
     if "=" not in text:
+def vary_values(dotted: str, values):
+    """The values of a swept key, checked against its type: whole numbers for an integer key.
+
+    ``--vary mooring.lines=0:1:3`` would give 0.5 lines: refused (InputError) instead of truncated.
+    Returns an int array for an integer key, the values unchanged otherwise.
+    """
+    import numpy as np  # deferred: the case schema must import fast
+
+    section, _, key = dotted.partition(".")
+    spec = SCHEMA.get(section, {}).get(key)
+    if spec is None:
+        raise InputError(f"unknown key {dotted} in --vary")
+    values = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(values)):
+        raise InputError(f"--vary {dotted}: values must be finite, got {values[~np.isfinite(values)][0]}")
+    if spec[0] is int:
+        bad = values[values != np.round(values)]
+        if bad.size:
+            raise InputError(f"--vary {dotted}: {dotted} is an integer key, but the range gives {bad[0]:g}; choose START:STOP:N with whole START, STOP and (STOP - START)/(N - 1)")
+        return values.astype(int)
+    if spec[0] is not float:
+        raise InputError(f"--vary {dotted}: only numeric keys can be swept ({dotted} is a {spec[0].__name__})")
+    return values
+
+
         raise InputError(f"--set expects section.key=value, got {text!r}")
     dotted, value_text = (part.strip() for part in text.split("=", 1))
     try:

@@ -40,9 +40,54 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-def emit(result: dict[str, Any], as_json: bool, units: dict[str, str] | None = None, title: str | None = None) -> None:
-    """Print ``result`` as one JSON object or as an aligned table with units."""
+def _non_finite(value: Any, key: str = "") -> str | None:
+    """The key of the first non-finite number in ``value`` (nested dicts, lists, arrays), or None."""
+    import numpy as np  # deferred: `wavegrity --help` must start fast
+
+    if isinstance(value, dict):
+        return next((k2 for k, v in value.items() if (k2 := _non_finite(v, str(k))) is not None), None)
+    if isinstance(value, (list, tuple)):
+        return next((k2 for v in value if (k2 := _non_finite(v, key)) is not None), None)
+    if isinstance(value, np.ndarray) and value.dtype.kind in "fc":
+        return None if np.all(np.isfinite(value)) else key
+    if isinstance(value, (float, np.floating)) and not math.isfinite(float(value)):
+        return key
+    return None
+
+
+def extreme_parameter(params: dict[str, Any] | None = None) -> str:
+    """``--name = value`` of the numeric option farthest from 1 in magnitude (the likeliest overflow), or ''."""
+    if params is None:
+        ctx = click.get_current_context(silent=True)
+        params = ctx.params if ctx is not None else {}
+    best, score = "", -1.0
+    for name, value in params.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value == 0:
+            continue
+        s = abs(math.log10(abs(value)))
+        if s > score:
+            best, score = f"--{name.replace('_', '-')} = {value:g}", s
+    return best
+
+
+def require_finite(result: dict[str, Any]) -> None:
+    """Raise InputError if any number of a command's result is NaN or infinite (never print one silently)."""
+    key = _non_finite(result)
+    if key is not None:
+        from .errors import InputError
+
+        worst = extreme_parameter()
+        raise InputError(f"the inputs give a non-finite {key} (floating-point overflow or underflow)" + (f"; the most extreme input is {worst}" if worst else ""))
+
+
+def emit(result: dict[str, Any], as_json: bool, units: dict[str, str] | None = None, title: str | None = None, finite: bool = False) -> None:
+    """Print ``result`` as one JSON object or as an aligned table with units.
+
+    ``finite``: refuse (InputError) a result holding NaN or infinity instead of printing it.
+    """
     units = units or {}
+    if finite:
+        require_finite(result)
     if as_json:
         payload = dict(result)
         if units:
@@ -197,7 +242,7 @@ def wave(height, period, depth, rho, g, allow_breaking, as_json):
     wavelength (2-42 exact, 2-43 deep) [J/m]; power per metre of crest
     (2-47 exact, 2-48 deep) [W/m].
     """
-    emit(wave_summary(height, period, depth, rho, g, allow_breaking), as_json, WAVE_UNITS)
+    emit(wave_summary(height, period, depth, rho, g, allow_breaking), as_json, WAVE_UNITS, finite=True)
 
 
 # ----------------------------------------------------------------- float
@@ -231,7 +276,11 @@ def float_summary(length, beam, height, draft, wave_height, period, depth, km=No
     from .hydro import RectangularFloat, float_coefficients
     from .waves import RegularWave
 
+    from .errors import InputError
+
     body = RectangularFloat(length, beam, height, draft)
+    if not body.draft < depth:
+        raise InputError(f"draft must be < depth = {depth:g} m (the float cannot stand on the sea floor), got {body.draft:g} m")
     w = RegularWave(wave_height, period, depth, rho, g, allow_breaking=allow_breaking)
     c = float_coefficients(body, w, km=km, ki=ki)
     s = heave_steady_state(c, wave_height, depth, beam, pto_damping=pto_damping, rho=rho, g=g)
@@ -279,7 +328,7 @@ def float_(length, beam, height, draft, wave_height, period, depth, km, ki, pto_
     equal to mean_dissipated_power (mean_radiated_power + mean_viscous_power)
     + mean_absorbed_power (absorbed by b_pz); docs/conventions.md.
     """
-    emit(float_summary(length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking), as_json, _float_units())
+    emit(float_summary(length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking), as_json, _float_units(), finite=True)
 
 
 # ----------------------------------------------------------------- demo
@@ -357,24 +406,95 @@ def _register_subcommands() -> None:
         importlib.import_module(module)
 
 
+class Terminated(BaseException):
+    """SIGTERM received: unwinds the stack (so that files being written are cleaned up) like Ctrl-C."""
+
+
+def _argv_parameters(argv: list[str]) -> dict[str, float]:
+    """Numeric values of ``--option value`` and ``--set key=value`` pairs in ``argv`` (for error messages)."""
+    out: dict[str, float] = {}
+    for name, value in zip(argv, argv[1:]):
+        if not name.startswith("--"):
+            continue
+        key = name[2:]
+        if key in ("set", "vary") and "=" in value:
+            key, value = value.split("=", 1)
+        try:
+            out[key] = float(value.split(":")[0])
+        except ValueError:
+            continue
+    return out
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def _last_resort(exc: BaseException, argv: list[str]) -> tuple[int, str]:
+    """Exit code and message for an exception no input check caught (never a traceback)."""
+    import errno
+
+    worst = extreme_parameter(_argv_parameters(argv))
+    hint = f"; the most extreme input is {worst}" if worst else ""
+    if isinstance(exc, MemoryError):
+        return 2, f"error: not enough memory for this request ({_one_line(exc)}); reduce the run length, the number of configurations or frequencies, or raise the output interval"
+    if isinstance(exc, (OverflowError, FloatingPointError, ZeroDivisionError)) or (isinstance(exc, ValueError) and "math domain error" in str(exc)):
+        return 2, f"error: an input is out of the computable range ({type(exc).__name__}: {_one_line(exc)}){hint}"
+    if isinstance(exc, UnicodeDecodeError):
+        return 2, f"error: a file is not UTF-8 text ({_one_line(exc)})"
+    if isinstance(exc, OSError):
+        what = "disk full" if exc.errno == errno.ENOSPC else (exc.strerror or type(exc).__name__)
+        return 2, f"error: {what}: {exc.filename or _one_line(exc)}"
+    return 1, f"internal error: {type(exc).__name__}: {_one_line(exc)} (please report the command line)"
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Console entry point: one line on stderr and exit code 2 for bad input."""
+    """Console entry point: one line on stderr and exit code 2 for bad input.
+
+    Never a traceback: project errors and click's usage errors exit with 2; a
+    floating-point overflow, a memory, encoding or file-system error that no
+    input check caught is reported in one line too (exit 2), and anything else
+    as an internal error (exit 1). Ctrl-C exits with 130, SIGTERM with 143,
+    both after the files being written are cleaned up (existing results kept).
+    """
+    import signal
+    import threading
+
+    argv = list(sys.argv[1:] if argv is None else argv)
     warnings.simplefilter("default")
     warnings.showwarning = lambda message, category, *args, **kwargs: click.echo(f"wavegrity: warning: {message}", err=True)
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        def _terminate(signum, frame):
+            raise Terminated()
+
+        previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         cli.main(args=argv, prog_name="wavegrity", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return exc.exit_code
     except click.UsageError as exc:
-        click.echo(f"wavegrity: error: {exc.format_message()}", err=True)
+        click.echo(f"wavegrity: error: {_one_line(exc.format_message())}", err=True)
         return 2
     except WavegrityError as exc:
-        text = " ".join(str(exc).split())  # one line, whatever the message held
-        click.echo(f"wavegrity: error: {text}", err=True)
+        click.echo(f"wavegrity: error: {_one_line(exc)}", err=True)  # one line, whatever the message held
         return 2
-    except click.Abort:
+    except (click.Abort, KeyboardInterrupt):
         click.echo("wavegrity: aborted", err=True)
         return 130
+    except Terminated:
+        click.echo("wavegrity: terminated", err=True)
+        return 143
+    except click.ClickException as exc:
+        click.echo(f"wavegrity: error: {_one_line(exc.format_message())}", err=True)
+        return 2
+    except Exception as exc:  # noqa: BLE001 - the last resort: one line, never a traceback
+        code, text = _last_resort(exc, argv)
+        click.echo(f"wavegrity: {text}", err=True)
+        return code
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return 0
 
 

@@ -1,21 +1,197 @@
-"""Files: NetCDF read/write of result datasets (netCDF3 through scipy: no extra library)."""
+"""Files: NetCDF read/write of result datasets (netCDF3 through scipy: no extra library),
+and the safe writing of every output (NetCDF, figures, CSV, JSON, text).
+
+Every output is written to a temporary file in the target's directory and
+renamed over the target only when complete (``os.replace``, atomic on one file
+system), so an existing result is never truncated: an error, a full disk,
+Ctrl-C or SIGTERM during the write leave it as it was, and the temporary file
+is removed. Output paths are checked (format, writable directory) with
+:func:`check_output_file` and :func:`check_output_dir` before a command
+computes anything.
+
+Files from elsewhere: :func:`result_kind` says which wavegrity result a
+dataset is (a run, a sweep, a power matrix), or raises naming what is missing;
+:func:`read_text` reads a text input (case, CSV) and refuses one that is not
+UTF-8 in one line.
+"""
 
 from __future__ import annotations
 
+import errno
+import json
+import os
+import signal
+import tempfile
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import xarray as xr
 
 from .errors import InputError
 
-__all__ = ["write_netcdf", "read_netcdf"]
+__all__ = [
+    "write_netcdf",
+    "read_netcdf",
+    "atomic_write",
+    "write_text",
+    "write_json",
+    "write_dataframe_csv",
+    "write_figure",
+    "check_output_file",
+    "check_output_dir",
+    "figure_formats",
+    "result_kind",
+    "read_text",
+    "RESULT_VARIABLES",
+]
+
+#: Variables each kind of wavegrity result must hold (what `plot` and the studies read).
+RESULT_VARIABLES = {
+    "power_matrix": ("probability", "mean_absorbed_power", "capture_width", "annual_energy", "hm0", "te"),
+    "run": ("time", "position", "velocity", "wave_force", "power", "mean_excitation_power_per_period", "excursion_per_period", "period_index"),
+    "sweep": ("mean_excitation_power", "mean_absorbed_power"),
+}
+
+
+def figure_formats() -> tuple[str, ...]:
+    """File formats matplotlib can write here (lower case, without the dot)."""
+    from matplotlib.backend_bases import FigureCanvasBase  # deferred: heavy, only for figures
+
+    return tuple(sorted(FigureCanvasBase.get_supported_filetypes()))
+
+
+def _probe_directory(directory: Path, option: str) -> None:
+    """Create ``directory`` if needed and check that a file can be created in it."""
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{option}: cannot create the directory {directory}: {exc.strerror or exc}") from None
+    if not directory.is_dir():
+        raise InputError(f"{option}: {directory} is not a directory")
+    try:
+        fd, probe = tempfile.mkstemp(dir=directory, prefix=".wavegrity-probe-")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise InputError(f"{option}: cannot write in {directory}: {exc.strerror or exc}") from None
+
+
+def check_output_file(path: str | Path | None, suffixes: tuple[str, ...] | None = None, option: str = "--out", figure: bool = False) -> Path | None:
+    """Check before computing that ``path`` can be written: a supported suffix, a writable directory.
+
+    ``suffixes``: allowed endings (``(".nc",)``); ``figure``: the suffix must be a format matplotlib
+    writes (none means ``.png``). Returns the path (None for None). Creates the missing directories.
+    """
+    if path is None:
+        return None
+    p = Path(path)
+    if str(path) == "" or p.name in ("", ".", ".."):
+        raise InputError(f"{option} must name a file, got {str(path)!r}")
+    if figure:
+        fmt = p.suffix.lstrip(".").lower() or "png"
+        formats = figure_formats()
+        if fmt not in formats:
+            raise InputError(f"{option}: figure format {fmt!r} of {p} is not supported (supported: {', '.join(formats)})")
+    elif suffixes and p.suffix.lower() not in suffixes:
+        raise InputError(f"{option} must end in {' or '.join(suffixes)}, got {p}")
+    if p.is_dir():
+        raise InputError(f"{option}: {p} is a directory, not a file")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise InputError(f"{option}: {p} exists and is not writable")
+    _probe_directory(p.parent if str(p.parent) else Path("."), option)
+    return p
+
+
+def check_output_dir(path: str | Path, option: str = "--out") -> Path:
+    """Check before computing that ``path`` is (or can be made) a directory we can write in."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise InputError(f"{option}: {p} exists and is not a directory")
+    _probe_directory(p, option)
+    return p
+
+
+def atomic_write(path: str | Path, writer: Callable[[Path], object]) -> Path:
+    """Write ``path`` by calling ``writer(temporary_path)``, then rename the temporary file over it.
+
+    The temporary file lies in the same directory (so the rename is atomic) and is removed on any
+    failure or interruption; an existing ``path`` is untouched until the new file is complete and
+    flushed to disk. A full disk or another OS error becomes an InputError naming the file.
+    """
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    existed = path.exists()
+    tmp: Path | None = None
+    blocked = {signal.SIGINT, signal.SIGTERM}
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        # signals held while the temporary file is created and named, so that an interruption
+        # always finds it known to the clean-up below
+        signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+        try:
+            fd, tmp_name = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.", suffix=".tmp")
+            tmp = Path(tmp_name)
+            os.close(fd)
+        finally:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, blocked)
+        writer(tmp)
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        mode = (path.stat().st_mode & 0o7777) if existed else (0o666 & ~_umask())
+        os.chmod(tmp, mode)
+        os.replace(tmp, path)
+    except OSError as exc:
+        if tmp is not None:
+            _remove(tmp)
+        what = "the disk is full" if exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT) else (exc.strerror or str(exc))
+        kept = f"the existing {path} is unchanged" if existed else "nothing was written"
+        raise InputError(f"cannot write {path}: {what}; {kept}") from None
+    except BaseException:
+        if tmp is not None:
+            _remove(tmp)
+        raise
+    return path
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _remove(path: Path) -> None:
+    try:
+        path.unlink()
+    except OSError:
+        pass
+
+
+def write_text(path: str | Path, text: str) -> Path:
+    """Write UTF-8 ``text`` to ``path`` atomically."""
+    return atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+def write_json(path: str | Path, obj) -> Path:
+    """Write ``obj`` as JSON (indent 2) to ``path`` atomically."""
+    return write_text(path, json.dumps(obj, indent=2) + "\n")
+
+
+def write_dataframe_csv(df, path: str | Path, **kwargs) -> Path:
+    """Write a pandas DataFrame as CSV to ``path`` atomically (``kwargs`` to ``DataFrame.to_csv``)."""
+    return atomic_write(path, lambda tmp: df.to_csv(tmp, **kwargs))
+
+
+def write_figure(fig, path: str | Path, fmt: str | None = None, **kwargs) -> Path:
+    """Save a matplotlib figure to ``path`` atomically, in ``fmt`` (default: the suffix; png without one)."""
+    fmt = fmt or Path(path).suffix.lstrip(".").lower() or "png"
+    kwargs = {"dpi": 150, "bbox_inches": "tight", **kwargs}
+    return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, **kwargs))
 
 
 def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
-    """Write ``ds`` to ``path`` (booleans stored as int8 with ``flag_type = bool``)."""
+    """Write ``ds`` to ``path`` (booleans stored as int8 with ``flag_type = bool``), atomically."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     out = ds.copy()
     for name, var in out.variables.items():
         if var.dtype == bool:
@@ -24,8 +200,7 @@ def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
     for key, value in list(out.attrs.items()):
         if isinstance(value, (bool, np.bool_)):
             out.attrs[key] = int(value)
-    out.to_netcdf(path, engine="scipy")
-    return path
+    return atomic_write(path, lambda tmp: out.to_netcdf(tmp, engine="scipy"))
 
 
 def read_netcdf(path: str | Path) -> xr.Dataset:
@@ -33,13 +208,63 @@ def read_netcdf(path: str | Path) -> xr.Dataset:
     path = Path(path)
     if not path.exists():
         raise InputError(f"file not found: {path}")
+    if path.is_dir():
+        raise InputError(f"{path} is a directory, not a NetCDF file")
     try:
         ds = xr.load_dataset(path, engine="scipy")
     except Exception as exc:  # noqa: BLE001 - report any unreadable file the same way
-        raise InputError(f"cannot read {path} as a wavegrity NetCDF file: {exc}") from None
+        first = " ".join(str(exc).split())[:160]
+        raise InputError(f"cannot read {path} as a wavegrity NetCDF file (netCDF3): {first}") from None
     for name, var in ds.variables.items():
         if var.attrs.get("flag_type") == "bool":
             attrs = {k: v for k, v in var.attrs.items() if k != "flag_type"}
             ds[name] = var.astype(bool)
             ds[name].attrs = attrs
     return ds
+
+
+def result_kind(ds: xr.Dataset, path: str | Path = "the dataset") -> str:
+    """``"power_matrix"``, ``"run"`` or ``"sweep"``: which wavegrity result ``ds`` is.
+
+    Raises InputError naming the missing variables when ``ds`` is none of them (a NetCDF file from
+    elsewhere, or another wavegrity output such as `xframe examples`'s tables).
+    """
+    names = set(ds.variables) | set(ds.dims)
+    if "probability" in names:
+        kind = "power_matrix"
+    elif "time" in ds.dims:
+        kind = "run"
+    elif "mean_excitation_power" in ds or "mean_absorbed_power" in ds:
+        kind = "sweep"
+    else:
+        listed = sorted(map(str, ds.variables))
+        shown = ", ".join(listed[:12]) + (f" and {len(listed) - 12} more" if len(listed) > 12 else "")
+        raise InputError(f"{path} is not a wavegrity simulate, sweep or power-matrix result: it has no time dimension, no mean_excitation_power and no probability (variables: {shown or 'none'})")
+    missing = [v for v in RESULT_VARIABLES[kind] if v not in names]
+    if kind == "run" and "system" not in ds.attrs:
+        missing.append("attribute system")
+    if kind == "run" and "wave_period" not in ds.attrs:
+        missing.append("attribute wave_period")
+    if kind == "sweep" and "mean_excitation_power" in ds and not ds.mean_excitation_power.dims:
+        missing.append("a swept dimension of mean_excitation_power")
+    if missing:
+        label = {"power_matrix": "power-matrix", "run": "simulate", "sweep": "sweep"}[kind]
+        raise InputError(f"{path} looks like a wavegrity {label} result but lacks {', '.join(missing)}")
+    return kind
+
+
+def read_text(path: str | Path, what: str = "file") -> str:
+    """The UTF-8 text of ``path``; InputError (one line) if missing, a directory, or not UTF-8."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise InputError(f"{what} not found: {path}") from None
+    except IsADirectoryError:
+        raise InputError(f"{what} {path} is a directory") from None
+    except OSError as exc:
+        raise InputError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{what} {path} is not UTF-8 text (byte {exc.start}: {data[exc.start:exc.start + 1]!r})") from None

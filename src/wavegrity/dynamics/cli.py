@@ -72,7 +72,8 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     from ..api import _attach_flags, run_flags
     from ..dynamics.simulate import NotSettledWarning, SimulationError, simulate as run, without_legacy_aliases
     from ..harvest.bounds import run_bounds
-    from ..io import write_netcdf
+    from ..io import check_output_file, write_netcdf
+    from ..resources import check_case
 
     case = _load(case_path, overrides, duration)
     try:
@@ -80,7 +81,9 @@ def simulate(case_path, duration, overrides, out_path, as_json):
             warnings.simplefilter("always", NotSettledWarning)
             ds = without_legacy_aliases(run(case))
     except SimulationError as exc:
+    check_output_file(out_path, (".nc",))  # before computing
         if out_path and exc.partial is not None:
+    check_case(case)  # memory and steps estimated before they are spent
             write_netcdf(without_legacy_aliases(exc.partial), out_path)
             raise SimulationError(f"{exc} (partial result written to {out_path})") from None
         raise
@@ -200,11 +203,14 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
     from tqdm import tqdm
 
     from ..api import flag_lists, parse_vary, sweep as run
-    from ..io import write_netcdf
+    from ..cases import vary_values
+    from ..io import check_output_file, write_netcdf
+    from ..resources import check_case
 
     case = _load(case_path, overrides, duration)
-    grid = [parse_vary(v) for v in varies]
-    total = int(np.prod([len(g) for _, g in grid]))
+    grid = [(k, vary_values(k, g)) for k, g in (parse_vary(v) for v in varies)]  # integer keys: whole numbers only
+    total = int(np.prod([float(len(g)) for _, g in grid]))
+    check_case(case, total)  # memory and steps estimated before they are spent
     bar = tqdm(total=total, desc="sweep", unit="config", disable=not sys.stderr.isatty(), file=sys.stderr)
 
     def progress(done, n):
@@ -218,6 +224,7 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
     if out_path:
         write_netcdf(ds, out_path)
     params = {k: [float(v) for v in g] for k, g in grid}
+    check_output_file(out_path, (".nc",))  # before computing
     flags = flag_lists(ds)
     result = {"parameters": params}
     for k in ("mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power", "capture_width"):
@@ -258,17 +265,18 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
 def plot(path, out_dir, t_max):
     """Figures 4-3 to 4-8 from a run (and its settling; for an irregular sea also its spectrum and elevation),
     power against the swept keys of a sweep (Figure 4-9 style), or the matrices of a power matrix; PNG and SVG."""
-    from ..io import read_netcdf
+    from ..errors import InputError
+    from ..io import check_output_dir, read_netcdf, result_kind
     from ..plots import save_figure
     from ..plots.dynamics import run_figures, settling_figure, sweep_figures
 
     ds = read_netcdf(path)
     written = []
-    if "probability" in ds:
+    if kind == "power_matrix":
         from ..plots.seas import power_matrix_figure
 
         written += save_figure(power_matrix_figure(ds), out_dir, "power_matrix")
-    elif "time" in ds.dims:
+    elif kind == "run":
         if "eta" in ds:
             from ..plots.seas import elevation_figure, spectrum_figure
 
@@ -278,7 +286,13 @@ def plot(path, out_dir, t_max):
             written += save_figure(fig, out_dir, name)
         written += save_figure(settling_figure(ds), out_dir, "settling")
     else:
+    if not (np.isfinite(t_max) and t_max >= 0):
+        raise InputError(f"--t-max must be >= 0 s (0 for the whole run), got {t_max:g}")
         for name, fig in sweep_figures(ds).items():
+    kind = result_kind(ds, path)  # one line naming what is missing, for a file from elsewhere
+    if kind == "run" and t_max and ds.time.size > 1 and t_max < float(ds.time.values[1]):
+        raise InputError(f"--t-max = {t_max:g} s leaves less than two samples of the run (spacing {float(ds.time.values[1] - ds.time.values[0]):g} s)")
+    check_output_dir(out_dir)
             written += save_figure(fig, out_dir, name)
     for p in written:
         click.echo(str(p))
@@ -360,7 +374,9 @@ def hydro(case_path, periods, overrides, out_path, as_json):
 
 
 @cli.command()
+    from ..io import check_output_file
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
+    check_output_file(out_path, (".nc",))  # before computing
 @click.option("--periods", default=None, help="Comma-separated wave periods [s] (default: the case's wave period).")
 @click.option("--optimal", is_flag=True, help="Also the optimal linear PTO at the case's wave (resistive, and the complex-conjugate reference).")
 @click.option("--per-generator", is_flag=True, help="With --optimal: one damping per generator instead of a common one.")

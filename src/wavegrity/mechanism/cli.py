@@ -68,6 +68,7 @@ def reverse(platform_length, base_length, point_offset, x, z, phi, as_json):
         {"s2": st.s2, "s5": st.s5, "theta1": _deg(st.theta1), "theta3": _deg(st.theta3), "theta4": _deg(st.theta4), "theta6": _deg(st.theta6), "la": st.la, "lb": st.lb, "branch": int(st.branch)},
         as_json,
         UNITS,
+        finite=True,
     )
 
 
@@ -79,7 +80,7 @@ def forward(platform_length, base_length, point_offset, s2, s5, theta1, branch, 
     """Forward position analysis: 1S2, 4S5, 0θ1 → pose (x, z, φ) (3-1 to 3-9)."""
     frame = XFrame(platform_length, base_length, point_offset)
     pose = forward_position(frame, s2, s5, math.radians(theta1), int(branch))
-    emit({"x": pose.x, "z": pose.z, "phi": _deg(pose.phi)}, as_json, UNITS)
+    emit({"x": pose.x, "z": pose.z, "phi": _deg(pose.phi)}, as_json, UNITS, finite=True)
 
 
 @xframe.command("reverse-velocity")
@@ -94,7 +95,7 @@ def reverse_velocity_cmd(platform_length, base_length, point_offset, x, z, phi, 
     frame = XFrame(platform_length, base_length, point_offset)
     st = reverse_position(frame, x, z, math.radians(phi))
     jr = reverse_velocity(frame, st, xdot, zdot, phidot)
-    emit({"v2": jr.v2, "v5": jr.v5, "omega1": jr.omega1, "omega3": jr.omega3, "omega4": jr.omega4, "omega6": jr.omega6}, as_json, UNITS)
+    emit({"v2": jr.v2, "v5": jr.v5, "omega1": jr.omega1, "omega3": jr.omega3, "omega4": jr.omega4, "omega6": jr.omega6}, as_json, UNITS, finite=True)
 
 
 @xframe.command("forward-velocity")
@@ -109,7 +110,7 @@ def forward_velocity_cmd(platform_length, base_length, point_offset, s2, s5, the
     frame = XFrame(platform_length, base_length, point_offset)
     st = joint_state_from_joints(frame, s2, s5, math.radians(theta1), int(branch))
     pv, _ = forward_velocity(frame, st, v2, v5, omega1)
-    emit({"xdot": pv.xdot, "zdot": pv.zdot, "phidot": pv.phidot}, as_json, UNITS)
+    emit({"xdot": pv.xdot, "zdot": pv.zdot, "phidot": pv.phidot}, as_json, UNITS, finite=True)
 
 
 @xframe.command()
@@ -122,13 +123,14 @@ def examples(out_dir):
     from ..plots.mechanism import figure_3_4, figure_3_5, figure_3_6
     from ..studies.mechanism_examples import circle_example, table_3_2_data
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    from ..io import check_output_dir, write_dataframe_csv, write_netcdf
+
+    out = check_output_dir(Path(out_dir))  # before computing
     table = table_3_2_data()
     circle = circle_example()
-    table.to_dataframe().to_csv(out / "table_3-2.csv")
-    table.to_netcdf(out / "table_3-2.nc", engine="scipy")
-    circle.to_netcdf(out / "section_3-3-3_circle.nc", engine="scipy")
+    write_dataframe_csv(table.to_dataframe(), out / "table_3-2.csv")
+    write_netcdf(table, out / "table_3-2.nc")
+    write_netcdf(circle, out / "section_3-3-3_circle.nc")
     written = [out / "table_3-2.csv", out / "table_3-2.nc", out / "section_3-3-3_circle.nc"]
     written += save_figure(figure_3_4(table), out, "figure_3-4")
     written += save_figure(figure_3_5(circle), out, "figure_3-5")

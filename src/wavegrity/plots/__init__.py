@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..io import write_figure
+
 __all__ = ["save_figure"]
 
 
@@ -14,6 +16,6 @@ def save_figure(fig, out_dir, name: str, formats=("png", "svg")) -> list[Path]:
     paths = []
     for fmt in formats:
         path = out / f"{name}.{fmt}"
-        fig.savefig(path, dpi=150, bbox_inches="tight")
+        write_figure(fig, path, fmt)  # atomic: an existing figure is replaced only when complete
         paths.append(path)
     return paths

@@ -27,22 +27,28 @@ from ..constants import GRAVITY, RHO_SEAWATER
 @json_option
 def spectrum(kind, hm0, tp, te, gamma, fmin, fmax, n, depth, rho, g, plot_path, as_json):
     """A wave spectrum and its parameters: frequency [Hz], density [m²/Hz], hm0 [m], te, tp [s], energy_flux [W/m]."""
+    from .._validation import positive
     from ..errors import InputError
+    from ..io import check_output_file
+    from ..resources import check_spectrum
     from ..waves import spectra
 
+    check_output_file(plot_path, option="--plot", figure=True)  # before computing anything
     if (tp is None) == (te is None):
         raise InputError("give exactly one of --tp and --te")
     if n < 2:
         raise InputError(f"--n must be >= 2, got {n}")
-    if not 0 < fmin < fmax:
-        raise InputError(f"--fmin must be > 0 and < --fmax, got {fmin:g} and {fmax:g} Hz")
+    for name, value in (("--fmin", fmin), ("--fmax", fmax), ("--hm0", hm0), ("--rho", rho), ("--g", g)) + ((("--depth", depth),) if depth is not None else ()):
+        positive(name, value, {"--rho": "kg/m^3", "--g": "m/s^2", "--fmin": "Hz", "--fmax": "Hz"}.get(name, "m"))
+    if not fmin < fmax:
+        raise InputError(f"--fmin must be < --fmax, got {fmin:g} and {fmax:g} Hz")
+    check_spectrum(n)
     gam = gamma if kind == "jonswap" else 1.0
+    spectra.check_gamma(gam, "--gamma")
     tp = tp if tp is not None else float(spectra.peak_period_from_energy_period(te, gam))
     f = np.linspace(fmin, fmax, n)
     s = spectra.jonswap(f, hm0, tp, gam) if kind == "jonswap" else spectra.pierson_moskowitz(f, hm0, tp)
     h = np.inf if depth is None else depth
-    if depth is not None and depth <= 0:
-        raise InputError(f"--depth must be > 0 m, got {depth:g}")
     result = {
         "frequency": f,
         "density": s,
@@ -52,6 +58,9 @@ def spectrum(kind, hm0, tp, te, gamma, fmin, fmax, n, depth, rho, g, plot_path, 
         "energy_flux": spectra.energy_flux(f, s, h, rho, g),
         "energy_flux_depth": "deep water" if depth is None else depth,
     }
+    from ..cli import require_finite
+
+    require_finite(result)
     if plot_path:
         from ..plots import save_figure
         from ..plots.seas import spectrum_figure
@@ -89,7 +98,12 @@ def power_matrix_cmd(case_path, scatter_path, overrides, out_path, plot_path, as
     from ..io import write_netcdf
     from .power_matrix import power_matrix, read_scatter
 
+    from ..io import check_output_file, read_text
+
+    check_output_file(out_path, (".nc",))  # before computing
+    check_output_file(plot_path, option="--plot", figure=True)
     case = load_case(case_path, dict(parse_override(o) for o in overrides))
+    read_text(scatter_path, "scatter file")  # one line if it is missing or not UTF-8
     scatter = read_scatter(scatter_path)
     bar = tqdm(total=int((scatter.values > 0).sum()), desc="power matrix", unit="bin", disable=not sys.stderr.isatty(), file=sys.stderr)
 

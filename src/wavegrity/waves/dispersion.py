@@ -14,7 +14,7 @@ import numpy as np
 
 from .._validation import positive
 from ..constants import GRAVITY
-from ..errors import SolutionError
+from ..errors import InputError, SolutionError
 
 __all__ = [
     "wavenumber",
@@ -55,8 +55,12 @@ def _solve_kh(y: np.ndarray) -> np.ndarray:
     unique.
     """
     y = np.asarray(y, dtype=float)
-    # -expm1(-u) = 1 - exp(-u) without cancellation for small u.
-    x = y / np.power(-np.expm1(-np.power(y, 1.25)), 0.4)
+    # -expm1(-u) = 1 - exp(-u) without cancellation for small u; where y^(5/4) would
+    # underflow (y < 1e-200) the shallow limit √y and where tanh(x) = 1 in floating point
+    # (y > 20) the deep limit y are the start (and already the root to rounding).
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+        guo = y / np.power(-np.expm1(-np.power(y, 1.25)), 0.4)
+    x = np.where(y < 1e-200, np.sqrt(y), np.where(y > 20.0, y, guo))
     for _ in range(_MAX_NEWTON):
         t = np.tanh(x)
         f = x * t - y
@@ -95,11 +99,19 @@ def wavenumber(omega, depth, g: float = GRAVITY):
     if np.any(np.isnan(depth_arr)) or np.any(depth_arr <= 0):
         positive("depth", np.where(np.isinf(depth_arr), 1.0, depth_arr), "m")
     omega, depth_arr = np.broadcast_arrays(np.asarray(omega, float), depth_arr)
-    k_deep = np.array(omega**2 / g, dtype=float)  # (2-26): tanh(kh) -> 1
+    with np.errstate(over="ignore", under="ignore"):
+        k_deep = np.array(omega**2 / g, dtype=float)  # (2-26): tanh(kh) -> 1
     finite = np.isfinite(depth_arr)
     k = k_deep.copy()
+    if not np.all(np.isfinite(k_deep) & (k_deep > 0)):
+        bad = float(np.asarray(omega)[~(np.isfinite(k_deep) & (k_deep > 0))].flat[0])
+        raise InputError(f"omega = {bad:.6g} rad/s is out of range: ω²/g is not a finite positive number (overflow or underflow)")
     if np.any(finite):
-        y = k_deep[finite] * depth_arr[finite]  # ω²h/g
+        with np.errstate(over="ignore", under="ignore"):
+            y = k_deep[finite] * depth_arr[finite]  # ω²h/g
+        if not np.all(np.isfinite(y) & (y > 0)):
+            i = ~(np.isfinite(y) & (y > 0))
+            raise InputError(f"depth = {float(depth_arr[finite][i].flat[0]):.6g} m with omega = {float(omega[finite][i].flat[0]):.6g} rad/s is out of range: ω²h/g is not a finite positive number (overflow or underflow)")
         k[finite] = _solve_kh(y) / depth_arr[finite]  # (2-24)
     return float(k) if k.ndim == 0 else k
 

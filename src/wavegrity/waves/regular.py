@@ -22,7 +22,7 @@ from ..constants import GRAVITY, RHO_SEAWATER
 from ..errors import BreakingWaveWarning, InputError
 from . import dispersion
 
-__all__ = ["RegularWave", "check_breaking", "MAX_STEEPNESS", "MAX_HEIGHT_TO_DEPTH"]
+__all__ = ["RegularWave", "check_breaking", "check_sea_breaking", "MAX_STEEPNESS", "MAX_HEIGHT_TO_DEPTH", "SEA_MAX_TO_HM0"]
 
 #: Limiting steepness H/λ of a progressive wave (Michell 1893).
 MAX_STEEPNESS = 1.0 / 7.0
@@ -52,6 +52,38 @@ def check_breaking(height: float, wavelength: float, depth: float, allow_breakin
         warnings.warn(message + " (accepted: allow_breaking)", BreakingWaveWarning, stacklevel=3)
     else:
         raise InputError(message + "; pass allow_breaking (CLI: --allow-breaking) to go past this check")
+
+
+#: Most probable largest wave of a record of about 1000 waves relative to H_m0 (Rayleigh
+#: heights: H_max/H_s = √(ln N / 2) = 1.86 for N = 1000; DNV-RP-C205 §3.5.11).
+SEA_MAX_TO_HM0 = 1.86
+
+
+def check_sea_breaking(hm0: float, tp: float, depth: float, g: float = GRAVITY, allow_breaking: bool = False) -> None:
+    """Breaking limits of an irregular sea: those of :func:`check_breaking` for its largest wave.
+
+    The regular limits (H/λ ≤ 1/7, H ≤ 0.78 h) applied to the most probable largest wave
+    H_max = 1.86 H_m0 with the wavelength of the peak period: H_m0 ≤ 0.42 h and
+    H_m0/λ_p ≤ 0.077. ``hm0`` [m], ``tp`` peak period [s], ``depth`` h [m] (inf: deep), ``g`` [m/s²].
+    Raises InputError, or warns with ``allow_breaking``.
+    """
+    hm0 = positive("hm0", hm0, "m")
+    tp = positive("tp", tp, "s")
+    g = positive("g", g, "m/s^2")
+    wavelength = 2.0 * math.pi / float(dispersion.wavenumber(2.0 * math.pi / tp, depth, g))
+    hmax = SEA_MAX_TO_HM0 * hm0
+    problems = []
+    if hmax / wavelength > MAX_STEEPNESS:
+        problems.append(f"the sea's largest wave (1.86 H_m0 = {hmax:.4g} m) is steeper than the breaking limit 1/7 at the peak wavelength {wavelength:.4g} m (hm0 {hm0:g} m, tp {tp:g} s)")
+    if math.isfinite(depth) and hmax > MAX_HEIGHT_TO_DEPTH * depth:
+        problems.append(f"hm0 must be <= 0.78·depth/1.86 = {MAX_HEIGHT_TO_DEPTH * depth / SEA_MAX_TO_HM0:.4g} m (depth-induced breaking of the largest waves), got {hm0:g} m")
+    if not problems:
+        return
+    message = "; ".join(problems)
+    if allow_breaking:
+        warnings.warn(message + " (accepted: allow_breaking)", BreakingWaveWarning, stacklevel=3)
+    else:
+        raise InputError(message + "; pass allow_breaking (wave.allow_breaking = true) to go past this check")
 
 
 @dataclass(frozen=True)

@@ -7,9 +7,15 @@ density S(f) [m²/Hz]:
 - Pierson–Moskowitz (Bretschneider form):
   S_PM(f) = (5/16) H_m0² f_p⁴ f⁻⁵ exp(−(5/4)(f_p/f)⁴), f_p = 1/T_p;
 - JONSWAP: S_J(f) = C(γ) S_PM(f) γ^r, r = exp(−(f − f_p)²/(2σ² f_p²)),
-  σ = 0.07 for f ≤ f_p and 0.09 above, C(γ) = 1 − 0.287 ln γ (Goda's
-  normalisation, which returns H_m0 within 0.13 % for 1 ≤ γ ≤ 5 and 0.9 % at
-  γ = 7; pass ``normalize=True`` to rescale exactly by quadrature).
+  σ = 0.07 for f ≤ f_p and 0.09 above, with C(γ) the normalisation computed
+  by quadrature so that ∫₀^∞ S_J df = H_m0²/16 exactly (to 1e-10) for every
+  admissible γ. Goda's approximation C(γ) ≈ 1 − 0.287 ln γ, used before
+  2026-12-14, returns H_m0 within 0.13 % for 1 ≤ γ ≤ 5 but 0.47 m for 0.6 m
+  at γ = 20 and negative densities past γ = e^(1/0.287) ≈ 32.6; it is
+  available as :func:`goda_normalisation` for comparison only.
+  Admissible range: 1 ≤ γ ≤ 20 (:data:`GAMMA_MAX`; DNV-RP-C205 §3.5.5 gives
+  γ between 1 and 7 for measured seas; 20 bounds the swell-like spectra of
+  the literature). Outside it :class:`~wavegrity.errors.InputError`.
 
 From H_m0 and the energy period T_e instead of T_p: T_p = T_e / α(γ), with
 α(γ) = T_e/T_p of the spectral shape computed by quadrature (α = 0.8571 for
@@ -23,6 +29,7 @@ depth; in deep water J = ρ g² H_m0² T_e / (64π).
 from __future__ import annotations
 
 import csv
+import io
 from functools import lru_cache
 from pathlib import Path
 
@@ -50,23 +57,44 @@ __all__ = [
     "spectrum_dataarray",
     "SIGMA_A",
     "SIGMA_B",
+    "GAMMA_MAX",
+    "check_gamma",
+    "goda_normalisation",
 ]
 
 SIGMA_A = 0.07
 SIGMA_B = 0.09
+#: Largest admissible JONSWAP peak enhancement factor γ [-].
+GAMMA_MAX = 20.0
+
+
+def check_gamma(gamma, name: str = "gamma") -> float:
+    """γ as a float, or InputError unless 1 ≤ γ ≤ :data:`GAMMA_MAX`."""
+    gamma = positive(name, gamma)
+    if not 1.0 <= gamma <= GAMMA_MAX:
+        raise InputError(f"{name} must be between 1 and {GAMMA_MAX:g} (the JONSWAP peak enhancement; DNV-RP-C205), got {gamma:g}")
+    return float(gamma)
+
+
+def goda_normalisation(gamma: float) -> float:
+    """Goda's approximate JONSWAP normalisation C(γ) ≈ 1 − 0.287 ln γ (for comparison; not used)."""
+    return 1.0 - 0.287 * np.log(gamma)
 
 
 def _shape(f, fp, gamma):
-    """C(γ)·S_PM/H_m0² · γ^r for H_m0 = 1, vectorised over f [Hz] > 0."""
+    """S_PM/H_m0² · γ^r for H_m0 = 1 (unnormalised), vectorised over f [Hz] > 0."""
     f = np.asarray(f, float)
     out = np.zeros_like(f)
     pos = f > 0
     x = f[pos]
-    pm = 5.0 / 16.0 * fp**4 * x**-5 * np.exp(-1.25 * (fp / x) ** 4)
-    if gamma != 1.0:
-        sigma = np.where(x <= fp, SIGMA_A, SIGMA_B)
-        r = np.exp(-((x - fp) ** 2) / (2 * sigma**2 * fp**2))
-        pm = pm * (1 - 0.287 * np.log(gamma)) * gamma**r
+    with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
+        u = fp / x
+        # fp⁴ f⁻⁵ = u⁴/f with u = fp/f; below f = fp/30 the density is exp(−1.25·30⁴) = 0 in floating point
+        pm = np.where(u > 30.0, 0.0, 5.0 / 16.0 * u**4 / x * np.exp(-1.25 * np.minimum(u, 30.0) ** 4))
+        if gamma != 1.0:
+            sigma = np.where(x <= fp, SIGMA_A, SIGMA_B)
+            r = np.exp(-((x / fp - 1.0) ** 2) / (2 * sigma**2))
+            pm = pm * gamma**r
     out[pos] = pm
     return out
 
@@ -88,22 +116,33 @@ def pierson_moskowitz(frequency, hm0, tp):
     """Pierson–Moskowitz spectral density S(f) [m²/Hz] (IEC TS 62600-2); f [Hz], H_m0 [m], T_p [s]."""
     hm0 = positive("hm0", hm0, "m")
     tp = positive("tp", tp, "s")
-    return hm0**2 * _shape(frequency, 1.0 / tp, 1.0)
+    with np.errstate(over="ignore"):
+        factor = np.float64(hm0) ** 2
+    return _scaled(factor, _shape(frequency, 1.0 / tp, 1.0), "hm0", hm0)
 
 
 def jonswap(frequency, hm0, tp, gamma: float = 3.3, normalize: bool = False):
     """JONSWAP spectral density S(f) [m²/Hz] (IEC TS 62600-2), σa = 0.07, σb = 0.09.
 
-    ``gamma`` peak enhancement γ ≥ 1; ``normalize`` rescales so that ∫S df = H_m0²/16 exactly.
+    ``gamma`` peak enhancement 1 ≤ γ ≤ 20; the density is normalised by quadrature so that
+    ∫₀^∞ S df = H_m0²/16 exactly for every γ (``normalize`` is kept for compatibility: it is
+    always so). Never negative.
     """
     hm0 = positive("hm0", hm0, "m")
     tp = positive("tp", tp, "s")
-    gamma = positive("gamma", gamma)
-    if gamma < 1:
-        raise InputError(f"gamma must be >= 1, got {gamma:g}")
-    s = hm0**2 * _shape(frequency, 1.0 / tp, gamma)
-    if normalize:
-        s = s / (16.0 * _shape_m0(gamma))  # the shape's m0 scales as fp^0: m0 = H² · _shape_m0
+    gamma = check_gamma(gamma)
+    with np.errstate(over="ignore"):
+        factor = np.float64(hm0) ** 2 / (16.0 * _shape_m0(gamma))  # m0 = H²/16 exactly
+    s = _scaled(factor, _shape(frequency, 1.0 / tp, gamma), "hm0", hm0)
+    return s
+
+
+def _scaled(factor, shape, name, value):
+    """factor · shape, refusing an overflow (InputError naming the parameter)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        s = np.float64(factor) * shape
+    if not (np.isfinite(factor) and np.all(np.isfinite(s))):
+        raise InputError(f"{name} = {value:g} is out of range: the spectral density overflows")
     return s
 
 
@@ -117,7 +156,7 @@ def energy_to_peak_ratio(gamma: float = 1.0) -> float:
 
 def peak_period_from_energy_period(te, gamma: float = 1.0):
     """T_p [s] of the spectrum with energy period ``te`` [s] and peak enhancement γ (1: Pierson–Moskowitz)."""
-    return positive("te", te, "s") / energy_to_peak_ratio(float(gamma))
+    return positive("te", te, "s") / energy_to_peak_ratio(check_gamma(gamma))
 
 
 def read_spectrum_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
@@ -125,25 +164,25 @@ def read_spectrum_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 
     Frequencies must be positive and strictly increasing, densities finite and ≥ 0.
     """
+    from ..io import read_text  # files: a layer above the physics, imported where a file is read
+
     path = Path(path)
-    if not path.exists():
-        raise InputError(f"spectrum file not found: {path}")
+    text = read_text(path, "spectrum file")
     rows = []
-    with path.open(newline="") as fh:
-        for i, row in enumerate(csv.reader(fh)):
-            if not row or row[0].strip().startswith("#"):
-                continue
-            try:
-                rows.append((float(row[0]), float(row[1])))
-            except (ValueError, IndexError):
-                if i == 0:
-                    continue  # header
-                raise InputError(f"spectrum file {path}: line {i + 1} is not 'frequency, density': {row!r}") from None
+    for i, row in enumerate(csv.reader(io.StringIO(text, newline=""))):
+        if not row or row[0].strip().startswith("#"):
+            continue
+        try:
+            rows.append((float(row[0]), float(row[1])))
+        except (ValueError, IndexError):
+            if i == 0:
+                continue  # header
+            raise InputError(f"spectrum file {path}: line {i + 1} is not 'frequency, density': {row!r}") from None
     if len(rows) < 1:
         raise InputError(f"spectrum file {path} holds no data")
     f, s = np.array(rows).T
-    if np.any(f <= 0) or np.any(np.diff(f) <= 0):
-        raise InputError(f"spectrum file {path}: frequencies must be > 0 Hz and strictly increasing")
+    if not np.all(np.isfinite(f)) or np.any(f <= 0) or np.any(np.diff(f) <= 0):
+        raise InputError(f"spectrum file {path}: frequencies must be finite, > 0 Hz and strictly increasing")
     if np.any(~np.isfinite(s)) or np.any(s < 0):
         raise InputError(f"spectrum file {path}: densities must be finite and >= 0 m²/Hz")
     return f, s
@@ -180,9 +219,15 @@ def peak_period(frequency, density):
 
 def energy_flux(frequency, density, depth, rho=RHO_SEAWATER, g=GRAVITY):
     """J = ρ g Σ S(f) c_g(f, h) Δf [W/m] at depth h [m] (inf for deep water)."""
+    rho = positive("rho", rho, "kg/m^3")
+    g = positive("g", g, "m/s^2")
     f = np.asarray(frequency, float)
     cg = group_velocity(2 * np.pi * f, depth, g)
-    return float(rho * g * np.sum(np.asarray(density, float) * cg * _bin_widths(f)))
+    with np.errstate(over="ignore", invalid="ignore"):
+        j = float(rho * g * np.sum(np.asarray(density, float) * cg * _bin_widths(f)))
+    if not np.isfinite(j):
+        raise InputError(f"the energy flux overflows (rho = {rho:g} kg/m^3, g = {g:g} m/s^2, H_m0 = {4 * np.sqrt(max(spectral_moment(f, density, 0), 0)):.4g} m)")
+    return j
 
 
 def energy_flux_deep(hm0, te, rho=RHO_SEAWATER, g=GRAVITY):
