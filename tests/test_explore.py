@@ -373,7 +373,7 @@ def test_moving_a_slider_updates_power_and_plots_to_the_library_values(page, ser
     np.testing.assert_allclose(p_abs, ds.generator_power_2.values + ds.generator_power_5.values, rtol=1e-12, atol=1e-12)
     assert not np.allclose(p_abs, before_p)
     np.testing.assert_allclose(page.column("wg-series", "heave"), ds.position.values[:, 1] - case["mechanism"]["base_depth"], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(page.column("wg-periods", "p"), ds.mean_absorbed_per_period.values, rtol=1e-12)
+    np.testing.assert_allclose(page.column("wg-periods", "p"), ds.mean_absorbed_power_per_period.values, rtol=1e-12)
     # The live sweep: over pto.damping, the current value marked at the power of the batch.
     assert page.column("wg-sweep-current", "x")[0] == damping
     assert page.column("wg-sweep-current", "p")[0] == pytest.approx(shown, rel=1e-9)
