@@ -16,11 +16,13 @@ case must equal the run's, or an :class:`~wavegrity.errors.InputError` says so.
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
+import matplotlib as mpl
 import numpy as np
 import xarray as xr
-from matplotlib.animation import FuncAnimation, PillowWriter
+from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
@@ -292,8 +294,6 @@ def animate_run(ds: xr.Dataset, case: Case, t_start: float | None = None, t_end:
 
 def ffmpeg_executable() -> str | None:
     """Path of an ffmpeg: imageio-ffmpeg's bundled binary if installed, else one on PATH; None if neither."""
-    import shutil
-
     try:  # optional: imageio-ffmpeg ships an ffmpeg binary
         import imageio_ffmpeg
 
@@ -338,14 +338,11 @@ def save_animation(ds: xr.Dataset, case: Case, out: str | Path, t_start: float |
     fig, anim, n = animate_run(ds, case, t_start, t_end, fps)
     out.parent.mkdir(parents=True, exist_ok=True)
     if suffix == ".gif":
-        writer = PillowWriter(fps=fps)
+        anim.save(str(out), writer=PillowWriter(fps=fps), dpi=dpi)
     else:
-        import matplotlib as mpl
-        from matplotlib.animation import FFMpegWriter
-
-        mpl.rcParams["animation.ffmpeg_path"] = exe
-        writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p"])
-    anim.save(str(out), writer=writer, dpi=dpi)
+        with mpl.rc_context({"animation.ffmpeg_path": exe}):  # this ffmpeg, for this file only
+            writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p"])
+            anim.save(str(out), writer=writer, dpi=dpi)
     times = frame_times(ds, t_start, t_end, fps)
     return {"path": str(out), "frames": n, "width": int(round(fig.get_figwidth() * dpi)), "height": int(round(fig.get_figheight() * dpi)),
             "fps": float(fps), "t_start": float(times[0]), "t_end": float(times[-1])}
