@@ -61,7 +61,7 @@ def test_simulate_divergence_writes_partial(capsys, tmp_path):
         (["simulate", "nope.toml"], "case file not found"),
         (["simulate", HEAVE, "--set", "pto.dampin=1"], "unknown key pto.dampin"),
         (["simulate", HEAVE, "--set", "pto.damping=-5"], "pto.damping must be >= 0"),
-        (["simulate", HEAVE, "--set", "simulation.time_step=2"], "time_step too large"),
+        (["simulate", HEAVE, "--set", "simulation.tolerance=0.5"], "simulation.tolerance must be within"),
         (["sweep", HEAVE, "--vary", "pto.damping=0:1"], "START:STOP:N"),
     ],
 )

@@ -38,13 +38,25 @@ def test_thesis_model_through_the_new_path_reproduces_v0_1(key):
     # hydrodynamics became a dataset and the kernel was unified.
     name = key.split("{")[0]
     over = json.loads(key[len(name):])
+    # v0.1 integrated with fixed-step RK4: a tolerance loose enough that the step control accepts
+    # every full output step is that scheme exactly (1e-9); the default tolerance takes substeps
+    # where its error estimate asks for them and stays within 1e-5 of it.
     case = load_case(f"examples/{name}.toml", over).with_overrides({"simulation.duration": 60.0 if "irregular" not in name else 200.0})
-    ds = quiet(simulate, case)
     ref = REF[key]
-    assert float(ds.mean_excitation_power) == pytest.approx(ref["mean_power"], rel=1e-9)
-    assert float(ds.mean_absorbed_power) == pytest.approx(ref["mean_absorbed_power"], rel=1e-9, abs=1e-12)
-    assert np.allclose(ds.position.isel(time=-1).values, ref["position_end"], rtol=1e-9, atol=1e-12)
-    assert np.allclose(ds.mean_excitation_power_per_period.values, ref["per_period"], rtol=1e-9)
+    # The irregular sea: v0.1 normalised JONSWAP by Goda's C(γ) = 1 − 0.287 ln γ, now by quadrature
+    # (exact H_m0; wavegrity.waves.spectra): at γ = 3.3 the spectrum's energy differs by 0.26 %,
+    # so that case is compared at that level.
+    exact = 1e-9 if "irregular" not in name else 5e-3
+    ds = quiet(simulate, case.with_overrides({"simulation.tolerance": 1e-2, "simulation.energy_tolerance": 1.0}))
+    assert float(ds.tolerance) == 1e-2 and int(ds.rejected_steps) == 0 and float(ds.min_step) == pytest.approx(float(ds.attrs["time_step"]), rel=1e-12)
+    assert float(ds.mean_excitation_power) == pytest.approx(ref["mean_power"], rel=exact)
+    assert float(ds.mean_absorbed_power) == pytest.approx(ref["mean_absorbed_power"], rel=exact, abs=1e-12)
+    assert np.allclose(ds.position.isel(time=-1).values, ref["position_end"], rtol=exact, atol=1e-12 if exact < 1e-6 else 5e-3)
+    if exact < 1e-6:
+        assert np.allclose(ds.mean_excitation_power_per_period.values, ref["per_period"], rtol=exact)
+    ds = quiet(simulate, case)
+    assert float(ds.mean_excitation_power) == pytest.approx(ref["mean_power"], rel=max(exact, 1e-5))
+    assert float(ds.mean_absorbed_power) == pytest.approx(ref["mean_absorbed_power"], rel=max(exact, 1e-5), abs=1e-9)
 
 
 def test_thesis_dataset_holds_the_coefficients_the_model_uses():

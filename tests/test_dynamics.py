@@ -207,9 +207,16 @@ def test_divergence_is_reported_with_partial_result(tmp_path):
     assert np.all(np.isfinite(part.position.values))
 
 
-def test_time_step_too_large():
-    with pytest.raises(InputError, match="simulation.time_step too large for stability"):
-        simulate(load_case(HEAVE, {"simulation.time_step": 1.5}))
+def test_time_step_beyond_rk4_stability_runs_with_substeps():
+    # An output step far beyond RK4's stability limit (ω dt ≈ 2.8) is no longer refused: the step
+    # control takes substeps within it, and the mean power is that of a short step.
+    fine = simulate(load_case(HEAVE, {"simulation.time_step": 0.01}))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NotSettledWarning)  # 4 samples a period cannot judge settling
+        coarse = simulate(load_case(HEAVE, {"simulation.time_step": 1.5}))
+    assert float(coarse.attrs["time_step"]) >= 1.4
+    assert int(coarse.accepted_steps) > 4 * coarse.time.size
+    assert float(coarse.mean_excitation_power) == pytest.approx(float(fine.mean_excitation_power), rel=1e-3)
 
 
 def test_time_grid_divides_period():

@@ -327,9 +327,17 @@ def test_bad_input_per_system():
         load_case(HEAVE, {"pto.stroke_max_2": 0.3, "pto.end_stop_stiffness": 1e4})
 
 
-def test_end_stops_shorten_the_stable_step():
-    with pytest.raises(InputError, match=r"simulation.time_step too large .*the end stops, pto.end_stop_stiffness = 1e\+07 N/m"):
-        simulate(load_case(HEAVE, {"pto.stroke_max": 0.1, "pto.end_stop_stiffness": 1e7}))
+def test_stiff_end_stops_take_substeps_and_close_the_energy_balance():
+    # 1e7 N/m stops are far beyond RK4's stability at the 0.05-s output step: the step control
+    # shortens the step in contact, and the run whose energy balance missed at the default
+    # tolerance is refined automatically; the mean power agrees with a much tighter run.
+    case = load_case(HEAVE, {"pto.stroke_max": 0.1, "pto.end_stop_stiffness": 1e7, "pto.end_stop_damping": 2e4, "pto.damping": 2000.0, "simulation.duration": 60.0})
+    ds = run(case.source, **{"pto.stroke_max": 0.1, "pto.end_stop_stiffness": 1e7, "pto.end_stop_damping": 2e4, "pto.damping": 2000.0, "simulation.duration": 60.0})
+    assert int(ds.end_stop_impacts) > 5 and int(ds.accepted_steps) > 2 * ds.attrs["steps_per_period"] * ds.mean_absorbed_power_per_period.size
+    assert float(ds.energy_balance_residual) <= case["simulation"]["energy_tolerance"]
+    tight = run(case.source, **{"pto.stroke_max": 0.1, "pto.end_stop_stiffness": 1e7, "pto.end_stop_damping": 2e4, "pto.damping": 2000.0, "simulation.duration": 60.0, "simulation.tolerance": 1e-9})
+    for name in ("mean_absorbed_power", "mean_excitation_power"):
+        assert float(ds[name]) == pytest.approx(float(tight[name]), rel=1e-3)
 
 
 def test_example_case_and_figures():

@@ -134,16 +134,17 @@ def test_integer_keys_stay_integer(tmp_path):
 
 
 def test_study_runs_into_zarr_with_units_and_failures(tmp_path, capsys):
-    # pto.damping = 1e5 needs a shorter time step than 0.05 s: those configurations fail with that cause.
-    study = write(tmp_path, f'[study]\ncase = "{TENS}"\n[set]\n"simulation.duration" = 30.0\n[vary]\n"ties.stiffness" = {{ start = 200.0, stop = 800.0, num = 3 }}\n"pto.damping" = {{ values = [500.0, 1e5, 2000.0] }}\n')
+    # pto.damping = 1e5 needs substeps within the 0.05-s output step (the step control takes them);
+    # 1e6 N/m ties with too little damping tip the platform: those configurations fail with that cause.
+    study = write(tmp_path, f'[study]\ncase = "{TENS}"\n[set]\n"simulation.duration" = 30.0\n[vary]\n"ties.stiffness" = {{ values = [200.0, 500.0, 1e6] }}\n"pto.damping" = {{ values = [500.0, 1e5, 2000.0] }}\n')
     out = tmp_path / "s.zarr"
     code, text, err = run(capsys, "study", study, "--out", out, "--json", "--chunk-size", "4")
     assert code == 0, err
     s = json.loads(text)
-    assert (s["configurations"], s["completed"], s["failed"], s["chunks"]) == (9, 9, 3, 3)
+    assert (s["configurations"], s["completed"], s["failed"], s["chunks"]) == (9, 9, 2, 3)
     assert s["elapsed_s"] > 0
-    assert {f["configuration"]["pto_damping"] for f in s["failures"]} == {1e5}
-    assert all("time_step too large" in f["cause"] for f in s["failures"])
+    assert {(f["configuration"]["ties_stiffness"], f["configuration"]["pto_damping"]) for f in s["failures"]} == {(1e6, 500.0), (1e6, 2000.0)}
+    assert all("diverged" in f["cause"] for f in s["failures"])
     ds = open_study(out).load()
     p = ds.mean_absorbed_power
     assert p.dims == ("ties_stiffness", "pto_damping") and p.attrs["units"] == "W" and p.attrs["long_name"]
@@ -164,7 +165,7 @@ def test_study_runs_into_zarr_with_units_and_failures(tmp_path, capsys):
     code, text, _ = run(capsys, "study", study, "--out", out, "--overwrite", "--json")
     assert code == 0 and (json.loads(text)["chunks_run"], json.loads(text)["chunks"]) == (1, 1)  # the default chunk size
     # A different study refuses to resume into this store.
-    other = write(tmp_path, study.read_text().replace("num = 3", "num = 4"), "other.toml")
+    other = write(tmp_path, study.read_text().replace("200.0, 500.0, 1e6", "200.0, 500.0, 800.0, 1e6"), "other.toml")
     code, _, err = run(capsys, "study", other, "--out", out, "--resume")
     assert code == 2 and "different study" in err
 

@@ -137,12 +137,15 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     },
     "simulation": {
         "duration": (float, 120.0, _POS, "s", "simulated time"),
-        "time_step": (float, 0.01, _POS, "s", "requested RK4 step (shortened so a wave period holds a whole number of steps)"),
+        "time_step": (float, 0.01, _POS, "s", "output step of the integrator: its largest step and the grid of the monitor (shortened so a wave period holds a whole number of steps; the step control takes substeps within it)"),
         "output_interval": (float, 0.05, _POS, "s", "spacing of the stored time series (rounded to whole steps)"),
         "start": (str, "rest", ("rest", "equilibrium"), "", "initial state: the rest pose, or the static equilibrium without waves"),
         "discard": (float, None, _NONNEG, "s", "irregular: start-up discarded from the statistics (default 10 T_p)"),
         "settle_periods": (int, 3, _POS, "-", "periods whose mean powers must agree for 'settled'"),
         "settle_tolerance": (float, 0.01, _POS, "-", "relative spread allowed among those periods"),
+        "tolerance": (float, 1e-4, _POS, "-", "local error tolerance of the step control, relative to the wave-driven scales of each state (docs/integrators.md)"),
+        "energy_tolerance": (float, 1e-4, _POS, "-", "largest energy-balance residual allowed, relative to the largest energy integral; a run beyond it is refused"),
+        "power_tolerance": (float, 1e-3, _POS, "-", "largest estimated error of the mean powers (relative) of a run the step control found hard (many rejected steps), from a second run at a 10 times looser tolerance; beyond it the run is refined, then refused"),
     },
 }
 
@@ -363,20 +366,17 @@ def load_case(path: str | Path, overrides: dict[str, Any] | None = None) -> Case
         raw = tomllib.loads(path.read_text())
     except FileNotFoundError:
         raise InputError(f"case file not found: {path}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"case file {path} is not valid TOML: {exc}") from None
-    for dotted, value in (overrides or {}).items():
     except IsADirectoryError:
         raise InputError(f"case file {path} is a directory") from None
     except UnicodeDecodeError as exc:
         raise InputError(f"case file {path} is not UTF-8 text (byte {exc.start})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"case file {path} is not valid TOML: {exc}") from None
+    for dotted, value in (overrides or {}).items():
         apply_override(raw, dotted, value)
     return case_from_dict(raw, str(path))
 
 
-def parse_override(text: str) -> tuple[str, Any]:
-    """Parse ``section.key=value`` (value in TOML syntax; a bare word is a string)."""
-    if "=" not in text:
 def vary_values(dotted: str, values):
     """The values of a swept key, checked against its type: whole numbers for an integer key.
 
@@ -402,6 +402,9 @@ def vary_values(dotted: str, values):
     return values
 
 
+def parse_override(text: str) -> tuple[str, Any]:
+    """Parse ``section.key=value`` (value in TOML syntax; a bare word is a string)."""
+    if "=" not in text:
         raise InputError(f"--set expects section.key=value, got {text!r}")
     dotted, value_text = (part.strip() for part in text.split("=", 1))
     try:

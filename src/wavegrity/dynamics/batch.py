@@ -40,9 +40,9 @@ from ..cases import Case
 from ..errors import InputError
 from ..harvest.bounds import budal_upper_bound, point_absorber_limit
 from ..waves import wave_power
-from .integrators import PEAKS, PERIOD_STATS
+from .integrators import FAIL_STEP, PEAKS, PERIOD_STATS
 from .model import ACTIVE
-from .simulate import _discard_periods, _fail_message, _prepare, _settled, _window_stats, peak_variables, run_prepared
+from .simulate import _accuracy_variables, _discard_periods, _fail_message, _prepare, _settled, _window_stats, energy_floor, energy_refusal, error_estimates, peak_variables, run_prepared
 
 __all__ = ["FLAGS", "flag_names", "run_batch"]
 
@@ -58,6 +58,7 @@ FLAGS = {
     "slack_tie": 128,
     "end_stop_contact": 256,
     "tie_breaking_load": 512,
+    "inaccurate": 2048,
 }
 
 
@@ -101,6 +102,7 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
     flags = np.zeros(n, np.int64)
     rel_heave = np.full(n, np.nan)
     stroke = np.full(n, np.nan)
+    wave_cache: dict = {}
     for i, (c, p) in enumerate(zip(cases, prepared)):
         mp = p[0]
         rows = np.flatnonzero(np.isfinite(b[i, :, 0]))
@@ -117,7 +119,10 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
                 last = rows[-1]
                 d = (b[i, last] - b[i, last - 1]) / periods[i]
                 res["exc"][i], res["dis"][i], res["abs"][i], res["stop"][i] = d[0], d[1] + d[2], d[3], d[4]
-            res["j"][i] = float(wave_power(mp.wave.height, mp.wave.period, mp.wave.depth, mp.wave.rho, mp.wave.g))
+            wkey = (mp.wave.height, mp.wave.period, mp.wave.depth, mp.wave.rho, mp.wave.g)
+            if wkey not in wave_cache:  # a sweep over design keys meets the same sea in every configuration
+                wave_cache[wkey] = (float(wave_power(*wkey)), float(mp.wave.wavelength))
+            res["j"][i] = wave_cache[wkey][0]
         pp = np.diff(b[i, :, 0]) / periods[i]
         sim = c["simulation"]
         settled[i] = _settled(pp, out["period_stats"][i][:, list(ACTIVE[system])], sim["settle_periods"], sim["settle_tolerance"]) if mp.sea is None else True
@@ -144,10 +149,20 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
             flags[i] |= FLAGS["tie_breaking_load"]
         f = c["float"]
         res["budal"][i] = budal_upper_bound(mp.wave.height, mp.wave.period, f["length"] * f["beam"] * f["height"], mp.wave.rho, mp.wave.g)
-        res["pal"][i] = point_absorber_limit(res["j"][i], mp.wave.wavelength, "heave" if system == "heave" else "all")
+        wl = wave_cache[(mp.wave.height, mp.wave.period, mp.wave.depth, mp.wave.rho, mp.wave.g)][1] if mp.sea is None else mp.wave.wavelength
+        res["pal"][i] = point_absorber_limit(res["j"][i], wl, "heave" if system == "heave" else "all")
         if failed[i]:
-            failure[i] = _fail_message(int(out["fail_code"][i]), out["fail_step"][i] * dts[i], system)
-            flags[i] |= FLAGS["diverged"]
+            failure[i] = _fail_message(int(out["fail_code"][i]), out["fail_step"][i] * dts[i], system, float(out["tolerance"][i]))
+            flags[i] |= FLAGS["inaccurate"] if out["fail_code"][i] == FAIL_STEP else FLAGS["diverged"]
+        else:
+            why = out["refusal"][i]
+            if why:  # a residual above tolerance is an error, not a number in a table
+                failed[i] = True
+                failure[i] = why
+                flags[i] |= FLAGS["inaccurate"]
+        if flags[i] & FLAGS["inaccurate"]:
+            for k in ("exc", "dis", "abs", "stop"):
+                res[k][i] = np.nan
         if not settled[i]:
             flags[i] |= FLAGS["not_settled"]
         if res["abs"][i] > res["pal"][i]:
@@ -170,7 +185,7 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
         "budal_bound": (dims, res["budal"], {"units": "W", "long_name": "Budal's upper bound (pi/4) rho g H V / T"}),
         "point_absorber_limit": (dims, res["pal"], {"units": "W", "long_name": "point-absorber limit J lambda/2pi (heave) or 3 J lambda/2pi (all modes)"}),
         "settled": (dims, settled, {"units": "1", "long_name": "per-period mean power settled"}),
-        "failed": (dims, failed, {"units": "1", "long_name": "the run diverged"}),
+        "failed": (dims, failed, {"units": "1", "long_name": "the run diverged, or was refused for not meeting its tolerance (see failure)"}),
         "failure": (dims, failure.astype(str), {"long_name": "cause of the failure (empty: none)"}),
         "flags": (dims, flags, _flag_attrs()),
         "relative_heave_amplitude": (dims, rel_heave, {"units": "m", "long_name": "max |z - eta| over the analysis window (sampled at the time step)"}),
@@ -181,6 +196,13 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
         data["slack_time_a"] = (dims, out["slack"][:, 0], {"units": "s", "long_name": "first time tie A went slack (NaN: never)"})
         data["slack_time_b"] = (dims, out["slack"][:, 1], {"units": "s", "long_name": "first time tie B went slack (NaN: never)"})
     data.update(peak_variables(out, system, dims, (n,)))
+    data.update(_accuracy_variables(cases[0], out, periods, None, None, np.arange(n), dims, (n,), [energy_floor(c) for c in cases]))
+    for i, (c, p) in enumerate(zip(cases, prepared)):  # irregular: the error bounds over the analysis window
+        if p[0].sea is not None:
+            ok = np.flatnonzero(np.isfinite(out["boundary_errors"][i][:, 0]))
+            if ok.size > 1:
+                e = error_estimates(out["boundary_errors"][i], periods[i], min(_discard_periods(c, p[0], ok.size - 1), int(ok[-1]) - 1), int(ok[-1]))
+                data["excitation_power_error"][1][i], data["absorbed_power_error"][1][i] = e
     return xr.Dataset(data, coords={"configuration": np.arange(n)}, attrs={"system": system})
 
 

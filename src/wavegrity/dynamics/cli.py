@@ -67,7 +67,13 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     stops (time in contact [s], impacts, peak force [N], energy lost [J] and
     its mean power [W], apart from the absorbed power) and, for the
     tensegrity, each tie's maximum tension [N], breaking load [N] and the time
-    [s] and tension [N] when it was first exceeded (null: never).
+    [s] and tension [N] when it was first exceeded (null: never). accuracy
+    (docs/integrators.md): the step control's tolerance the run used, its
+    accepted and rejected steps, the shortest step [s], the energy-balance
+    residual (relative), the estimated relative error of the mean powers
+    (null: not checked) and the local-error sums of the two powers [W]. A run
+    that cannot meet its tolerance is refused (exit 2, the reason on stderr,
+    the partial result in --out).
     """
     from ..api import _attach_flags, run_flags
     from ..dynamics.simulate import NotSettledWarning, SimulationError, simulate as run, without_legacy_aliases
@@ -75,15 +81,15 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     from ..io import check_output_file, write_netcdf
     from ..resources import check_case
 
+    check_output_file(out_path, (".nc",))  # before computing
     case = _load(case_path, overrides, duration)
+    check_case(case)  # memory and steps estimated before they are spent
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", NotSettledWarning)
             ds = without_legacy_aliases(run(case))
     except SimulationError as exc:
-    check_output_file(out_path, (".nc",))  # before computing
         if out_path and exc.partial is not None:
-    check_case(case)  # memory and steps estimated before they are spent
             write_netcdf(without_legacy_aliases(exc.partial), out_path)
             raise SimulationError(f"{exc} (partial result written to {out_path})") from None
         raise
@@ -121,6 +127,13 @@ def simulate(case_path, duration, overrides, out_path, as_json):
             for name, g in (("1S2", "2"), ("4S5", "5"))
         }
     result.update(_large_motion_result(ds))
+    pe = float(ds.power_error)
+    result["accuracy"] = {  # docs/integrators.md, "Accuracy under control"
+        "tolerance": float(ds.tolerance), "accepted_steps": int(ds.accepted_steps), "rejected_steps": int(ds.rejected_steps), "min_step": float(ds.min_step),
+        "energy_balance_residual": float(ds.energy_balance_residual), "power_error": pe if np.isfinite(pe) else None,
+        "excitation_power_error": float(ds.excitation_power_error), "absorbed_power_error": float(ds.absorbed_power_error),
+        "units": {"min_step": "s", "excitation_power_error": "W", "absorbed_power_error": "W"},
+    }
     if "seed" in ds.attrs:
         result.update(seed=int(ds.attrs["seed"]), absorbed_standard_error=float(ds.absorbed_standard_error), run_length_for_5_percent=float(ds.run_length_for_5_percent), repeat_period=float(ds.attrs["repeat_period"]), analysis_window=float(ds.attrs["analysis_window"]))
     units = {**POWER_UNITS, "absorbed_standard_error": "W", "run_length_for_5_percent": "s", "repeat_period": "s", "analysis_window": "s", "wave_power": "W/m", "slack": "s", "energy_balance_error": "J", "time_step": "s", "mean_excitation_power_per_period": "W"}
@@ -136,6 +149,9 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     if "generators" in result:
         result["generators"] = "; ".join(f"{k}: {v['mean_absorbed_power']:.4g} W, stroke {v['stroke']:.3g} m" for k, v in result["generators"].items())
     _large_motion_text(result)
+    a = result["accuracy"]
+    result["accuracy"] = (f"tolerance {a['tolerance']:g}, {a['accepted_steps']} steps ({a['rejected_steps']} rejected, shortest {a['min_step']:.3g} s), "
+                          f"energy balance to {a['energy_balance_residual']:.2g}" + (f", estimated power error {a['power_error']:.2g}" if a["power_error"] is not None else ""))
     text_units = {k: v for k, v in units.items() if k not in ("slack", "mean_excitation_power_per_period")}
     emit(result, False, text_units)
 
@@ -207,6 +223,7 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
     from ..io import check_output_file, write_netcdf
     from ..resources import check_case
 
+    check_output_file(out_path, (".nc",))  # before computing
     case = _load(case_path, overrides, duration)
     grid = [(k, vary_values(k, g)) for k, g in (parse_vary(v) for v in varies)]  # integer keys: whole numbers only
     total = int(np.prod([float(len(g)) for _, g in grid]))
@@ -224,7 +241,6 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
     if out_path:
         write_netcdf(ds, out_path)
     params = {k: [float(v) for v in g] for k, g in grid}
-    check_output_file(out_path, (".nc",))  # before computing
     flags = flag_lists(ds)
     result = {"parameters": params}
     for k in ("mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power", "capture_width"):
@@ -270,7 +286,13 @@ def plot(path, out_dir, t_max):
     from ..plots import save_figure
     from ..plots.dynamics import run_figures, settling_figure, sweep_figures
 
+    if not (np.isfinite(t_max) and t_max >= 0):
+        raise InputError(f"--t-max must be >= 0 s (0 for the whole run), got {t_max:g}")
     ds = read_netcdf(path)
+    kind = result_kind(ds, path)  # one line naming what is missing, for a file from elsewhere
+    if kind == "run" and t_max and ds.time.size > 1 and t_max < float(ds.time.values[1]):
+        raise InputError(f"--t-max = {t_max:g} s leaves less than two samples of the run (spacing {float(ds.time.values[1] - ds.time.values[0]):g} s)")
+    check_output_dir(out_dir)
     written = []
     if kind == "power_matrix":
         from ..plots.seas import power_matrix_figure
@@ -286,13 +308,7 @@ def plot(path, out_dir, t_max):
             written += save_figure(fig, out_dir, name)
         written += save_figure(settling_figure(ds), out_dir, "settling")
     else:
-    if not (np.isfinite(t_max) and t_max >= 0):
-        raise InputError(f"--t-max must be >= 0 s (0 for the whole run), got {t_max:g}")
         for name, fig in sweep_figures(ds).items():
-    kind = result_kind(ds, path)  # one line naming what is missing, for a file from elsewhere
-    if kind == "run" and t_max and ds.time.size > 1 and t_max < float(ds.time.values[1]):
-        raise InputError(f"--t-max = {t_max:g} s leaves less than two samples of the run (spacing {float(ds.time.values[1] - ds.time.values[0]):g} s)")
-    check_output_dir(out_dir)
             written += save_figure(fig, out_dir, name)
     for p in written:
         click.echo(str(p))
@@ -358,7 +374,9 @@ def hydro(case_path, periods, overrides, out_path, as_json):
     from ..io import write_netcdf
 
     from ..hydro.dataset import to_netcdf_layout
+    from ..io import check_output_file
 
+    check_output_file(out_path, (".nc",))  # before computing
     case = _load(case_path, overrides, None)
     table, ds = hydro_table(case, None if periods is None else _periods(periods))
     if out_path:
@@ -374,9 +392,7 @@ def hydro(case_path, periods, overrides, out_path, as_json):
 
 
 @cli.command()
-    from ..io import check_output_file
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
-    check_output_file(out_path, (".nc",))  # before computing
 @click.option("--periods", default=None, help="Comma-separated wave periods [s] (default: the case's wave period).")
 @click.option("--optimal", is_flag=True, help="Also the optimal linear PTO at the case's wave (resistive, and the complex-conjugate reference).")
 @click.option("--per-generator", is_flag=True, help="With --optimal: one damping per generator instead of a common one.")

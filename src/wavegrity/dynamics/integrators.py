@@ -1,22 +1,23 @@
-"""Batched fixed-step integration (RK4), compiled with numba, and a solve_ivp reference.
+"""Batched RK4 with per-configuration step control, compiled with numba, and a solve_ivp reference.
 
 One kernel integrates every system of :mod:`.equations` (heaving float,
 free float, tensegrity), with or without radiation memory, in regular or
 irregular seas, for a batch of configurations in parallel (``numba.prange``).
 
-Why fixed-step classical RK4 (docs/integrators.md has the accuracy study):
+The method (docs/integrators.md, "Accuracy under control"):
 
-- every configuration of a sweep shares one time grid per wave period, so the
-  per-period mean powers (4-2) are read exactly at period boundaries (the step
-  divides the wave period);
-- the energy integrals are integrated as extra states by the same scheme, so
-  the energy balance closes to the integrator's own accuracy;
-- the problems are smooth (highest rate a few rad/s), where RK4 at 30–100
-  steps per shortest period is accurate to well below 0.1 % in mean power.
+- every configuration shares one output grid per wave period (the output
+  step divides the wave period), on which the monitor runs, the series are
+  stored and the per-period mean powers (4-2) are read at exact boundaries;
+- inside each output step, classical RK4 steps whose length the step control
+  adapts per configuration from an embedded third-order FSAL estimate of the
+  local error (:func:`_rk_step`; no extra evaluation), so stiff ties, end
+  stops, drag and heavy PTO damping get short steps where and while they need them;
+- the energy integrals are integrated as extra states by the same scheme,
+  and the energy balance residual at each period boundary is recorded: the
+  caller refines or refuses a configuration whose balance does not close.
 
-The kernel is laid out for what comes next: the step is one function
-(:func:`_rk4_step`), so an embedded pair with step control can replace it;
-the forcing is evaluated at the stage times from harmonic components (no
+The forcing is evaluated at the stage times from harmonic components (no
 tabulated history, any time can be asked); the radiation memory is a set of
 modal states; the monitor tracks per-period excursions, strokes, relative
 heave, tie tensions and end-stop contact, from which every flag is derived.
@@ -47,10 +48,24 @@ from ..hydro import nonlinear
 from . import equations as eq
 from .equations import N_ENERGY, N_FORCE, N_HARM, N_WORK
 
-__all__ = ["integrate_batch", "reference_solution", "plain_rhs", "cache_stats", "FAIL_NONFINITE", "FAIL_LIMITS", "N_PERIOD_STATS", "PERIOD_STATS", "PEAKS"]
+__all__ = ["integrate_batch", "reference_solution", "plain_rhs", "cache_stats", "FAIL_NONFINITE", "FAIL_LIMITS", "FAIL_STEP", "STEP_STATS", "N_PERIOD_STATS", "PERIOD_STATS", "PEAKS"]
 
 FAIL_NONFINITE = 1
 FAIL_LIMITS = 2
+#: The step control could not meet the tolerance (the step fell below MIN_STEP_FRACTION of the
+#: output step, or an output step needed more than MAX_SUBSTEPS substeps).
+FAIL_STEP = 3
+
+#: Step-size controller (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4): h ← h·min(MAX_GROWTH,
+#: max(MIN_SHRINK, SAFETY·err^(−1/4))), the step never above the output step.
+SAFETY = 0.9
+MIN_SHRINK = 0.2
+MAX_GROWTH = 5.0
+MAX_SUBSTEPS = 20000
+#: A step may be stretched by this factor to land on the end of the output step (the safety
+#: factor leaves room: a predicted error norm of 0.9⁴ grows to 0.96).
+MAX_STRETCH = 1.1
+MIN_STEP_FRACTION = 1e-7
 
 #: The modules whose compiled functions make up the kernel (in this package; "nonlinear" is
 #: wavegrity.hydro.nonlinear, see :data:`KERNEL_SOURCES`).
@@ -112,6 +127,9 @@ N_PERIOD_STATS = len(PERIOD_STATS)
 PEAKS = ("max_tension_a", "max_tension_b", "break_time_a", "break_time_b", "max_end_stop_force", "end_stop_contact_time", "end_stop_impacts", "emergence_time",
          "break_tension_a", "break_tension_b", "min_submerged_volume", "max_submerged_volume", "full_emergence_time", "full_submersion_time")
 N_PEAKS = len(PEAKS)
+#: Per-configuration statistics of the step control.
+STEP_STATS = ("accepted_steps", "rejected_steps", "min_step", "max_error_norm", "max_energy_residual", "energy_scale")
+N_STEP_STATS = len(STEP_STATS)
 #: PEAKS that start as NaN (times and tensions at events that may never happen).
 _NAN_PEAKS = ("break_time_a", "break_time_b", "emergence_time", "break_tension_a", "break_tension_b", "full_emergence_time", "full_submersion_time")
 
@@ -185,24 +203,57 @@ def _monitor(system, t, y, p, work, f, sl, ps, pk, in_contact, dt, draft):
 
 
 @numba.njit(cache=True)
-def _rk4_step(system, t, dt, y, p, fa, fm, fb, modes, n_modes, k1, k2, k3, k4, tmp, work):
-    """One classical RK4 step from (t, y) in place; k1 must already hold dy/dt at (t, y)."""
+def _rk_step(system, h, y, ynew, p, fm, fb, modes, n_modes, k1, k2, k3, k4, k5, tmp, work, atol, rtol, err_e):
+    """One classical RK4 step of length ``h`` from y (k1 = dy/dt there) into ``ynew``, with the
+    embedded third-order FSAL estimate of its local error; returns the error norm (≤ 1: accept).
+
+    The pair: y₄ = y + h(k₁ + 2k₂ + 2k₃ + k₄)/6 (classical RK4) and
+    ŷ₃ = y + h(k₁/6 + k₂/3 + k₃/3 + k₅/6), with k₅ = f(t + h, y₄); ŷ₃ is third order
+    (its weights meet the four order conditions: Σb = 1, Σbc = 1/2, Σbc² = 1/3,
+    Σb a c = 1/6), so y₄ − ŷ₃ = h (k₄ − k₅)/6 estimates the local error at no extra cost:
+    k₅ is the next step's k₁ (first same as last). The norm is the largest
+    |y₄ − ŷ₃|ᵢ / (atolᵢ + rtolᵢ·max(|yᵢ|, |y₄ᵢ|)). ``err_e`` receives the estimate of each
+    energy integral [J]. ``work`` holds the mechanism's quantities at (t + h, y₄) (full).
+    """
     n = y.shape[0]
     for i in range(n):
-        tmp[i] = y[i] + 0.5 * dt * k1[i]
+        tmp[i] = y[i] + 0.5 * h * k1[i]
     eq.rhs(system, tmp, p, fm, modes, n_modes, k2, work, False)
     for i in range(n):
-        tmp[i] = y[i] + 0.5 * dt * k2[i]
+        tmp[i] = y[i] + 0.5 * h * k2[i]
     eq.rhs(system, tmp, p, fm, modes, n_modes, k3, work, False)
     for i in range(n):
-        tmp[i] = y[i] + dt * k3[i]
+        tmp[i] = y[i] + h * k3[i]
     eq.rhs(system, tmp, p, fb, modes, n_modes, k4, work, False)
     for i in range(n):
-        y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        ynew[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    for i in range(n):
+        if not math.isfinite(ynew[i]):
+            return np.inf
+    eq.rhs(system, ynew, p, fb, modes, n_modes, k5, work, True)
+    err = 0.0
+    for i in range(n):
+        e = h / 6.0 * (k4[i] - k5[i])
+        sc = atol[i] + rtol[i] * max(abs(y[i]), abs(ynew[i]))
+        r = abs(e) / sc
+        if not r <= err:  # NaN-safe: a NaN rate rejects the step
+            err = r if math.isfinite(r) else np.inf
+    ne = n - N_ENERGY
+    for i in range(N_ENERGY):
+        err_e[i] = abs(h / 6.0 * (k4[ne + i] - k5[ne + i]))
+    return err
+
+
+@numba.njit(cache=True)
+def _step_factor(err):
+    """The step-size controller's factor for an error norm ``err`` (order 4 of the estimate)."""
+    if err <= 0.0:
+        return MAX_GROWTH
+    return min(MAX_GROWTH, max(MIN_SHRINK, SAFETY * err ** -0.25))
 
 
 @numba.njit(parallel=True, cache=True)
-def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, n_steps_all, stride, spps, traj, boundaries, pstats, slack, peaks, fail_step, fail_code):
+def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, h0s, n_steps_all, stride, spps, atols, rtols, traj, boundaries, boundary_errors, pstats, slack, peaks, step_stats, fail_step, fail_code):
     n_batch = y0.shape[0]
     n_state = y0.shape[1]
     ne = n_state - N_ENERGY
@@ -215,15 +266,22 @@ def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, n_steps_al
         n_steps = n_steps_all[b]
         spp = spps[b]
         draft = drafts[b]
+        atol = atols[b]
+        rtol = rtols[b]
         y = y0[b].copy()
+        ynew = np.empty(n_state)
         k1 = np.empty(n_state)
         k2 = np.empty(n_state)
         k3 = np.empty(n_state)
         k4 = np.empty(n_state)
+        k5 = np.empty(n_state)
         tmp = np.empty(n_state)
+        err_e = np.zeros(N_ENERGY)
+        cum_err = np.zeros(N_ENERGY)
         nl = p[eq.HSNL] != 0.0 or p[eq.FKNL] != 0.0
         n_comp = hb.shape[0]
         work = np.zeros(N_WORK + (nonlinear.scratch_size(n_comp) if nl else 0))
+        work_e = np.zeros(work.shape[0])  # for the stored energy at period boundaries
         fa = np.zeros(N_FORCE + 4 * n_comp)
         fm = np.zeros(N_FORCE + 4 * n_comp)
         fb = np.zeros(N_FORCE + 4 * n_comp)
@@ -236,6 +294,15 @@ def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, n_steps_al
         in_contact = np.zeros(1, np.int64)
         sl = slack[b]
         pk = peaks[b]
+        st = step_stats[b]
+        st[0] = 0.0  # accepted steps
+        st[1] = 0.0  # rejected steps
+        st[2] = np.inf  # smallest accepted step [s]
+        st[3] = 0.0  # largest error norm of an accepted step
+        st[4] = 0.0  # largest |energy-balance residual| at a period boundary [J]
+        st[5] = 0.0  # the largest energy in that balance [J]
+        e_start = eq.stored_energy(system, y, p, work_e)
+        h = min(h0s[b], dt)  # the step carried from one output interval to the next
         eq.forcing(0.0, p, hb, fa, nl)
         eq.rhs(system, y, p, fa, mb, n_modes, k1, work, True)
         obs[0] = y[0]
@@ -250,10 +317,10 @@ def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, n_steps_al
             traj[b, 0] = y
         for i in range(N_ENERGY):
             boundaries[b, 0, i] = y[ne + i]
+            boundary_errors[b, 0, i] = 0.0
         for step in range(n_steps):
             t = step * dt
-            if step > 0:
-                eq.rhs(system, y, p, fa, mb, n_modes, k1, work, True)  # full: the monitor reads the strokes
+            t_end = (step + 1) * dt
             code = _monitor(system, t, y, p, work, fa, sl, ps, pk, in_contact, dt, draft)
             if code != 0:
                 fail_step[b] = step
@@ -265,11 +332,46 @@ def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, n_steps_al
             hi[3] = max(hi[3], obs[3])
             lo[4] = min(lo[4], obs[4])
             hi[4] = max(hi[4], obs[4])
-            eq.forcing((2 * step + 1) * 0.5 * dt, p, hb, fm, nl)
-            eq.forcing((2 * step + 2) * 0.5 * dt, p, hb, fb, nl)
-            _rk4_step(system, t, dt, y, p, fa, fm, fb, mb, n_modes, k1, k2, k3, k4, tmp, work)
-            for i in range(fa.shape[0]):
-                fa[i] = fb[i]
+            # Substeps of the output interval [t, t_end]: the step adapts to the local error.
+            tt = t
+            n_sub = 0
+            while True:
+                rem = t_end - tt
+                last = h * MAX_STRETCH >= rem  # stretch a step by up to 10 % rather than leave a sliver
+                hs = rem if last else h
+                eq.forcing(tt + 0.5 * hs, p, hb, fm, nl)
+                eq.forcing(t_end if last else tt + hs, p, hb, fb, nl)
+                err = _rk_step(system, hs, y, ynew, p, fm, fb, mb, n_modes, k1, k2, k3, k4, k5, tmp, work, atol, rtol, err_e)
+                n_sub += 1
+                if err <= 1.0:
+                    for i in range(n_state):
+                        y[i] = ynew[i]
+                        k1[i] = k5[i]
+                    for i in range(fa.shape[0]):
+                        fa[i] = fb[i]
+                    for i in range(N_ENERGY):
+                        cum_err[i] += err_e[i]
+                    st[0] += 1.0
+                    if hs < st[2]:
+                        st[2] = hs
+                    if err > st[3]:
+                        st[3] = err
+                    if not last or hs >= (1.0 - 1e-6) * h:  # a short last piece says nothing of h
+                        h = hs * _step_factor(err)
+                    if h > dt:
+                        h = dt
+                    if last:
+                        break
+                    tt += hs
+                else:
+                    st[1] += 1.0
+                    h = hs * _step_factor(err) if math.isfinite(err) else hs * MIN_SHRINK
+                if n_sub > MAX_SUBSTEPS or h < MIN_STEP_FRACTION * dt:
+                    fail_step[b] = step
+                    fail_code[b] = FAIL_STEP
+                    break
+            if fail_step[b] >= 0:
+                break
             done = step + 1
             for i in range(3):
                 lo[i] = min(lo[i], y[i])
@@ -294,8 +396,18 @@ def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, n_steps_al
                 lo[4] = hi[4] = obs[4]
                 for i in range(N_ENERGY):
                     boundaries[b, k, i] = y[ne + i]
+                    boundary_errors[b, k, i] = cum_err[i]
+                # The energy balance (work = dissipated + radiated + absorbed + end-stop loss + Δ stored):
+                # an identity of the exact solution, so its residual measures the integration error.
+                d_stored = eq.stored_energy(system, y, p, work_e) - e_start
+                out_e = y[ne + 1] + y[ne + 2] + y[ne + 3] + y[ne + 4]
+                res = abs(y[ne] - out_e - d_stored)
+                if res > st[4]:
+                    st[4] = res
+                sc = max(abs(y[ne]), abs(out_e), abs(d_stored))
+                if sc > st[5]:
+                    st[5] = sc
         if fail_step[b] < 0:
-            eq.rhs(system, y, p, fa, mb, n_modes, k1, work, True)
             code = _monitor(system, n_steps * dt, y, p, work, fa, sl, ps, pk, in_contact, dt, draft)
             if code != 0:
                 fail_step[b] = n_steps
@@ -313,8 +425,8 @@ def _batch_array(a, n_batch, name, dtype=float):
     return arr.copy()
 
 
-def integrate_batch(system: str, y0, params, harmonics, modes, dt, n_steps, stride: int, steps_per_period, store: bool = True, draft=np.inf):
-    """Integrate a batch of configurations with classical RK4 (see the module docstring).
+def integrate_batch(system: str, y0, params, harmonics, modes, dt, n_steps, stride: int, steps_per_period, store: bool = True, draft=np.inf, atol=None, rtol=1e-6, first_step=None):
+    """Integrate a batch of configurations by error-controlled RK4 (see the module docstring).
 
     Parameters
     ----------
@@ -338,6 +450,12 @@ def integrate_batch(system: str, y0, params, harmonics, modes, dt, n_steps, stri
         Steps per wave period: energies and period statistics are recorded at each boundary.
     draft : float or ndarray (batch,)
         Draft [m], for the first time the float leaves the water.
+    atol, rtol : float or ndarray (n_state,) or (batch, n_state)
+        The error tolerance of every state component: a step is accepted when its local error
+        estimate is within atol + rtol·|y| in each component (state units: m, rad, m/s, rad/s,
+        mode states, J). ``atol`` defaults to ``rtol`` (state units); it must be > 0.
+    first_step : float or ndarray (batch,), optional
+        The first substep [s] (default ``dt``); the step control adapts it from there.
 
     Returns
     -------
@@ -345,7 +463,12 @@ def integrate_batch(system: str, y0, params, harmonics, modes, dt, n_steps, stri
     of (work, dissipated, radiated, absorbed, end-stop loss) [J], ``period_stats``
     (batch, n_periods, :data:`PERIOD_STATS`), ``peaks`` (batch, :data:`PEAKS`), ``slack``
     (batch, 2) first slack time of ties A, B [s] (NaN: never), ``fail_step`` (batch,)
-    (−1: none) and ``fail_code`` (batch,).
+    (−1: none) and ``fail_code`` (batch,); ``boundary_errors`` (batch, n_periods + 1, 5): the
+    sum of the local error estimates of each energy integral up to each period boundary [J]
+    (an error bound of the energies, without cancellation); ``step_stats`` (batch, 4):
+    accepted steps, rejected steps, the smallest accepted step [s], the largest error norm
+    of an accepted step (≤ 1), the largest |energy-balance residual| at a period boundary [J]
+    and the largest energy of that balance [J] (:data:`STEP_STATS`).
     """
     if system not in eq.SYSTEMS:
         raise ValueError(f"unknown system {system!r} (known: {', '.join(eq.SYSTEMS)})")
@@ -376,6 +499,14 @@ def integrate_batch(system: str, y0, params, harmonics, modes, dt, n_steps, stri
     drafts = _batch_array(draft, n_batch, "draft")
     if np.any(~(dts > 0)) or np.any(steps < 1) or np.any(spps < 1) or int(stride) < 1:
         raise ValueError("dt must be > 0 and n_steps, steps_per_period, stride >= 1")
+    n_state = y0.shape[1]
+    rtols = np.ascontiguousarray(np.broadcast_to(np.asarray(rtol, float), (n_batch, n_state))).copy()
+    atols = rtols.copy() if atol is None else np.ascontiguousarray(np.broadcast_to(np.asarray(atol, float), (n_batch, n_state))).copy()
+    if not (np.all(np.isfinite(atols)) and np.all(atols > 0) and np.all(np.isfinite(rtols)) and np.all(rtols >= 0)):
+        raise ValueError("atol must be finite and > 0, rtol finite and >= 0")
+    h0s = dts.copy() if first_step is None else np.minimum(_batch_array(first_step, n_batch, "first_step"), dts)
+    if not np.all(h0s > 0):
+        raise ValueError("first_step must be > 0")
     n_out = int(steps.max()) // int(stride) + 1 if store else 0
     traj = np.full((n_batch, n_out, y0.shape[1]), np.nan)
     n_periods = int((steps // spps).max())
@@ -388,11 +519,14 @@ def integrate_batch(system: str, y0, params, harmonics, modes, dt, n_steps, stri
     peaks[:, PEAKS.index("max_submerged_volume")] = -np.inf
     fail_step = np.full(n_batch, -1, dtype=np.int64)
     fail_code = np.zeros(n_batch, dtype=np.int64)
-    _integrate(np.int64(eq.SYSTEMS[system]), y0, params, harmonics, modes, np.int64(n_modes), drafts, dts, steps, np.int64(stride), spps, traj, boundaries, pstats, slack, peaks, fail_step, fail_code)
+    boundary_errors = np.full((n_batch, n_periods + 1, N_ENERGY), np.nan)
+    step_stats = np.zeros((n_batch, N_STEP_STATS))
+    _integrate(np.int64(eq.SYSTEMS[system]), y0, params, harmonics, modes, np.int64(n_modes), drafts, dts, h0s, steps, np.int64(stride), spps, atols, rtols, traj, boundaries, boundary_errors, pstats, slack, peaks, step_stats, fail_step, fail_code)
+    step_stats[~np.isfinite(step_stats[:, 2]), 2] = np.nan
     for name in ("min_submerged_volume", "max_submerged_volume"):
         col = peaks[:, PEAKS.index(name)]
         col[~np.isfinite(col)] = np.nan
-    return {"traj": traj, "boundaries": boundaries, "period_stats": pstats, "peaks": peaks, "slack": slack, "fail_step": fail_step, "fail_code": fail_code}
+    return {"traj": traj, "boundaries": boundaries, "boundary_errors": boundary_errors, "period_stats": pstats, "peaks": peaks, "slack": slack, "step_stats": step_stats, "fail_step": fail_step, "fail_code": fail_code}
 
 
 def plain_rhs(system: str, params, harmonics, modes):

@@ -423,10 +423,24 @@ def _apply_overrides(mm: ModelMatrices, c: dict, over: tuple, wave) -> ModelMatr
 
 
 def _wavenumbers(case: Case, om) -> np.ndarray:
+    """Wavenumbers [rad/m] of the angular frequencies ``om`` [rad/s] in the case's depth (2-22),
+    memoised: a sweep over design keys asks for the same sea thousands of times."""
     from ..waves.dispersion import wavenumber
 
     w = case["wave"]
-    return np.atleast_1d(np.asarray(wavenumber(np.asarray(om, float), w["depth"], w["g"]), float))
+    om = np.atleast_1d(np.asarray(om, float))
+    key = (om.tobytes(), float(w["depth"]), float(w["g"]))
+    k = _WAVENUMBER_CACHE.get(key)
+    if k is None:
+        if len(_WAVENUMBER_CACHE) > 4096:
+            _WAVENUMBER_CACHE.clear()
+        k = np.atleast_1d(np.asarray(wavenumber(om, w["depth"], w["g"]), float))
+        k.setflags(write=False)
+        _WAVENUMBER_CACHE[key] = k
+    return k
+
+
+_WAVENUMBER_CACHE: dict = {}
 
 
 def _diffraction(case: Case, ds, om, x_model) -> np.ndarray:

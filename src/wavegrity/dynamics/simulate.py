@@ -25,6 +25,7 @@ from __future__ import annotations
 import itertools
 import math
 import warnings
+from typing import NamedTuple
 
 import numpy as np
 import xarray as xr
@@ -35,7 +36,7 @@ from ..mechanism import XFrame, reverse_position, reverse_velocity
 from ..waves import wave_power
 from . import equations as eq
 from . import tensegrity
-from .integrators import FAIL_LIMITS, PEAKS, PERIOD_STATS, integrate_batch
+from .integrators import FAIL_LIMITS, FAIL_STEP, MAX_SUBSTEPS, MIN_STEP_FRACTION, PEAKS, PERIOD_STATS, STEP_STATS, integrate_batch
 from .model import ACTIVE, DOFS, ModelParameters, initial_state, system_parameters
 
 __all__ = ["SimulationError", "NotSettledWarning", "simulate", "sweep", "time_grid", "check_stability", "stable_time_step", "parse_vary"]
@@ -162,7 +163,10 @@ def _settled(per_period: np.ndarray, ranges: np.ndarray, n: int, tol: float) -> 
     return bool(np.all(spread <= tol * np.maximum(r.max(axis=0), 1e-12)))
 
 
-def _fail_message(code: int, t: float, system: str) -> str:
+def _fail_message(code: int, t: float, system: str, tol: float | None = None) -> str:
+    if code == FAIL_STEP:
+        return (f"refused: the step control could not meet simulation.tolerance = {tol:g} at t = {t:.4g} s (the step fell below "
+                f"{MIN_STEP_FRACTION:g} of simulation.time_step, or one output step needed more than {MAX_SUBSTEPS} substeps): the equations are too stiff there")
     what = "a non-finite state (NaN or Inf)" if code != FAIL_LIMITS else (
         "motion beyond physical limits (|heave| > 1 km)" if system == "heave" else "motion beyond physical limits (|pitch| > 90°, platform at or below the base, or surge beyond 10 base lengths)"
     )
@@ -170,12 +174,81 @@ def _fail_message(code: int, t: float, system: str) -> str:
 
 
 def _prepare(case: Case):
+    """A :class:`Prepared` configuration of one case: parameters, initial state, time grid, tolerances.
+
+    The first substep is the output step ``dt``; from there the step control adapts it along
+    the trajectory (docs/integrators.md): an RK4 step beyond the stability limit has a large
+    error estimate and is retaken shorter, so a stiff case runs with shorter substeps instead
+    of being refused.
+    """
     params = system_parameters(case)
     sim = case["simulation"]
     dt, spp, n_steps = time_grid(params.wave.period, sim["time_step"], sim["duration"])
     y0 = initial_state(params, sim["start"])
-    check_stability(params, y0, dt)
-    return params, y0, dt, spp, n_steps
+    h0 = dt  # an unstable first step has a large error estimate: the step control shortens it
+    length = max(case["float"]["length"], case["float"]["beam"])
+    return Prepared(params, y0, dt, spp, n_steps, h0, _tolerance(case), length, float(sim["energy_tolerance"]), energy_floor(case), float(sim["power_tolerance"]))
+
+
+class Prepared(NamedTuple):
+    """One configuration ready for the kernel (:func:`_prepare`)."""
+
+    params: ModelParameters
+    y0: np.ndarray
+    dt: float  # output step [s]
+    steps_per_period: int
+    n_steps: int
+    first_step: float  # [s]
+    tolerance: float  # simulation.tolerance
+    length: float  # the float's largest side [m], for the error scales
+    energy_tolerance: float  # simulation.energy_tolerance
+    energy_floor: float  # [J], see energy_floor()
+    power_tolerance: float  # simulation.power_tolerance
+
+
+#: When a run's energy balance misses simulation.energy_tolerance, or its estimated global error
+#: simulation.power_tolerance, it is run again with the tolerance divided by REFINEMENT_FACTOR, at
+#: most REFINEMENTS times, before it is refused (:func:`run_prepared`).
+REFINEMENTS = 2
+REFINEMENT_FACTOR = 10.0
+#: A run whose step control rejected more than this fraction of its steps gets the global check.
+RISK_FRACTION = 0.005
+
+
+def _tolerance(case: Case) -> float:
+    tol = case["simulation"]["tolerance"]
+    if not 1e-12 <= tol <= 1e-2:
+        raise InputError(f"simulation.tolerance must be within [1e-12, 0.01], got {tol:g}")
+    return float(tol)
+
+
+def error_scales(params: ModelParameters, n_modes: int, tol: float, length: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """(atol, rtol) of every state component for the step control, from the tolerance ``tol``.
+
+    The absolute parts put ``tol`` on the scales of the motion the wave drives: positions
+    [m] on the wave amplitude a = H/2, pitch [rad] on 2a/L (an end of the float moving by
+    a), velocities on ω times those; a radiation mode driven by q̇_j on ω a_j / |λ|; the energy
+    integrals [J] on the wave power per metre times the float's largest side over an output
+    step, J max(L, B) dt, so that their error summed over a run stays near ``tol`` J max(L, B)
+    times its duration. The relative part (``tol`` |y|) applies to the modes only.
+    Padding modes beyond those of ``params`` get the scale 1.
+    """
+    n = eq.n_state(n_modes)
+    atol = np.full(n, tol)
+    rtol = np.zeros(n)
+    a = max(0.5 * params.wave.height, 1e-3)
+    omega = 2.0 * math.pi / params.wave.period
+    q = np.array([a, a, 2.0 * a / length])
+    atol[0:3] = tol * q
+    atol[3:6] = tol * omega * q
+    for k, m in enumerate(params.modes):
+        lam = max(math.hypot(m[0], m[1]), 1e-12)
+        atol[6 + 2 * k : 8 + 2 * k] = tol * omega * q[int(m[5])] / lam
+    rtol[6 : n - eq.N_ENERGY] = tol
+    flux = params.sea.energy_flux if params.sea is not None else float(wave_power(params.wave.height, params.wave.period, params.wave.depth, params.wave.rho, params.wave.g))
+    atol[n - eq.N_ENERGY :] = tol * max(flux, 1e-9) * length * dt
+    rtol[n - eq.N_ENERGY :] = 0.0  # an integral that only grows: a relative tolerance would let its error grow with it
+    return atol, rtol
 
 
 def _pad(arrays: list[np.ndarray], width: int, fill_row=None) -> np.ndarray:
@@ -189,7 +262,7 @@ def _pad(arrays: list[np.ndarray], width: int, fill_row=None) -> np.ndarray:
     return out
 
 
-def run_prepared(prepared: list, store: bool = False, stride: int = 1) -> dict:
+def _run_kernel(prepared: list, store: bool = False, stride: int = 1) -> dict:
     """One call of the compiled kernel over prepared configurations (from :func:`_prepare`), padded to
     common sizes: more harmonics with zero amplitude, more radiation modes with zero residue."""
     system = prepared[0][0].system
@@ -207,9 +280,139 @@ def run_prepared(prepared: list, store: bool = False, stride: int = 1) -> dict:
     spps = np.array([p[3] for p in prepared])
     steps = np.array([p[4] for p in prepared])
     drafts = np.array([p[0].draft for p in prepared])
-    out = integrate_batch(system, y0, params, harm, modes, dts, steps, stride, spps, store=store, draft=drafts)
+    h0 = np.array([p[5] for p in prepared])
+    scales = [error_scales(p[0], n_modes, p[6], p[7], p[2]) for p in prepared]
+    atol = np.stack([a for a, _ in scales])
+    rtol = np.stack([r for _, r in scales])
+    out = integrate_batch(system, y0, params, harm, modes, dts, steps, stride, spps, store=store, draft=drafts, atol=atol, rtol=rtol, first_step=h0)
     out["n_modes"] = n_modes
+    out["tolerance"] = np.array([p[6] for p in prepared])
     return out
+
+
+def run_prepared(prepared: list, store: bool = False, stride: int = 1) -> dict:
+    """One call of the compiled kernel over prepared configurations (from :func:`_prepare`), padded to
+    common sizes (more harmonics with zero amplitude, more radiation modes with zero residue), then
+    the checks of docs/integrators.md, "Accuracy under control":
+
+    - the energy balance: a configuration whose residual exceeds its ``energy_tolerance`` runs
+      again with the tolerance divided by :data:`REFINEMENT_FACTOR`;
+    - the global error of a configuration at risk (the step control rejected more than
+      :data:`RISK_FRACTION` of its steps: impacts, slack ties, end stops, drag): it also runs at
+      a tolerance :data:`REFINEMENT_FACTOR` times looser, and since the global error scales with
+      the tolerance, the change of its mean powers divided by (factor − 1) estimates the error
+      of the result; above ``power_tolerance`` the configuration runs again tighter;
+
+    at most :data:`REFINEMENTS` times, after which it is refused. ``out`` adds ``tolerance`` (the
+    tolerance each configuration finally ran with), ``refinements``, ``power_error`` (the relative
+    estimate; NaN where the step control gave no reason to check) and ``refusal`` (the reason a
+    configuration is refused; '' for none).
+    """
+    n = len(prepared)
+    out = _run_kernel(prepared, store, stride)
+    out["refinements"] = np.zeros(n, np.int64)
+    out["power_error"] = np.full(n, np.nan)
+    refusal = [""] * n
+    current = list(prepared)
+    irregular = [p.params.sea is not None for p in prepared]
+    floors = [p.energy_floor / p.params.wave.period for p in prepared]
+
+    def at_risk(i):
+        st = out["step_stats"][i]
+        return out["fail_step"][i] < 0 and st[1] > RISK_FRACTION * st[0]
+
+    looser = {}  # configuration -> its mean powers at a tolerance REFINEMENT_FACTOR times looser
+    risky = [i for i in range(n) if at_risk(i)]
+    if risky:
+        comp = _run_kernel([current[i]._replace(tolerance=min(current[i].tolerance * REFINEMENT_FACTOR, 1e-2)) for i in risky], False, 1)
+        for k, i in enumerate(risky):
+            if comp["fail_step"][k] < 0:
+                looser[i] = _window_powers(comp["boundaries"][k], prepared[i].params.wave.period, irregular[i])
+    for attempt in range(REFINEMENTS + 1):
+        redo = []
+        for i, p in enumerate(current):
+            if out["fail_step"][i] >= 0:
+                continue
+            why = energy_refusal(out["step_stats"][i], p.energy_tolerance, p.tolerance, p.energy_floor)
+            if not why and i in looser:
+                now = _window_powers(out["boundaries"][i], p.params.wave.period, irregular[i])
+                scale = max(abs(now[0]), abs(now[1]), floors[i])
+                est = float(np.max(np.abs(np.subtract(now, looser[i])))) / (REFINEMENT_FACTOR - 1.0) / scale
+                out["power_error"][i] = est
+                if not est <= p.power_tolerance:
+                    why = (f"refused: the mean power changes by {est * (REFINEMENT_FACTOR - 1):.2g} of itself between simulation.tolerance "
+                           f"{p.tolerance * REFINEMENT_FACTOR:g} and {p.tolerance:g}, an estimated error of {est:.2g} above simulation.power_tolerance = "
+                           f"{p.power_tolerance:g}: the motion is sensitive to the integration error here (stiff ties, end stops or impacts); "
+                           "lower simulation.tolerance, or raise simulation.power_tolerance to accept the result")
+                    looser[i] = now
+            refusal[i] = why
+            if why and attempt < REFINEMENTS and p.tolerance / REFINEMENT_FACTOR >= 1e-12:
+                redo.append(i)
+        if not redo:
+            break
+        for i in redo:
+            current[i] = current[i]._replace(tolerance=current[i].tolerance / REFINEMENT_FACTOR)
+        sub = _run_kernel([current[i] for i in redo], store, stride)
+        rows = np.array(redo)
+        for key, arr in out.items():
+            if isinstance(arr, np.ndarray) and arr.shape[:1] == (n,) and key in sub:
+                piece = sub[key]
+                if arr.ndim >= 2 and piece.shape[1] != arr.shape[1]:  # fewer periods or samples in the subset
+                    arr[rows] = np.nan
+                    arr[rows, : piece.shape[1]] = piece
+                else:
+                    arr[rows] = piece
+        out["refinements"][rows] += 1
+    out["refusal"] = refusal
+    return out
+
+
+def _window_powers(boundaries: np.ndarray, period: float, irregular: bool) -> tuple[float, float]:
+    """Mean excitation and absorbed power [W] over the last full period (irregular: the last half
+    of the run) from a configuration's energy integrals at the period boundaries."""
+    ok = np.flatnonzero(np.isfinite(boundaries[:, 0]))
+    if ok.size < 2:
+        return float("nan"), float("nan")
+    last = int(ok[-1])
+    k0 = last - (max(1, last // 2) if irregular else 1)
+    d = (boundaries[last] - boundaries[k0]) / ((last - k0) * period)
+    return float(d[0]), float(d[3])
+
+
+def energy_floor(case: Case) -> float:
+    """The smallest energy the balance is measured against [J]: the float's full buoyancy
+    ρ g L B Z moved through a millimetre (so a run in still water, whose energies are all
+    near zero, is judged by the roundoff it really has)."""
+    f, w = case["float"], case["wave"]
+    return float(w["rho"] * w["g"] * f["length"] * f["beam"] * f["height"] * 1e-3)
+
+
+def energy_residual(step_stats: np.ndarray, floor: float = 0.0) -> float:
+    """The energy-balance residual of a run relative to its largest energy, or ``floor`` [J] if
+    larger (dimensionless), from the kernel's ``step_stats`` row."""
+    res, scale = step_stats[STEP_STATS.index("max_energy_residual")], step_stats[STEP_STATS.index("energy_scale")]
+    scale = max(scale, floor)
+    return float(res / scale) if scale > 0 else (0.0 if res == 0 else float("nan"))
+
+
+def energy_refusal(step_stats: np.ndarray, energy_tolerance: float, tol: float, floor: float = 0.0) -> str:
+    """The reason to refuse a run whose energy balance does not close within ``energy_tolerance``
+    (relative); '' when it does. The balance is an identity of the exact solution, so its
+    residual is an error of the integration that the step control's local estimate missed."""
+    r = energy_residual(step_stats, floor)
+    if math.isfinite(r) and r > energy_tolerance:
+        return (f"refused: the energy balance closes only to {r:.2g} of the largest energy (simulation.energy_tolerance = {energy_tolerance:g}); "
+                f"lower simulation.tolerance (now {tol:g}) or simulation.time_step")
+    return ""
+
+
+def error_estimates(boundary_errors: np.ndarray, period: float, k0: int, last: int) -> tuple[float, float]:
+    """Bounds [W] on the errors of the mean excitation and absorbed powers over periods k0..last,
+    from the sum of the local error estimates of their energy integrals (no cancellation assumed)."""
+    if last <= k0 or not np.isfinite(boundary_errors[last, 0]):
+        return float("nan"), float("nan")
+    d = (boundary_errors[last] - boundary_errors[k0]) / ((last - k0) * period)
+    return float(d[0]), float(d[3])
 
 
 def _discard_periods(case: Case, params: ModelParameters, n_periods: int) -> int:
@@ -247,7 +450,7 @@ def simulate(case: Case) -> xr.Dataset:
         If the run diverges (``.partial`` keeps what was computed).
     """
     prepared = _prepare(case)
-    params, y0, dt, spp, n_steps = prepared
+    params, y0, dt, spp, n_steps = prepared[:5]
     sim = case["simulation"]
     stride = max(1, round(sim["output_interval"] / dt))
     out = run_prepared([prepared], store=True, stride=stride)
@@ -257,8 +460,12 @@ def simulate(case: Case) -> xr.Dataset:
         t_fail = fail * dt
         keep = fail // stride + 1
         partial = ds.isel(time=slice(0, keep))
-        partial.attrs["failure"] = _fail_message(int(out["fail_code"][0]), t_fail, params.system)
+        partial.attrs["failure"] = _fail_message(int(out["fail_code"][0]), t_fail, params.system, float(out["tolerance"][0]))
         raise SimulationError(partial.attrs["failure"], partial)
+    why = out["refusal"][0]
+    if why:
+        ds.attrs["failure"] = why
+        raise SimulationError(why, ds)
     if not bool(ds["settled"]) and params.sea is None:
         warnings.warn(
             f"the per-period mean power has not settled within {sim['duration']:g} s "
@@ -401,7 +608,7 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
         "time_step": dt,
         "time_step_units": "s",
         "steps_per_period": spp,
-        "integrator": "classical RK4, fixed step (wavegrity.dynamics.integrators)",
+        "integrator": "classical RK4 with an embedded third-order error estimate and step control (wavegrity.dynamics.integrators)",
         "hydro_model": params.hydro_model,
         "radiation": "Cummins convolution through fitted modes" if params.memory else "constant coefficients at the wave frequency",
         "wave_period": period,
@@ -444,7 +651,38 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
             analysis_window=stats["window"],
             note="frequency-dependent coefficients (radiation damping, linearised viscous damping) evaluated at T_p and H = H_m0/√2",
         )
+    data.update(_accuracy_variables(case, out, period, per_period.size, _discard_periods(case, params, per_period.size) if params.sea is not None else None))
     return _with_legacy_aliases(xr.Dataset(data, coords=coords, attrs=attrs))
+
+
+def _accuracy_variables(case: Case, out: dict, period: float, n_periods: int, k0: int | None, b: int = 0, dims: tuple = (), dims_shape: tuple = (), floors=None) -> dict:
+    """The achieved accuracy of configuration(s) ``b``: error bounds of the mean powers [W] (over the
+    last period, or periods k0.. of an irregular run), the energy-balance residual, the step statistics."""
+    rows = np.atleast_1d(b)
+    exc = np.full(rows.size, np.nan)
+    ab = np.full(rows.size, np.nan)
+    res = np.full(rows.size, np.nan)
+    st = out["step_stats"][rows]
+    for i, r in enumerate(rows):
+        be = out["boundary_errors"][r]
+        ok = np.flatnonzero(np.isfinite(be[:, 0]))
+        if ok.size > 1:
+            last = int(ok[-1])
+            exc[i], ab[i] = error_estimates(be, period if np.ndim(period) == 0 else float(np.atleast_1d(period)[i]), (last - 1) if k0 is None else min(k0, last - 1), last)
+        res[i] = energy_residual(st[i], energy_floor(case) if floors is None else floors[i])
+    shape = dims_shape if dims else ()
+    f = (lambda a: a.reshape(shape)) if dims else (lambda a: float(a[0]))
+    tol = case["simulation"]["tolerance"]
+    return {
+        "excitation_power_error": (dims, f(exc), _attrs("W", "bound on the integration error of the mean excitation power (sum of the step control's local error estimates over its window)")),
+        "absorbed_power_error": (dims, f(ab), _attrs("W", "bound on the integration error of the mean absorbed power (sum of the step control's local error estimates over its window)")),
+        "energy_balance_residual": (dims, f(res), _attrs("1", "largest |work − dissipated − radiated − absorbed − end-stop loss − Δ stored| at a period boundary, relative to the largest of those energies")),
+        "accepted_steps": (dims, f(st[:, 0]), _attrs("1", "steps the step control accepted")),
+        "rejected_steps": (dims, f(st[:, 1]), _attrs("1", "steps the step control rejected and retook shorter")),
+        "min_step": (dims, f(st[:, 2]), _attrs("s", "smallest accepted step")),
+        "power_error": (dims, f(out["power_error"][rows]), _attrs("1", "estimated relative error of the mean powers from a run at a 10 times looser tolerance (NaN: not checked, the step control rejected almost no step)")),
+        "tolerance": (dims, f(out["tolerance"][rows]), _attrs("1", f"the step control's tolerance the result was computed with (simulation.tolerance = {tol:g}, divided by {REFINEMENT_FACTOR:g} per refinement of a run whose energy balance or power error missed its tolerance)")),
+    }
 
 
 def _last_finite(values: np.ndarray) -> float:
