@@ -66,7 +66,8 @@ def extreme_parameter(params: dict[str, Any] | None = None) -> str:
             continue
         s = abs(math.log10(abs(value)))
         if s > score:
-            best, score = f"--{name.replace('_', '-')} = {value:g}", s
+            label = name if "." in name else f"--{name.replace('_', '-')}"  # a case key (--set) or an option
+            best, score = f"{label} = {value:g}", s
     return best
 
 

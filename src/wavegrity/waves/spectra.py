@@ -208,8 +208,12 @@ def significant_height(frequency, density):
 
 
 def energy_period(frequency, density):
-    """T_e = m_{−1} / m0 [s]."""
-    return spectral_moment(frequency, density, -1) / spectral_moment(frequency, density, 0)
+    """T_e = m_{−1} / m0 [s]; InputError for a spectrum that is zero on its whole grid."""
+    m0 = spectral_moment(frequency, density, 0)
+    if not m0 > 0:
+        f = np.asarray(frequency, float)
+        raise InputError(f"the spectrum is zero on its whole frequency grid ({f.min():.4g} to {f.max():.4g} Hz): its peak lies outside the grid or H_m0 underflows")
+    return spectral_moment(frequency, density, -1) / m0
 
 
 def peak_period(frequency, density):
