@@ -128,10 +128,12 @@ class RunEstimate:
     samples: float
     synthesis: float
     n_configs: int
+    n_frequencies: int = 0
 
     def describe(self) -> str:
         per = f" per configuration, {self.n_configs} configurations" if self.n_configs != 1 else ""
-        return f"about {format_bytes(self.memory)} of memory ({self.samples:.3g} stored samples{per}) and {self.steps:.3g} integrator steps"
+        sea = f", an irregular sea of {self.n_frequencies} components" if self.n_frequencies else ""
+        return f"about {format_bytes(self.memory)} of memory ({self.samples:.3g} stored samples{per}{sea}) and {self.steps:.3g} integrator steps"
 
 
 def estimate_run(duration: float, time_step: float, output_interval: float, n_configs: int = 1, n_frequencies: int = 0) -> RunEstimate:
@@ -150,7 +152,7 @@ def estimate_run(duration: float, time_step: float, output_interval: float, n_co
     if n_frequencies:
         memory += 8.0 * n * steps_per_run * DOUBLES_PER_FORCING_STEP + 8.0 * 4 * float(n_frequencies) * n
         synthesis = float(n_frequencies) * steps_per_run * n
-    return RunEstimate(memory=memory, steps=steps_per_run * n, samples=samples, synthesis=synthesis, n_configs=int(n))
+    return RunEstimate(memory=memory, steps=steps_per_run * n, samples=samples, synthesis=synthesis, n_configs=int(n), n_frequencies=int(n_frequencies))
 
 
 def check_run(estimate: RunEstimate, what: str = "this run") -> RunEstimate:
@@ -159,6 +161,8 @@ def check_run(estimate: RunEstimate, what: str = "this run") -> RunEstimate:
     advice = "reduce simulation.duration (--duration), raise simulation.output_interval"
     if estimate.n_configs > 1:
         advice += ", sweep fewer configurations or split them into chunks (wavegrity study)"
+    if estimate.n_frequencies:
+        advice += ", reduce wave.n_frequencies"
     if estimate.memory > limit:
         raise InputError(f"{what} would need {estimate.describe()}, more than the {format_bytes(limit)} this process may use; {advice}")
     max_steps = _max_steps()
