@@ -448,6 +448,8 @@ def _absorbed_comparison(out: Path, pto: dict) -> Section:
         values = [r.optimal_damping] if isinstance(r.optimal_damping, float) else [float(x) for x in r.optimal_damping]
         damping = " / ".join(f"{v:.4g}" for v in values)
         bound = _search_bound_note(values, key)
+        if not bound and getattr(r, "at_search_bound", False):  # optimize_pto's own flag (its tolerance may differ)
+            bound = f"at a bound of the search range {DAMPING_RANGE[0]:g}–{DAMPING_RANGE[1]:g} N·s/m; the optimum may lie beyond it"
         rows.append(compare(f"{lab}: optimal PTO damping", "b_opt", "N·s/m", None, values[0], f"{damping} N·s/m" + (f"; AT SEARCH BOUND: {bound}" if bound else "")))
         rows.append(compare(f"{lab}: mean absorbed power", "P_pto", "W", None, _absorbed(r), "; ".join(r.bounds.flags) or "no flag"))
         rows.append(compare(f"{lab}: electrical power (efficiency 0.8)", "P_el", "W", None, _electrical(r)))
