@@ -215,14 +215,28 @@ def run_chunked(cases: Sequence[Case], progress: Progress | None = None, chunk: 
 
     cases = list(cases)
     n = len(cases)
-    chunk = chunk or max(2, math.ceil(n / 20))
+    chunk = chunk or min(MAX_CHUNK, max(2, math.ceil(n / 20)))
     parts = []
-    for start in range(0, n, chunk):
-        parts.append(run_batch(cases[start : start + chunk]))
-        if progress:
-            progress(min(start + chunk, n), n)
+    try:
+        for start in range(0, n, chunk):
+            parts.append(run_batch(cases[start : start + chunk]))
+            if progress:
+                progress(min(start + chunk, n), n)
+    except BaseException as exc:  # Ctrl-C or SIGTERM between chunks: keep what was completed
+        if parts and (isinstance(exc, KeyboardInterrupt) or type(exc).__name__ == "Terminated"):  # cli.Terminated: SIGTERM
+            done = sum(p.sizes["configuration"] for p in parts)
+            part = xr.concat(parts, dim="configuration") if len(parts) > 1 else parts[0]
+            part = part.assign_coords(configuration=np.arange(done))
+            part.attrs["partial"] = f"interrupted: {done} of {n} configurations completed (the first {done} in grid order); the rest were not run"
+            exc.partial = part
+        raise
     ds = xr.concat(parts, dim="configuration") if len(parts) > 1 else parts[0]
     return ds.assign_coords(configuration=np.arange(n))
+
+
+#: The largest chunk of configurations in one compiled call: Ctrl-C and SIGTERM are seen between
+#: chunks (the compiled kernel cannot be interrupted), so a chunk stays a few seconds long.
+MAX_CHUNK = 1000
 
 
 #: Summary variables of a sweep (from run_batch), in this order.

@@ -480,11 +480,12 @@ def main(argv: list[str] | None = None) -> int:
     except WavegrityError as exc:
         click.echo(f"wavegrity: error: {_one_line(exc)}", err=True)  # one line, whatever the message held
         return 2
-    except (click.Abort, KeyboardInterrupt):
-        click.echo("wavegrity: aborted", err=True)
+    except (click.Abort, KeyboardInterrupt) as exc:
+        note = getattr(exc, "note", "") or getattr(exc.__context__, "note", "")  # where a partial result went (click wraps Ctrl-C in Abort)
+        click.echo("wavegrity: aborted" + note, err=True)
         return 130
-    except Terminated:
-        click.echo("wavegrity: terminated", err=True)
+    except Terminated as exc:
+        click.echo("wavegrity: terminated" + getattr(exc, "note", ""), err=True)
         return 143
     except click.ClickException as exc:
         click.echo(f"wavegrity: error: {_one_line(exc.format_message())}", err=True)

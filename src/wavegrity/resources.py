@@ -49,8 +49,12 @@ __all__ = [
 
 #: float64 values stored per output sample and configuration (kernel buffer + Dataset series).
 DOUBLES_PER_SAMPLE = 64
-#: float64 values of the tabulated irregular forcing per integrator step and configuration.
-DOUBLES_PER_FORCING_STEP = 8
+#: float64 values of an irregular sea's forcing per component and configuration: the kernel
+#: evaluates the harmonic components at the stage times, it tabulates no history.
+DOUBLES_PER_FORCING_STEP = 9
+#: float64 values a batch keeps per wave period and configuration instead of series (energies,
+#: their error sums, period statistics).
+DOUBLES_PER_PERIOD = 32
 #: float64 arrays of a spectrum's frequency grid (frequency, density, group velocity, bins, products).
 DOUBLES_PER_FREQUENCY = 12
 #: Share of the available memory one request may take.
@@ -136,21 +140,26 @@ class RunEstimate:
         return f"about {format_bytes(self.memory)} of memory ({self.samples:.3g} stored samples{per}{sea}) and {self.steps:.3g} integrator steps"
 
 
-def estimate_run(duration: float, time_step: float, output_interval: float, n_configs: int = 1, n_frequencies: int = 0) -> RunEstimate:
+def estimate_run(duration: float, time_step: float, output_interval: float, n_configs: int = 1, n_frequencies: int = 0, stored: bool = True, period: float | None = None) -> RunEstimate:
     """Estimate the memory [bytes] and steps of ``n_configs`` runs of ``duration`` [s].
 
     ``time_step`` [s] the integrator's (output) step, ``output_interval`` [s] the stored spacing,
-    ``n_frequencies`` the components of an irregular sea (0: regular). Computed in floating point:
-    no overflow for any finite positive input.
+    ``n_frequencies`` the components of an irregular sea (0: regular). ``stored``: the series are
+    kept (a single run); a batch (``stored=False``) keeps per wave period (``period`` [s], default
+    ``20 time_step``) statistics only. Computed in floating point: no overflow for any finite
+    positive input.
     """
     duration, time_step, output_interval = float(duration), float(time_step), float(output_interval)
     steps_per_run = duration / time_step + 1.0
     samples = duration / max(output_interval, time_step) + 1.0
     n = float(max(int(n_configs), 1))
-    memory = 8.0 * n * samples * DOUBLES_PER_SAMPLE
+    if stored:
+        memory = 8.0 * n * samples * DOUBLES_PER_SAMPLE
+    else:
+        memory = 8.0 * n * (duration / float(period or 20.0 * time_step) + 2.0) * DOUBLES_PER_PERIOD
     synthesis = 0.0
     if n_frequencies:
-        memory += 8.0 * n * steps_per_run * DOUBLES_PER_FORCING_STEP + 8.0 * 4 * float(n_frequencies) * n
+        memory += 8.0 * float(n_frequencies) * n * DOUBLES_PER_FORCING_STEP
         synthesis = float(n_frequencies) * steps_per_run * n
     return RunEstimate(memory=memory, steps=steps_per_run * n, samples=samples, synthesis=synthesis, n_configs=int(n), n_frequencies=int(n_frequencies))
 
@@ -173,12 +182,14 @@ def check_run(estimate: RunEstimate, what: str = "this run") -> RunEstimate:
     return estimate
 
 
-def check_case(case, n_configs: int = 1, what: str | None = None) -> RunEstimate:
-    """:func:`check_run` for ``n_configs`` runs of a validated case (its [simulation] and [wave] keys)."""
+def check_case(case, n_configs: int = 1, what: str | None = None, stored: bool | None = None) -> RunEstimate:
+    """:func:`check_run` for ``n_configs`` runs of a validated case (its [simulation] and [wave] keys);
+    ``stored`` (default: a single run stores its series, a batch does not)."""
     sim, wave = case["simulation"], case["wave"]
     irregular = wave["type"] != "regular"
     n_freq = int(wave.get("n_frequencies") or 0) if irregular else 0
-    est = estimate_run(sim["duration"], sim["time_step"], sim["output_interval"], n_configs, n_freq)
+    period = wave.get("period") if not irregular else None
+    est = estimate_run(sim["duration"], sim["time_step"], sim["output_interval"], n_configs, n_freq, stored=(n_configs == 1) if stored is None else stored, period=period)
     return check_run(est, what or ("this sweep" if n_configs > 1 else "this run"))
 
 

@@ -38,6 +38,7 @@ import xarray as xr
 
 from ..cases import Case
 from ..errors import InputError
+from ..resources import check_case
 from ..harvest.bounds import budal_upper_bound, point_absorber_limit
 from ..waves import wave_power
 from .integrators import FAIL_STEP, PEAKS, PERIOD_STATS
@@ -85,6 +86,7 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
     if len(systems) != 1:
         raise InputError(f"a batch holds one system, got {sorted(systems)}")
     system = systems.pop()
+    check_case(cases[0], len(cases), "this batch")  # memory and steps estimated before allocation
     prepared = []
     for i, c in enumerate(cases):
         prepared.append(_prepare(c))

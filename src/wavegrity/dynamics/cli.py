@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 import warnings
 
 import click
@@ -236,6 +237,13 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
 
     try:
         ds = run(case, grid, progress=progress)
+    except BaseException as exc:  # interrupted between chunks: the completed configurations are kept
+        part = getattr(exc, "partial", None)
+        if out_path and part is not None:
+            target = Path(out_path).with_suffix(".partial.nc")
+            write_netcdf(part, target)  # never over an existing complete result
+            exc.note = f" ({part.attrs['partial']}; written to {target})"
+        raise
     finally:
         bar.close()
     if out_path:

@@ -30,8 +30,9 @@ from typing import NamedTuple
 import numpy as np
 import xarray as xr
 
-from ..cases import Case
+from ..cases import Case, vary_values
 from ..errors import InputError, SolutionError
+from ..resources import check_case
 from ..mechanism import XFrame, reverse_position, reverse_velocity
 from ..waves import wave_power
 from . import equations as eq
@@ -449,6 +450,7 @@ def simulate(case: Case) -> xr.Dataset:
     SimulationError
         If the run diverges (``.partial`` keeps what was computed).
     """
+    check_case(case)  # memory and steps estimated before the kernel's buffers are allocated
     prepared = _prepare(case)
     params, y0, dt, spp, n_steps = prepared[:5]
     sim = case["simulation"]
@@ -805,7 +807,8 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
     keys = [k for k, _ in varies]
     if len(set(keys)) != len(keys):
         raise InputError(f"--vary names a key twice: {keys}")
-    grids = [vals for _, vals in varies]
+    grids = [vary_values(k, vals) for k, vals in varies]  # an integer key gets whole numbers or an error
+    check_case(case, int(np.prod([len(g) for g in grids])), "this sweep")
     combos = list(itertools.product(*grids))
     prepared = []
     for i, combo in enumerate(combos):
