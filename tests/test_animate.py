@@ -39,12 +39,12 @@ def _run(tmp_path_factory, name: str, duration: float):
 
 @pytest.fixture(scope="module")
 def tensegrity(tmp_path_factory):
-    return _run(tmp_path_factory, "thesis_tensegrity", 4.0)
+    return _run(tmp_path_factory, "thesis_tensegrity", 12.0)  # two wave periods: a shorter run has no full period to measure
 
 
 @pytest.fixture(scope="module")
 def heave(tmp_path_factory):
-    return _run(tmp_path_factory, "thesis_heave", 3.0)
+    return _run(tmp_path_factory, "thesis_heave", 12.0)
 
 
 def _gif(path: Path):
@@ -78,8 +78,8 @@ def test_case_from_the_run_attribute(tensegrity, tmp_path, monkeypatch):
     shutil.copy(_case_path("thesis_tensegrity"), tmp_path / "my_case.toml")
     (tmp_path / "elsewhere").mkdir()
     monkeypatch.chdir(tmp_path / "elsewhere")
-    assert main(["animate", str(tmp_path / "r.nc"), "--out", "a.gif", "--fps", "2", "--dpi", "30"]) == 0
-    assert _gif(tmp_path / "elsewhere" / "a.gif")[0] == 9  # 0 to 4 s at 2 frames/s
+    assert main(["animate", str(tmp_path / "r.nc"), "--out", "a.gif", "--fps", "1", "--dpi", "30"]) == 0
+    assert _gif(tmp_path / "elsewhere" / "a.gif")[0] == 13  # the whole run, 0 to 12 s, at 1 frame/s
 
 
 def _render(anim, path: Path) -> None:
@@ -90,15 +90,15 @@ def _render(anim, path: Path) -> None:
 
 def test_slack_ties_drawn_dashed_red(tmp_path):
     """A tie shorter than its free length is drawn as a dashed red line, a taut one as a spring."""
-    case = load_case(_case_path("thesis_tensegrity"), {"simulation.duration": 3.0, "ties.free_length_a": 7.0, "ties.free_length_b": 3.0})
+    case = load_case(_case_path("thesis_tensegrity"), {"simulation.duration": 12.0, "ties.free_length_a": 9.0, "ties.free_length_b": 3.0})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ds = simulate(case)
-    fig, anim, n = animate_run(ds, case, fps=2)
+    fig, anim, n = animate_run(ds, case, fps=1)
     _render(anim, tmp_path / "slack.gif")
     lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines()}
     a, b = lines["tie A"], lines["tie B"]
-    assert float(ds.la.isel(time=-1)) < 7.0 and float(ds.lb.isel(time=-1)) > 3.0
+    assert float(ds.la.max()) < 9.0 and float(ds.lb.isel(time=-1)) > 3.0  # A slack throughout, B taut at the end
     assert a.get_linestyle() == "--" and a.get_color() == "red" and len(a.get_xdata()) == 2
     assert b.get_linestyle() == "-" and len(b.get_xdata()) > 10
     assert "slack: tie A" in fig.texts[0].get_text()
@@ -107,10 +107,10 @@ def test_slack_ties_drawn_dashed_red(tmp_path):
 def test_heave_run_draws_float_and_surface_only(heave, tmp_path):
     run, ds, case = heave
     out = tmp_path / "heave.gif"
-    assert main(["animate", str(run), "--case", str(_case_path("thesis_heave")), "--out", str(out), "--fps", "4", "--dpi", "40"]) == 0
+    assert main(["animate", str(run), "--case", str(_case_path("thesis_heave")), "--out", str(out), "--fps", "4", "--t-end", "3", "--dpi", "40"]) == 0
     frames, (w, h), _, _ = _gif(out)
     assert frames == 13 and w == 280
-    fig, anim, n = animate_run(ds, case, fps=4)
+    fig, anim, n = animate_run(ds, case, t_end=3.0, fps=4)
     _render(anim, tmp_path / "again.gif")
     labels = {ln.get_label() for ln in fig.axes[0].get_lines()} | {p.get_label() for p in fig.axes[0].patches}
     assert "free surface" in labels and "float" in labels
@@ -130,6 +130,7 @@ def test_frame_times_window():
     [
         (["--t-start", "-1"], "t_start must lie inside the run"),
         (["--t-end", "99"], "t_end must lie inside the run"),
+        (["--t-start", "5", "--t-end", "12.5"], "t_end must lie inside the run"),
         (["--t-start", "3", "--t-end", "2"], "must not be empty"),
         (["--t-start", "2", "--t-end", "2"], "must not be empty"),
         (["--fps", "0"], "fps must be > 0"),
@@ -168,7 +169,7 @@ def test_wrong_case_and_wrong_files_exit_2(tensegrity, heave, tmp_path, capsys):
 def test_mp4(heave, tmp_path, capsys):
     run, ds, case = heave
     out = tmp_path / "heave.mp4"
-    argv = ["animate", str(run), "--case", str(_case_path("thesis_heave")), "--out", str(out), "--fps", "4", "--dpi", "41"]
+    argv = ["animate", str(run), "--case", str(_case_path("thesis_heave")), "--out", str(out), "--fps", "4", "--t-end", "3", "--dpi", "41"]
     if ffmpeg_executable() is None:
         assert main(argv) == 2
         assert "needs ffmpeg" in capsys.readouterr().err
