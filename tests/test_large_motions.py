@@ -276,8 +276,11 @@ def test_float_out_of_the_water_runs_and_reports_emergence():
     assert np.isfinite(float(ds.emergence_time)) and np.isfinite(float(ds.full_emergence_time))
     assert float(ds.min_submerged_volume) == 0.0 and float(ds.submerged_volume.min()) == 0.0
     assert float(ds.submerged_volume.max()) <= L * B * Z + 1e-12
-    b = run_batch([load_case(HEAVE, {"wave.height": 0.9, "simulation.duration": 30.0, **BOTH})])
-    assert int(b.flags[0]) & FLAGS["leaves_water"] and np.isfinite(float(b.full_emergence_time[0]))
+    # The body-exact model follows the wetted surface: it reports the emergence, and the flag that
+    # says linear theory no longer holds is the linear model's only.
+    b = run_batch([load_case(HEAVE, {"wave.height": 0.9, "simulation.duration": 30.0, **over}) for over in (BOTH, {})])
+    assert np.isfinite(float(b.full_emergence_time[0])) and not int(b.flags[0]) & FLAGS["leaves_water"]
+    assert int(b.flags[1]) & FLAGS["leaves_water"]
 
 
 def test_tie_past_its_breaking_load_is_flagged():

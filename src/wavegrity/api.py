@@ -134,7 +134,11 @@ def run_flags(ds: xr.Dataset, case: Case, bounds=None) -> list[dict]:
     for side in ("a", "b"):
         if f"break_time_{side}" in ds and math.isfinite(float(ds[f"break_time_{side}"])):
             extra.append(_flags.flag("tie_breaking_load", f"tie {side.upper()} exceeded its breaking load at {float(ds[f'break_time_{side}']):.4g} s ({float(ds[f'break_tension_{side}']):.4g} N)"))
-    return _flags.merge(bounds.flag_list(), extra)
+    base = bounds.flag_list()
+    if case["hydro"]["hydrostatics"] == "nonlinear" and case["hydro"]["froude_krylov"] == "nonlinear":
+        # the body-exact model follows the wetted surface: "outside linear theory" is the linear model's flag
+        base = [f for f in base if f["code"] not in ("leaves_water", "submerged", "leaves_water_and_submerged")]
+    return _flags.merge(base, extra)
 
 
 def _attach_flags(ds: xr.Dataset, flags: list[dict]) -> xr.Dataset:

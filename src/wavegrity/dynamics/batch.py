@@ -137,9 +137,13 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
             rel = float(np.max(window[:, PERIOD_STATS.index("max_relative_heave")]))
             rel_heave[i] = rel
             stroke[i] = float(np.max(window[:, [PERIOD_STATS.index("range_stroke_2"), PERIOD_STATS.index("range_stroke_5")]])) if system == "tensegrity" else float(np.max(window[:, 1]))
-            if rel > f_draft(c):
+            # Linear hydrostatics and Froude-Krylov forces hold while the float neither leaves the
+            # water nor goes under; the body-exact model (both nonlinear) follows the wetted surface,
+            # so these flags do not apply to it (its emergence and submersion times are reported).
+            body_exact = c["hydro"]["hydrostatics"] == "nonlinear" and c["hydro"]["froude_krylov"] == "nonlinear"
+            if rel > f_draft(c) and not body_exact:
                 flags[i] |= FLAGS["leaves_water"]
-            if rel > c["float"]["height"] - c["float"]["draft"]:
+            if rel > c["float"]["height"] - c["float"]["draft"] and not body_exact:
                 flags[i] |= FLAGS["submerged"]
             limited = system == "tensegrity" or c["pto"]["damping"] > 0
             if limited and stroke[i] > c["pto"]["stroke_limit"]:

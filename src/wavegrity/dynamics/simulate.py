@@ -185,6 +185,8 @@ def _prepare(case: Case):
     params = system_parameters(case)
     sim = case["simulation"]
     dt, spp, n_steps = time_grid(params.wave.period, sim["time_step"], sim["duration"])
+    if n_steps < spp:
+        raise InputError(f"simulation.duration = {sim['duration']:g} s is shorter than one wave period ({params.wave.period:g} s): no mean power to compute (4-2)")
     y0 = initial_state(params, sim["start"])
     h0 = dt  # an unstable first step has a large error estimate: the step control shortens it
     length = max(case["float"]["length"], case["float"]["beam"])
@@ -335,8 +337,10 @@ def run_prepared(prepared: list, store: bool = False, stride: int = 1) -> dict:
             if out["fail_step"][i] >= 0:
                 continue
             why = energy_refusal(out["step_stats"][i], p.energy_tolerance, p.tolerance, p.energy_floor)
-            if not why and i in looser:
-                now = _window_powers(out["boundaries"][i], p.params.wave.period, irregular[i])
+            now = _window_powers(out["boundaries"][i], p.params.wave.period, irregular[i]) if i in looser else None
+            if now is not None and not (np.all(np.isfinite(now)) and np.all(np.isfinite(looser[i]))):
+                now = None  # no full wave period (a run shorter than T): no mean power to check
+            if not why and now is not None:
                 scale = max(abs(now[0]), abs(now[1]), floors[i])
                 est = float(np.max(np.abs(np.subtract(now, looser[i])))) / (REFINEMENT_FACTOR - 1.0) / scale
                 out["power_error"][i] = est

@@ -89,14 +89,18 @@ def power_matrix_cmd(case_path, scatter_path, overrides, out_path, plot_path, as
     --json prints hm0 [m], te [s], the matrices (rows H_m0, columns T_e; null for bins that
     do not occur) mean_excitation_power, mean_dissipated_power, mean_absorbed_power,
     mean_electrical_power [W], capture_width [m], settled, flags (per bin a list of
-    {"code", "message"}), annual_energy [Wh] and the seed.
+    {"code", "message"}), annual_energy [Wh] and the seed; and per bin, when the case has
+    them, the large-motion quantities (max_tension_a/_b [N], break_time_a/_b [s],
+    max_end_stop_force [N], end_stop_contact_time [s], end_stop_impacts, mean_end_stop_loss
+    [W], emergence_time, full_emergence_time, full_submersion_time [s], min/max_submerged_volume
+    [m³]) and the achieved accuracy (energy_balance_residual, power_error, tolerance).
     """
     from tqdm import tqdm
 
     from ..api import flag_lists, load_case
     from ..cases import parse_override
     from ..io import write_netcdf
-    from .power_matrix import power_matrix, read_scatter
+    from .power_matrix import OPTIONAL_BIN_VARIABLES, power_matrix, read_scatter
 
     from ..io import check_output_file, read_text
 
@@ -140,7 +144,10 @@ def power_matrix_cmd(case_path, scatter_path, overrides, out_path, plot_path, as
         "annual_energy": float(ds.annual_energy),
         "seed": int(ds.attrs["seed"]),
     }
-    units = {"hm0": "m", "te": "s", "mean_excitation_power": "W", "mean_dissipated_power": "W", "mean_absorbed_power": "W", "mean_electrical_power": "W", "capture_width": "m", "annual_energy": "Wh"}
+    extra = [k for k in OPTIONAL_BIN_VARIABLES if k in ds]
+    result.update({k: matrix(k) for k in extra})
+    units = {"hm0": "m", "te": "s", "mean_excitation_power": "W", "mean_dissipated_power": "W", "mean_absorbed_power": "W", "mean_electrical_power": "W", "capture_width": "m", "annual_energy": "Wh",
+             **{k: ds[k].attrs["units"] for k in extra if ds[k].attrs.get("units")}}
     if as_json:
         emit(result, True, units)
         return
@@ -153,4 +160,9 @@ def power_matrix_cmd(case_path, scatter_path, overrides, out_path, plot_path, as
     click.echo("  flags:" + ("" if flagged else " none"))
     for h, t, f in flagged:
         click.echo(f"    H_m0 {h:g} m, T_e {t:g} s: " + "; ".join(x["message"] for x in f))
+    for name, what in (("max_tension_a", "tie A"), ("max_tension_b", "tie B")):
+        if name in ds and np.isfinite(ds[name].values).any():
+            click.echo(f"  largest tension of {what} over the bins: {float(np.nanmax(ds[name].values)):.4g} N")
+    if "end_stop_contact_time" in ds and np.nansum(ds.end_stop_contact_time.values) > 0:
+        click.echo(f"  end stops: in contact in {int(np.sum(ds.end_stop_contact_time.values > 0))} bins, peak force {float(np.nanmax(ds.max_end_stop_force.values)):.4g} N")
     click.echo(f"  annual energy production: {float(ds.annual_energy) / 1e6:.4g} MWh (illustrative if the scatter is)")

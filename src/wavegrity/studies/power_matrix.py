@@ -61,6 +61,12 @@ def read_scatter(path: str | Path) -> xr.DataArray:
 #: Per-bin variables of the power matrix, from :func:`wavegrity.dynamics.batch.run_batch`.
 BIN_VARIABLES = ("mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power", "capture_width",
                  "budal_bound", "point_absorber_limit", "relative_heave_amplitude", "max_stroke", "settled", "failed")
+#: Per-bin variables present when the batch reports them: the large-motion quantities
+#: (docs/large-motions.md; ties for the tensegrity, volumes with a body-exact model) and the
+#: achieved accuracy (docs/integrators.md).
+OPTIONAL_BIN_VARIABLES = ("max_tension_a", "max_tension_b", "break_time_a", "break_time_b", "max_end_stop_force", "end_stop_contact_time",
+                          "end_stop_impacts", "mean_end_stop_loss", "emergence_time", "full_emergence_time", "full_submersion_time",
+                          "min_submerged_volume", "max_submerged_volume", "energy_balance_residual", "power_error", "tolerance")
 
 
 def power_matrix(case: Case, scatter: xr.DataArray, progress=None, only_occurring: bool = True, chunk: int = 4) -> xr.Dataset:
@@ -72,7 +78,10 @@ def power_matrix(case: Case, scatter: xr.DataArray, progress=None, only_occurrin
     ``mean_electrical_power`` [W], ``energy_flux`` [W/m], ``capture_width`` [m],
     ``capture_width_ratio``, ``budal_bound``, ``point_absorber_limit`` [W], ``settled``,
     ``flags`` (CF bit field, :mod:`wavegrity.flags`) per (hm0, te) bin, and ``annual_energy``
-    [Wh]. ``only_occurring``: skip bins of zero probability (NaN in the matrices, no flags).
+    [Wh]; with them the large-motion quantities and the achieved accuracy of every bin
+    (:data:`OPTIONAL_BIN_VARIABLES`: max tie tensions [N] and break times [s], end-stop peak
+    force [N], contact time [s], impacts and mean loss [W], emergence and submersion times [s],
+    submerged volumes [m³], energy-balance residual, power error, tolerance). ``only_occurring``: skip bins of zero probability (NaN in the matrices, no flags).
     """
     from ..dynamics.batch import run_batch
     from ..flags import cf_attrs
@@ -81,7 +90,8 @@ def power_matrix(case: Case, scatter: xr.DataArray, progress=None, only_occurrin
         raise InputError(f"power-matrix needs a case with a parametric sea (wave.type jonswap or pierson_moskowitz), got {case['wave']['type']!r}")
     hm0, te = scatter.hm0.values, scatter.te.values
     shape = (hm0.size, te.size)
-    values = {k: np.full(shape, np.nan) for k in BIN_VARIABLES + ("incident_wave_power",)}
+    values = {k: np.full(shape, np.nan) for k in BIN_VARIABLES + OPTIONAL_BIN_VARIABLES + ("incident_wave_power",)}
+    present: set = set()
     flags = np.zeros(shape, np.int32)
     attrs: dict = {}
     cells = [(i, j) for i in range(hm0.size) for j in range(te.size) if not only_occurring or scatter.values[i, j] > 0]
@@ -93,13 +103,15 @@ def power_matrix(case: Case, scatter: xr.DataArray, progress=None, only_occurrin
             part = rows[start : start + chunk]
             ds = run_batch([col.with_overrides({"wave.hm0": float(hm0[i])}) for i in part])
             for k in values:
-                values[k][part, j] = ds[k].values.astype(float)
-                attrs.setdefault(k, dict(ds[k].attrs))
+                if k in ds:
+                    values[k][part, j] = ds[k].values.astype(float)
+                    attrs.setdefault(k, dict(ds[k].attrs))
+                    present.add(k)
             flags[part, j] = ds.flags.values.astype(np.int32)
             done += len(part)
             if progress:
                 progress(done, len(cells))
-    data = {k: (("hm0", "te"), values[k], attrs.get(k, {})) for k in BIN_VARIABLES}
+    data = {k: (("hm0", "te"), values[k], attrs.get(k, {})) for k in BIN_VARIABLES + tuple(k for k in OPTIONAL_BIN_VARIABLES if k in present)}
     for k in ("settled", "failed"):  # bins not run: false
         data[k] = (("hm0", "te"), np.nan_to_num(values[k], nan=0.0).astype(bool), attrs.get(k, {}))
     out = xr.Dataset(
