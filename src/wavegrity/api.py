@@ -157,14 +157,14 @@ def simulate(case, overrides: Mapping[str, Any] | None = None, duration: float |
     validity flags: ``flags`` (CF bit field) and the attributes ``flag_codes`` and
     ``flag_messages``. An unsettled run also warns (NotSettledWarning).
     """
-    from .dynamics.simulate import simulate as run, without_legacy_aliases
+    from .dynamics.simulate import simulate as run
     from .harvest.bounds import run_bounds
 
     over = dict(overrides or {})
     if duration is not None:
         over["simulation.duration"] = float(duration)
     case = load_case(case, over)
-    ds = without_legacy_aliases(run(case))
+    ds = run(case)
     bounds = run_bounds(ds, case)
     ds["capture_width"] = ((), bounds.capture_width, {"units": "m", "long_name": "capture width, mean absorbed power / incident wave power per metre"})
     return _attach_flags(ds, run_flags(ds, case, bounds))

@@ -77,7 +77,7 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     the partial result in --out).
     """
     from ..api import _attach_flags, run_flags
-    from ..dynamics.simulate import NotSettledWarning, SimulationError, simulate as run, without_legacy_aliases
+    from ..dynamics.simulate import NotSettledWarning, SimulationError, simulate as run
     from ..harvest.bounds import run_bounds
     from ..io import check_output_file, write_netcdf
     from ..resources import check_case
@@ -88,10 +88,10 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", NotSettledWarning)
-            ds = without_legacy_aliases(run(case))
+            ds = run(case)
     except SimulationError as exc:
         if out_path and exc.partial is not None:
-            write_netcdf(without_legacy_aliases(exc.partial), out_path)
+            write_netcdf(exc.partial, out_path)
             raise SimulationError(f"{exc} (partial result written to {out_path})") from None
         raise
     for w in caught:

@@ -658,7 +658,7 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
             note="frequency-dependent coefficients (radiation damping, linearised viscous damping) evaluated at T_p and H = H_m0/√2",
         )
     data.update(_accuracy_variables(case, out, period, per_period.size, _discard_periods(case, params, per_period.size) if params.sea is not None else None))
-    return _with_legacy_aliases(xr.Dataset(data, coords=coords, attrs=attrs))
+    return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
 def _accuracy_variables(case: Case, out: dict, period: float, n_periods: int, k0: int | None, b: int = 0, dims: tuple = (), dims_shape: tuple = (), floors=None) -> dict:
@@ -694,26 +694,6 @@ def _accuracy_variables(case: Case, out: dict, period: float, n_periods: int, k0
 def _last_finite(values: np.ndarray) -> float:
     ok = values[np.isfinite(values)]
     return float(ok[-1]) if ok.size else float("nan")
-
-
-#: Old names that simulate() and sweep() still add, only while studies/reproduce.py reads
-#: them (issue #12: the one vocabulary is mean_excitation_power, ...; docs/conventions.md).
-#: Every public entry point (the CLI, wavegrity.simulate, NetCDF files) drops them with
-#: :func:`without_legacy_aliases`. Remove both once reproduce.py uses the new names.
-LEGACY_ALIASES = {"mean_power": "mean_excitation_power", "mean_power_per_period": "mean_excitation_power_per_period"}
-
-
-def _with_legacy_aliases(ds: xr.Dataset) -> xr.Dataset:
-    for old, new in LEGACY_ALIASES.items():
-        if new in ds:
-            ds[old] = ds[new].copy()
-            ds[old].attrs = {**ds[new].attrs, "deprecated": f"use {new}"}
-    return ds
-
-
-def without_legacy_aliases(ds: xr.Dataset) -> xr.Dataset:
-    """``ds`` without the old names of :data:`LEGACY_ALIASES`."""
-    return ds.drop_vars([k for k in LEGACY_ALIASES if k in ds])
 
 
 #: The run's peaks (:data:`.integrators.PEAKS`) that sweeps and batches report, with units and meaning.
@@ -860,7 +840,7 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
     attrs = {"system": system, "case": case.source, "grid_order": "C order over " + ", ".join(keys)}
     if np.ptp(wp) == 0:
         attrs["wave_power"] = wp[0]
-    ds = _with_legacy_aliases(xr.Dataset(data, coords={**coords, "period_index": np.arange(per_period.shape[1])}, attrs=attrs))
+    ds = xr.Dataset(data, coords={**coords, "period_index": np.arange(per_period.shape[1])}, attrs=attrs)
     failed = np.flatnonzero(out["fail_step"] >= 0)
     if failed.size:
         i = int(failed[0])

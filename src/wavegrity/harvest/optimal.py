@@ -78,15 +78,6 @@ class OptimalPTO:
     notes: list[str] = field(default_factory=list)
     at_search_bound: bool = False  # the optimum lies at a bound of DAMPING_RANGE
 
-    # Old names, only while studies/reproduce.py reads them (issue #12); use the mean_* fields.
-    @property
-    def mean_power(self) -> float:
-        return self.mean_absorbed_power
-
-    @property
-    def electrical_power(self) -> float:
-        return self.mean_electrical_power
-
     def flag_list(self) -> list[dict]:
         """The flags as ``[{"code", "message"}]`` (wavegrity.flags)."""
         return self.bounds.flag_list()  # optimize_pto adds not_settled and optimum_at_search_bound there

@@ -81,21 +81,19 @@ def _quiet(fn, *args, **kwargs):
 
 # --------------------------------------------------------------------------- sections
 
-# The results' names: issue #12 renames mean_power to mean_excitation_power (datasets) and
-# mean_absorbed_power (optimal PTO); these read either, so the report runs across the change.
 def _excitation(ds):
     """Mean power of the wave forces [W] of a run or sweep (4-2)."""
-    return ds["mean_excitation_power"] if "mean_excitation_power" in ds else ds["mean_power"]
+    return ds["mean_excitation_power"]
 
 
 def _per_period(ds):
     """Mean power of the wave forces per wave period [W] (4-2)."""
-    return ds["mean_excitation_power_per_period"] if "mean_excitation_power_per_period" in ds else ds["mean_power_per_period"]
+    return ds["mean_excitation_power_per_period"]
 
 
 def _absorbed(r) -> float:
     """Mean absorbed (PTO) power of an optimal-PTO result [W]."""
-    return float(r.mean_absorbed_power if hasattr(r, "mean_absorbed_power") else r.mean_power)
+    return float(r.mean_absorbed_power)
 
 
 def _electrical(r) -> float:
