@@ -29,9 +29,23 @@ CASES = [
     ("thesis tensegrity (§4.4)", "thesis_tensegrity.toml", {}),
     ("stiff slack ties, no PTO", "thesis_tensegrity.toml", STIFF),
     ("stiff slack ties, PTO 5000", "thesis_tensegrity.toml", {**STIFF, "pto.damping": 5000.0}),
-    ("quadratic drag cd 300, PTO 5000", "thesis_heave.toml", {"float.viscous": "quadratic", "float.cd": 300.0, "pto.damping": 5000.0}),
+    (
+        "quadratic drag cd 300, PTO 5000",
+        "thesis_heave.toml",
+        {"float.viscous": "quadratic", "float.cd": 300.0, "pto.damping": 5000.0},
+    ),
     ("heave PTO 1e5", "thesis_heave.toml", {"pto.damping": 1e5}),
-    ("end stops 1e7 N/m", "thesis_heave.toml", {"pto.damping": 2000.0, "pto.stroke_max": 0.1, "pto.stroke_min": -0.1, "pto.end_stop_stiffness": 1e7, "pto.end_stop_damping": 2e4}),
+    (
+        "end stops 1e7 N/m",
+        "thesis_heave.toml",
+        {
+            "pto.damping": 2000.0,
+            "pto.stroke_max": 0.1,
+            "pto.stroke_min": -0.1,
+            "pto.end_stop_stiffness": 1e7,
+            "pto.end_stop_damping": 2e4,
+        },
+    ),
     ("large motions example", "large_motion_tensegrity.toml", {}),
     ("BEM tensegrity (Cummins)", "bem_tensegrity.toml", {}),
 ]
@@ -48,7 +62,9 @@ def main():
 
     print(describe())
     print(f"{args.duration:g}-s runs, last wave period; reference solve_ivp DOP853 rtol = atol = 1e-11\n")
-    print("| case | steps (rejected) | tolerance used | P_exc error | P_abs error | power_error estimate | energy residual | result |")
+    print(
+        "| case | steps (rejected) | tolerance used | P_exc error | P_abs error | power_error estimate | energy residual | result |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for label, name, over in CASES:
         over = {"simulation.duration": args.duration, **over}
@@ -56,8 +72,18 @@ def main():
         p = _prepare(case)
         T = p.params.wave.period
         dur = p.n_steps * p.dt
-        sol = reference_solution(p.params.system, p.y0, p.params.vector, p.params.harmonics, p.params.modes, dur, t_eval=[dur - T, dur], rtol=1e-11, atol=1e-11)
-        e = sol.y[-eq.N_ENERGY:]
+        sol = reference_solution(
+            p.params.system,
+            p.y0,
+            p.params.vector,
+            p.params.harmonics,
+            p.params.modes,
+            dur,
+            t_eval=[dur - T, dur],
+            rtol=1e-11,
+            atol=1e-11,
+        )
+        e = sol.y[-eq.N_ENERGY :]
         ref = ((e[0, 1] - e[0, 0]) / T, (e[3, 1] - e[3, 0]) / T)
         t0 = time.perf_counter()
         with warnings.catch_warnings():
@@ -67,10 +93,15 @@ def main():
             except SimulationError as err:
                 ds, verdict = err.partial, "refused (" + str(err).split(":")[1].strip()[:40] + "…)"
         wall = time.perf_counter() - t0
-        rel = [abs(float(ds[k]) - r) / abs(r) if r else abs(float(ds[k])) for k, r in zip(("mean_excitation_power", "mean_absorbed_power"), ref)]
+        rel = [
+            abs(float(ds[k]) - r) / abs(r) if r else abs(float(ds[k]))
+            for k, r in zip(("mean_excitation_power", "mean_absorbed_power"), ref)
+        ]
         pe = float(ds.power_error)
-        print(f"| {label} | {int(ds.accepted_steps)} ({int(ds.rejected_steps)}) | {float(ds.tolerance):g} | {rel[0]:.1e} | {rel[1]:.1e} | "
-              f"{'—' if not np.isfinite(pe) else f'{pe:.1e}'} | {float(ds.energy_balance_residual):.1e} | {verdict}, {wall:.2f} s |")
+        print(
+            f"| {label} | {int(ds.accepted_steps)} ({int(ds.rejected_steps)}) | {float(ds.tolerance):g} | {rel[0]:.1e} | {rel[1]:.1e} | "
+            f"{'—' if not np.isfinite(pe) else f'{pe:.1e}'} | {float(ds.energy_balance_residual):.1e} | {verdict}, {wall:.2f} s |"
+        )
 
 
 if __name__ == "__main__":

@@ -36,7 +36,9 @@ def main(steps=(0.005, 0.01, 0.02, 0.05, 0.1), duration=120.0):
     configs = [("heave", "thesis_heave.toml", {})] + [
         (f"tensegrity k={k:g}", "thesis_tensegrity.toml", {"ties.stiffness": k}) for k in (200.0, 800.0, 2000.0)
     ]
-    print(f"{'configuration':<22} {'dt (s)':>7} {'last-period power err':>22} {'worst per-period err':>21} {'end-state err':>14}")
+    print(
+        f"{'configuration':<22} {'dt (s)':>7} {'last-period power err':>22} {'worst per-period err':>21} {'end-state err':>14}"
+    )
     for label, fname, over in configs:
         case = load_case(ROOT / "examples" / fname, {"simulation.duration": duration, **over})
         params = system_parameters(case)
@@ -46,12 +48,33 @@ def main(steps=(0.005, 0.01, 0.02, 0.05, 0.1), duration=120.0):
         cols = act + [3 + i for i in act]
         n_periods = int(np.floor(duration / T + 1e-9))
         t_b = np.arange(n_periods + 1) * T
-        ref = reference_solution(params.system, y0, params.vector, params.harmonics, params.modes, n_periods * T, t_eval=t_b, rtol=1e-10, atol=1e-12)
+        ref = reference_solution(
+            params.system,
+            y0,
+            params.vector,
+            params.harmonics,
+            params.modes,
+            n_periods * T,
+            t_eval=t_b,
+            rtol=1e-10,
+            atol=1e-12,
+        )
         ref_pp = np.diff(ref.y[-5]) / T
         for h in steps:
             dt, spp, _ = time_grid(T, h, duration)
             n = n_periods * spp
-            out = integrate_batch(params.system, y0[None], params.vector[None], params.harmonics[None], params.modes[None], dt, n, n, spp, store=True)
+            out = integrate_batch(
+                params.system,
+                y0[None],
+                params.vector[None],
+                params.harmonics[None],
+                params.modes[None],
+                dt,
+                n,
+                n,
+                spp,
+                store=True,
+            )
             pp = np.diff(out["boundaries"][0, :, 0]) / T
             rel = np.abs(pp - ref_pp) / np.abs(ref_pp)
             end = np.max(np.abs(out["traj"][0, -1, cols] - ref.y[cols, -1]))

@@ -63,11 +63,15 @@ def convergence(cache_dir: str) -> None:
         t0 = time.perf_counter()
         runs[res] = bem_dataset(**FLOAT, omega=omega, depth=DEPTH, resolution=res, cache_dir=cache_dir)
         times[res] = time.perf_counter() - t0
-    print("\nmesh convergence, T = 3..10 s (8 periods), depth 30 m; change = max over T of |Δ| / max over T of |value at 20 /m|")
+    print(
+        "\nmesh convergence, T = 3..10 s (8 periods), depth 30 m; change = max over T of |Δ| / max over T of |value at 20 /m|"
+    )
     print("| resolution [1/m] | hull + lid panels | time [s] |")
     print("|---|---|---|")
     for res, ds in runs.items():
-        print(f"| {res:g} | {ds.attrs['n_panels']} + {ds.attrs['n_lid_panels']} | {times[res]:.1f} ({ds.attrs['cache']}) |")
+        print(
+            f"| {res:g} | {ds.attrs['n_panels']} + {ds.attrs['n_lid_panels']} | {times[res]:.1f} ({ds.attrs['cache']}) |"
+        )
 
     def coef(ds):
         a = np.einsum("wii->wi", ds.added_mass.values)
@@ -96,7 +100,9 @@ def thesis(cache_dir: str, resolution: float) -> None:
     b = bem_dataset(**FLOAT, omega=omega, depth=DEPTH, resolution=resolution, cache_dir=cache_dir)
     t = thesis_dataset(2, 1, 0.5, 0.25, omega, DEPTH, km=0.6737044, ki=0.0743084)
     print(f"\nthesis (strip theory) / BEM ({resolution:g} /m), depth 30 m")
-    print("| T [s] | abs(X3) thesis [N/m] | abs(X3) BEM | ratio | B33 thesis [N s/m] | B33 BEM | ratio | A33 ratio | abs(X5) ratio | A55 ratio | B55 ratio |")
+    print(
+        "| T [s] | abs(X3) thesis [N/m] | abs(X3) BEM | ratio | B33 thesis [N s/m] | B33 BEM | ratio | A33 ratio | abs(X5) ratio | A55 ratio | B55 ratio |"
+    )
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for i, period in enumerate(PERIODS):
         xt, xb = abs(t.excitation_force.values[i, 0, 1]), abs(b.excitation_force.values[i, 0, 1])
@@ -105,7 +111,9 @@ def thesis(cache_dir: str, resolution: float) -> None:
         x5 = abs(t.excitation_force.values[i, 0, 2]) / abs(b.excitation_force.values[i, 0, 2])
         a5 = t.added_mass.values[i, 2, 2] / b.added_mass.values[i, 2, 2]
         b5 = t.radiation_damping.values[i, 2, 2] / b.radiation_damping.values[i, 2, 2]
-        print(f"| {period:g} | {xt:.0f} | {xb:.0f} | {xt / xb:.2f} | {bt:.0f} | {bb:.1f} | {bt / bb:.1f} | {at / ab:.2f} | {x5:.2f} | {a5:.2f} | {b5:.3g} |")
+        print(
+            f"| {period:g} | {xt:.0f} | {xb:.0f} | {xt / xb:.2f} | {bt:.0f} | {bb:.1f} | {bt / bb:.1f} | {at / ab:.2f} | {x5:.2f} | {a5:.2f} | {b5:.3g} |"
+        )
 
 
 def main():
@@ -138,22 +146,30 @@ def main():
     try:
         omega = omega_grid(args.n)
         hull, lid = bem.box_mesh(FLOAT["length"], FLOAT["beam"], FLOAT["draft"], 0.0, resolution)
-        print(f"mesh: {resolution:g} panels/m, {hull.nb_faces} hull + {lid.nb_faces} lid panels; "
-              f"{args.n} frequencies {omega[0]:.3f}..{omega[-1]:.3f} rad/s (T = 12..2.5 s), depth {DEPTH:g} m")
+        print(
+            f"mesh: {resolution:g} panels/m, {hull.nb_faces} hull + {lid.nb_faces} lid panels; "
+            f"{args.n} frequencies {omega[0]:.3f}..{omega[-1]:.3f} rad/s (T = 12..2.5 s), depth {DEPTH:g} m"
+        )
         t0 = time.perf_counter()
         ds = bem.bem_dataset(**FLOAT, omega=omega, depth=DEPTH, resolution=resolution, cache_dir=cache_dir)
         t_cold = time.perf_counter() - t0
-        print(f"(a) cold run ({ds.attrs['cache']}): {t_cold:.1f} s = {t_cold / args.n:.2f} s per frequency "
-              f"(3 radiation + 1 diffraction problems each, plus the omega = inf solve)")
+        print(
+            f"(a) cold run ({ds.attrs['cache']}): {t_cold:.1f} s = {t_cold / args.n:.2f} s per frequency "
+            f"(3 radiation + 1 diffraction problems each, plus the omega = inf solve)"
+        )
 
-        payload = json.dumps({"float": FLOAT, "omega": omega.tolist(), "depth": DEPTH, "resolution": resolution, "cache_dir": cache_dir})
+        payload = json.dumps(
+            {"float": FLOAT, "omega": omega.tolist(), "depth": DEPTH, "resolution": resolution, "cache_dir": cache_dir}
+        )
         t0 = time.perf_counter()
         proc = subprocess.run([sys.executable, "-c", HIT_SNIPPET, payload], capture_output=True, text=True, check=True)
         t_proc = time.perf_counter() - t0
         hit = json.loads(proc.stdout.strip().splitlines()[-1])
-        print(f"(b) cached call in a fresh process ({hit['cache']}): call {hit['call'] * 1e3:.0f} ms; "
-              f"import of wavegrity.hydro.bem {hit['import']:.2f} s; whole process {t_proc:.2f} s; "
-              f"capytaine imported: {hit['capytaine_imported']}")
+        print(
+            f"(b) cached call in a fresh process ({hit['cache']}): call {hit['call'] * 1e3:.0f} ms; "
+            f"import of wavegrity.hydro.bem {hit['import']:.2f} s; whole process {t_proc:.2f} s; "
+            f"capytaine imported: {hit['capytaine_imported']}"
+        )
         if args.thesis:
             thesis(cache_dir, resolution)
         if args.convergence:

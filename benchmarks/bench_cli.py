@@ -71,7 +71,14 @@ def main():
     rows = {
         "wavegrity --help": [EXE, "--help"],
         "simulate thesis_tensegrity, 120 s": [EXE, "simulate", "examples/thesis_tensegrity.toml", "--duration", "120"],
-        f"sweep thesis_tensegrity, {args.n} configurations of 120 s": [EXE, "sweep", "examples/thesis_tensegrity.toml", "--vary", f"ties.stiffness=200:2000:{args.n}", "--json"],
+        f"sweep thesis_tensegrity, {args.n} configurations of 120 s": [
+            EXE,
+            "sweep",
+            "examples/thesis_tensegrity.toml",
+            "--vary",
+            f"ties.stiffness=200:2000:{args.n}",
+            "--json",
+        ],
     }
     res = {}
     for label, cmd in rows.items():
@@ -83,14 +90,24 @@ def main():
     sample = [float(k) for k in np.linspace(200.0, 2000.0, args.baseline)]
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
     t0 = time.perf_counter()
-    out = subprocess.run([sys.executable, "-c", BASELINE, json.dumps(sample), str(ROOT / "examples" / "thesis_tensegrity.toml")], capture_output=True, text=True, check=True, env=env)
+    out = subprocess.run(
+        [sys.executable, "-c", BASELINE, json.dumps(sample), str(ROOT / "examples" / "thesis_tensegrity.toml")],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
+    )
     wall = time.perf_counter() - t0
     base = json.loads(out.stdout)
     start = wall - base["per_run"] * len(sample)
     total = start + base["per_run"] * args.n
     sweep = res[f"sweep thesis_tensegrity, {args.n} configurations of 120 s"]
-    print(f"baseline: solve_ivp RK45 rtol=1e-6, plain Python: {base['per_run']:.3f} s per run (mean of {len(sample)}), process start and imports {start:.2f} s")
-    print(f"baseline for {args.n} runs, process start included: {total:.1f} s; CLI sweep {sweep:.2f} s: {total / sweep:.0f}x")
+    print(
+        f"baseline: solve_ivp RK45 rtol=1e-6, plain Python: {base['per_run']:.3f} s per run (mean of {len(sample)}), process start and imports {start:.2f} s"
+    )
+    print(
+        f"baseline for {args.n} runs, process start included: {total:.1f} s; CLI sweep {sweep:.2f} s: {total / sweep:.0f}x"
+    )
 
 
 if __name__ == "__main__":

@@ -39,7 +39,10 @@ def main():
         base = load_case(ROOT / "examples" / f"{name}.toml", {"simulation.duration": 120.0})
         times = {}
         for memory in ("constant", "cummins"):
-            cases = [base.with_overrides({"hydro.memory": memory, "pto.damping": float(c)}) for c in np.geomspace(100.0, 4e3, args.n)]
+            cases = [
+                base.with_overrides({"hydro.memory": memory, "pto.damping": float(c)})
+                for c in np.geomspace(100.0, 4e3, args.n)
+            ]
             prepared = [_prepare(c) for c in cases]
             run_prepared(prepared[:2])
             best = np.inf
@@ -49,8 +52,10 @@ def main():
                 best = min(best, time.perf_counter() - t0)
             times[memory] = best / args.n
             p = prepared[0][0]
-            print(f"{name}, memory = {memory}: {p.modes.shape[0]} radiation modes ({p.n_state} states), {times[memory] * 1e3:.3f} ms per configuration"
-                  + (f", fit error {p.radiation.get('radiation_fit_error', 0):.3g}" if memory == "cummins" else ""))
+            print(
+                f"{name}, memory = {memory}: {p.modes.shape[0]} radiation modes ({p.n_state} states), {times[memory] * 1e3:.3f} ms per configuration"
+                + (f", fit error {p.radiation.get('radiation_fit_error', 0):.3g}" if memory == "cummins" else "")
+            )
         print(f"{name}: Cummins / constant = {times['cummins'] / times['constant']:.2f}")
 
 

@@ -36,7 +36,16 @@ from _machine import describe  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 CASE = ROOT / "examples" / "thesis_tensegrity.toml"
 CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
 
 _BROWSER_JS = """async (value) => {
   const field = [...Bokeh.documents[0].all_models].find(m => (m.css_classes || []).includes('wg-field-pto-damping'));
@@ -99,7 +108,12 @@ def bench_in_process(raw, source, repeat):
 def bench_browser(case_path, repeat):
     from playwright.sync_api import sync_playwright
 
-    proc = subprocess.Popen([sys.executable, "-m", "wavegrity", "explore", str(case_path)], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wavegrity", "explore", str(case_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
     url = []
 
     def reader():
@@ -150,18 +164,26 @@ def main():
     from wavegrity.explore.state import load_raw, to_toml
 
     print(f"machine: {describe()}")
-    print(f"date: {time.strftime('%Y-%m-%d')}; load average at start {os.getloadavg()[0]:.2f} (a shared machine: other jobs slow the figures)")
+    print(
+        f"date: {time.strftime('%Y-%m-%d')}; load average at start {os.getloadavg()[0]:.2f} (a shared machine: other jobs slow the figures)"
+    )
     import numba
     import panel
     import bokeh
 
-    print(f"numba {numba.__version__} ({numba.get_num_threads()} threads), panel {panel.__version__}, bokeh {bokeh.__version__}")
+    print(
+        f"numba {numba.__version__} ({numba.get_num_threads()} threads), panel {panel.__version__}, bokeh {bokeh.__version__}"
+    )
     raw, source = load_raw(CASE)
     raw["simulation"]["duration"] = 60.0
-    print(f"case: {CASE.name}, simulation.duration = 60 s, time_step {raw['simulation']['time_step']} s; change: pto.damping; live sweep: pto.damping 0-2000 N*s/m, 50 points")
+    print(
+        f"case: {CASE.name}, simulation.duration = 60 s, time_step {raw['simulation']['time_step']} s; change: pto.damping; live sweep: pto.damping 0-2000 N*s/m, 50 points"
+    )
     totals, sims, sweeps = bench_in_process(raw, source, args.repeat)
     print(f"in process (Explorer.compute, the page's code path, no server): total {summary(totals)}")
-    print(f"  of which simulation + views: median {statistics.median(sims):.3f} s; live sweep (one run_batch of 51): median {statistics.median(sweeps):.3f} s")
+    print(
+        f"  of which simulation + views: median {statistics.median(sims):.3f} s; live sweep (one run_batch of 51): median {statistics.median(sweeps):.3f} s"
+    )
     if args.no_browser or not os.path.exists(CHROMIUM):
         print("browser: skipped" + ("" if args.no_browser else f" ({CHROMIUM} absent; `make chromium`)"))
         return
@@ -172,9 +194,13 @@ def main():
         t_load, times, server, first = bench_browser(path, args.repeat)
     print(f"browser (headless Chromium, change typed in the page -> page shows its result): {summary(times)}")
     if server:
-        print(f"  of which the server's computation (as the page's status reports it): median {statistics.median(server):.3f} s")
+        print(
+            f"  of which the server's computation (as the page's status reports it): median {statistics.median(server):.3f} s"
+        )
     if first:
-        print(f"  first views (time series, animation, power) in the page: median {statistics.median(first):.3f} s; the sweep and flags follow")
+        print(
+            f"  first views (time series, animation, power) in the page: median {statistics.median(first):.3f} s; the sweep and flags follow"
+        )
     print(f"  first page load until the first result shown: {t_load:.2f} s")
     print(f"load average at end {os.getloadavg()[0]:.2f}")
     goal = statistics.median(times) < 0.5 and statistics.median(totals) < 0.5

@@ -40,8 +40,18 @@ ROOT = Path(__file__).resolve().parent.parent
 NONLINEAR_HS = {"hydro.hydrostatics": "nonlinear"}
 NONLINEAR_BOTH = {"hydro.hydrostatics": "nonlinear", "hydro.froude_krylov": "nonlinear"}
 STOPS = {
-    "thesis_tensegrity": {"pto.stroke_min": -0.4, "pto.stroke_max": 0.4, "pto.end_stop_stiffness": 2e4, "pto.end_stop_damping": 800.0},
-    "thesis_heave": {"pto.stroke_min": -0.2, "pto.stroke_max": 0.2, "pto.end_stop_stiffness": 5e4, "pto.end_stop_damping": 1000.0},
+    "thesis_tensegrity": {
+        "pto.stroke_min": -0.4,
+        "pto.stroke_max": 0.4,
+        "pto.end_stop_stiffness": 2e4,
+        "pto.end_stop_damping": 800.0,
+    },
+    "thesis_heave": {
+        "pto.stroke_min": -0.2,
+        "pto.stroke_max": 0.2,
+        "pto.end_stop_stiffness": 5e4,
+        "pto.end_stop_damping": 1000.0,
+    },
 }
 
 
@@ -72,7 +82,9 @@ def main():
     warnings.simplefilter("ignore", NotSettledWarning)
     print(f"machine: {describe()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print(f"{args.n} configurations of {args.duration:g} s, wave height {args.height or 'of the case'}, best of {args.repeat}\n")
+    print(
+        f"{args.n} configurations of {args.duration:g} s, wave height {args.height or 'of the case'}, best of {args.repeat}\n"
+    )
     header = f"{'case':18s} {'model':12s} {'kernel ms':>9s} {'ratio':>6s} {'run ms':>8s} {'ratio':>6s} {'accepted':>9s} {'rejected':>9s} {'µs/step':>8s} {'ratio':>6s} {'refined':>7s} {'failed':>6s}"
     print(header)
     for name in ("thesis_tensegrity", "thesis_heave"):
@@ -89,7 +101,9 @@ def main():
         for model, over in variants.items():
             cases = [base.with_overrides({**over, "pto.damping": float(c)}) for c in np.geomspace(100.0, 4e3, args.n)]
             prepared[model] = [_prepare(c) for c in cases]
-        t_kernel, out_kernel = interleaved_best({m: (lambda p=p: _run_kernel(p)) for m, p in prepared.items()}, args.repeat)
+        t_kernel, out_kernel = interleaved_best(
+            {m: (lambda p=p: _run_kernel(p)) for m, p in prepared.items()}, args.repeat
+        )
         t_run, out_run = interleaved_best({m: (lambda p=p: run_prepared(p)) for m, p in prepared.items()}, args.repeat)
         ref = None
         for model in variants:
@@ -105,13 +119,17 @@ def main():
             failed = int(np.count_nonzero(out_k["fail_step"] >= 0))  # stopped early (diverged): fewer steps
             if ref is None:
                 ref = (per_cfg, run_cfg, per_step)
-            print(f"{name:18s} {model:12s} {per_cfg * 1e3:9.3f} {per_cfg / ref[0]:6.2f} {run_cfg * 1e3:8.3f} {run_cfg / ref[1]:6.2f} "
-                  f"{acc:9.0f} {rej:9.1f} {per_step * 1e6:8.3f} {per_step / ref[2]:6.2f} {refined:7d} {failed:6d}"
-                  + (f"  ({refused} refused)" if refused else ""))
+            print(
+                f"{name:18s} {model:12s} {per_cfg * 1e3:9.3f} {per_cfg / ref[0]:6.2f} {run_cfg * 1e3:8.3f} {run_cfg / ref[1]:6.2f} "
+                f"{acc:9.0f} {rej:9.1f} {per_step * 1e6:8.3f} {per_step / ref[2]:6.2f} {refined:7d} {failed:6d}"
+                + (f"  ({refused} refused)" if refused else "")
+            )
     print(f"\nload average at the end: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print("kernel ms: one _run_kernel pass per configuration; run ms: run_prepared (checks and refinements);"
-          " µs/step: kernel time per attempted (accepted + rejected) step; refined: configurations run again by the checks;"
-          " failed: configurations the kernel stopped (the motion diverged), whose time covers only the steps before")
+    print(
+        "kernel ms: one _run_kernel pass per configuration; run ms: run_prepared (checks and refinements);"
+        " µs/step: kernel time per attempted (accepted + rejected) step; refined: configurations run again by the checks;"
+        " failed: configurations the kernel stopped (the motion diverged), whose time covers only the steps before"
+    )
 
 
 if __name__ == "__main__":

@@ -124,10 +124,14 @@ def completed(out: Path) -> int:
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--configurations", type=int, default=100_000, help="size of the study (scatter diagram x design grid)")
+    ap.add_argument(
+        "--configurations", type=int, default=100_000, help="size of the study (scatter diagram x design grid)"
+    )
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--chunk-size", type=int, default=1000)
-    ap.add_argument("--skip-inprocess", action="store_true", help="skip the in-process study (Dask synchronous scheduler)")
+    ap.add_argument(
+        "--skip-inprocess", action="store_true", help="skip the in-process study (Dask synchronous scheduler)"
+    )
     ap.add_argument("--keep", action="store_true", help="keep the temporary folder")
     args = ap.parse_args()
 
@@ -140,7 +144,9 @@ def main():
     import numba
     import zarr
 
-    print(f"dask {dask.__version__}, distributed {distributed.__version__}, zarr {zarr.__version__}, numba {numba.__version__} ({numba.config.NUMBA_NUM_THREADS} threads in-process)")
+    print(
+        f"dask {dask.__version__}, distributed {distributed.__version__}, zarr {zarr.__version__}, numba {numba.__version__} ({numba.config.NUMBA_NUM_THREADS} threads in-process)"
+    )
     tmp = Path(tempfile.mkdtemp(prefix="bench_study_"))
     path = tmp / "study.toml"
     path.write_text(study_text(args.configurations, args.chunk_size))
@@ -159,7 +165,16 @@ def main():
     results["load_average_before"] = os.getloadavg()[0]
     with PeakMemory() as mem:
         t0 = time.perf_counter()
-        with LocalCluster(n_workers=args.workers, threads_per_worker=1, dashboard_address=None, silence_logs=logging.ERROR, env={"NUMBA_NUM_THREADS": "1"}) as cluster, Client(cluster) as client:
+        with (
+            LocalCluster(
+                n_workers=args.workers,
+                threads_per_worker=1,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+                env={"NUMBA_NUM_THREADS": "1"},
+            ) as cluster,
+            Client(cluster) as client,
+        ):
             client.get_task_stream()  # start recording the workers' compute intervals
             t1 = time.perf_counter()
             s = run_study(st, out, scheduler=cluster.scheduler_address)
@@ -168,10 +183,24 @@ def main():
         t_cluster = time.perf_counter() - t0
     compute = sum(ss["stop"] - ss["start"] for task in stream for ss in task["startstops"] if ss["action"] == "compute")
     busy = compute / (t_study * args.workers)
-    results.update(cluster_s=t_cluster, cluster_start_s=t1 - t0, study_s=t_study, cluster_rate=g.size / t_cluster, chunks=s["chunks"], failed=s["failed"], peak_memory_mib=mem.peak / 2**20,
-                   worker_compute_s=compute, worker_busy_fraction=busy, dask_overhead_task_stream=1 / busy - 1)
-    print(f"LocalCluster {args.workers} workers: {t_cluster:.1f} s end to end ({t1 - t0:.1f} s cluster start), {g.size / t_cluster:.0f} configurations/s, {s['chunks']} chunks, {s['failed']} failed, peak memory {mem.peak / 2**20:.0f} MiB (client + workers)")
-    print(f"workers computing chunks {100 * busy:.1f} % of the study's wall time x {args.workers}: Dask overhead (scheduling, transfers, the probe, the last chunks' imbalance) {100 * (1 / busy - 1):+.1f} %")
+    results.update(
+        cluster_s=t_cluster,
+        cluster_start_s=t1 - t0,
+        study_s=t_study,
+        cluster_rate=g.size / t_cluster,
+        chunks=s["chunks"],
+        failed=s["failed"],
+        peak_memory_mib=mem.peak / 2**20,
+        worker_compute_s=compute,
+        worker_busy_fraction=busy,
+        dask_overhead_task_stream=1 / busy - 1,
+    )
+    print(
+        f"LocalCluster {args.workers} workers: {t_cluster:.1f} s end to end ({t1 - t0:.1f} s cluster start), {g.size / t_cluster:.0f} configurations/s, {s['chunks']} chunks, {s['failed']} failed, peak memory {mem.peak / 2**20:.0f} MiB (client + workers)"
+    )
+    print(
+        f"workers computing chunks {100 * busy:.1f} % of the study's wall time x {args.workers}: Dask overhead (scheduling, transfers, the probe, the last chunks' imbalance) {100 * (1 / busy - 1):+.1f} %"
+    )
 
     # 2. The same chunks through run_batch in this process, no Dask, no store.
     import zarr as _z
@@ -183,7 +212,9 @@ def main():
     t_direct = time.perf_counter() - t0
     results.update(inprocess_batch_s=t_direct, inprocess_rate=g.size / t_direct, dask_overhead=t_cluster / t_direct - 1)
     print(f"run_batch in-process on the same chunks: {t_direct:.1f} s, {g.size / t_direct:.0f} configurations/s")
-    print(f"LocalCluster study end to end / in-process batches - 1: {100 * (t_cluster / t_direct - 1):+.1f} % (the two runs meet different loads on a shared machine)")
+    print(
+        f"LocalCluster study end to end / in-process batches - 1: {100 * (t_cluster / t_direct - 1):+.1f} % (the two runs meet different loads on a shared machine)"
+    )
 
     # 3. The study in-process (synchronous scheduler, Zarr writes) against the same.
     if not args.skip_inprocess:
@@ -191,7 +222,9 @@ def main():
         run_study(st, tmp / "inprocess.zarr")
         t_sync = time.perf_counter() - t0
         results.update(inprocess_study_s=t_sync, study_machinery_overhead=t_sync / t_direct - 1)
-        print(f"in-process study (Dask synchronous scheduler + Zarr): {t_sync:.1f} s, overhead {100 * (t_sync / t_direct - 1):+.1f} % over the bare batches")
+        print(
+            f"in-process study (Dask synchronous scheduler + Zarr): {t_sync:.1f} s, overhead {100 * (t_sync / t_direct - 1):+.1f} % over the bare batches"
+        )
 
     # 4. Kill at 50 %, resume.
     killed = tmp / "killed.zarr"
@@ -212,20 +245,32 @@ def main():
     rs = json.loads(r.stdout)
     rerun = rs["chunks_run"]
     expected = t_cluster * rerun / s["chunks"]
-    results.update(killed_after_s=t_to_half, chunks_done_at_kill=done, resume_s=t_resume, chunks_rerun=rerun, resume_cost=t_resume / expected - 1)
-    print(f"killed (SIGKILL) after {t_to_half:.1f} s with {done} of {s['chunks']} chunks written; resume ran {rerun} chunks in {t_resume:.1f} s (process start, cluster start included): {100 * (t_resume / expected - 1):+.1f} % over the uninterrupted study's share of those chunks")
+    results.update(
+        killed_after_s=t_to_half,
+        chunks_done_at_kill=done,
+        resume_s=t_resume,
+        chunks_rerun=rerun,
+        resume_cost=t_resume / expected - 1,
+    )
+    print(
+        f"killed (SIGKILL) after {t_to_half:.1f} s with {done} of {s['chunks']} chunks written; resume ran {rerun} chunks in {t_resume:.1f} s (process start, cluster start included): {100 * (t_resume / expected - 1):+.1f} % over the uninterrupted study's share of those chunks"
+    )
     t0 = time.perf_counter()
     r = subprocess.run([*cmd, "--resume", "--json"], capture_output=True, text=True, check=True)
     t_fixed = time.perf_counter() - t0
     results.update(resume_complete_store_s=t_fixed, resume_complete_chunks_run=json.loads(r.stdout)["chunks_run"])
-    print(f"--resume of the complete store (the fixed cost: process and cluster start, mask read, summary): {t_fixed:.1f} s, {results['resume_complete_chunks_run']} chunks run")
+    print(
+        f"--resume of the complete store (the fixed cost: process and cluster start, mask read, summary): {t_fixed:.1f} s, {results['resume_complete_chunks_run']} chunks run"
+    )
     from_ref = {str(p.relative_to(out)): p.read_bytes() for p in out.rglob("*") if p.is_file()}
     from_kill = {str(p.relative_to(killed)): p.read_bytes() for p in killed.rglob("*") if p.is_file()}
     same = from_ref == from_kill
     results["resumed_store_identical"] = same
     print(f"resumed store identical, byte for byte, to the uninterrupted one: {same}")
     results["load_average_after"] = os.getloadavg()[0]
-    print(f"load average (1 min) before {results['load_average_before']:.2f}, after {results['load_average_after']:.2f}")
+    print(
+        f"load average (1 min) before {results['load_average_before']:.2f}, after {results['load_average_after']:.2f}"
+    )
     print(json.dumps(results, indent=2))
     if not args.keep:
         shutil.rmtree(tmp, ignore_errors=True)

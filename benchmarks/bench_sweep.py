@@ -56,9 +56,15 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=1000, help="number of tie stiffnesses")
     ap.add_argument("--duration", type=float, default=120.0)
-    ap.add_argument("--check", type=int, default=1000, help="configurations checked against the tight reference (evenly spaced)")
-    ap.add_argument("--baseline", type=int, default=10, help="configurations timed with the plain-Python solve_ivp loop")
-    ap.add_argument("--time-step", type=float, default=None, help="override simulation.time_step [s] (default: the case's)")
+    ap.add_argument(
+        "--check", type=int, default=1000, help="configurations checked against the tight reference (evenly spaced)"
+    )
+    ap.add_argument(
+        "--baseline", type=int, default=10, help="configurations timed with the plain-Python solve_ivp loop"
+    )
+    ap.add_argument(
+        "--time-step", type=float, default=None, help="override simulation.time_step [s] (default: the case's)"
+    )
     args = ap.parse_args()
 
     from wavegrity.cases import load_case
@@ -83,8 +89,10 @@ def main():
     ds = sweep(case, [("ties.stiffness", stiff)])
     t_batch = time.perf_counter() - t0
     per_config = t_batch / args.n
-    print(f"batched RK4 sweep: {args.n} configurations in {t_batch:.3f} s = {per_config * 1e3:.3f} ms per configuration "
-          f"(dt = {6.0 / int(np.ceil(6.0 / case['simulation']['time_step'])):.4g} s)")
+    print(
+        f"batched RK4 sweep: {args.n} configurations in {t_batch:.3f} s = {per_config * 1e3:.3f} ms per configuration "
+        f"(dt = {6.0 / int(np.ceil(6.0 / case['simulation']['time_step'])):.4g} s)"
+    )
 
     idx = np.unique(np.linspace(0, args.n - 1, min(args.check, args.n)).round().astype(int))
     worst, worst_k = 0.0, None
@@ -94,21 +102,41 @@ def main():
         params = system_parameters(c)
         T = params.wave.period
         n_periods = int(np.floor(args.duration / T + 1e-9))
-        ref = reference_solution("tensegrity", initial_state(params), params.vector, params.harmonics, params.modes, n_periods * T, t_eval=[(n_periods - 1) * T, n_periods * T], rtol=1e-10, atol=1e-12)
+        ref = reference_solution(
+            "tensegrity",
+            initial_state(params),
+            params.vector,
+            params.harmonics,
+            params.modes,
+            n_periods * T,
+            t_eval=[(n_periods - 1) * T, n_periods * T],
+            rtol=1e-10,
+            atol=1e-12,
+        )
         p_ref = (ref.y[-5, 1] - ref.y[-5, 0]) / T
         err = abs(float(ds.mean_excitation_power.values[i]) - p_ref) / abs(p_ref)
         if err > worst:
             worst, worst_k = err, float(stiff[i])
     t_ref = time.perf_counter() - t0
-    print(f"accuracy: worst relative error of the mean power {worst:.2e} (at k = {worst_k:.1f} N/m) over {idx.size} configurations "
-          f"checked against solve_ivp DOP853 rtol=1e-10 ({t_ref:.0f} s)")
+    print(
+        f"accuracy: worst relative error of the mean power {worst:.2e} (at k = {worst_k:.1f} N/m) over {idx.size} configurations "
+        f"checked against solve_ivp DOP853 rtol=1e-10 ({t_ref:.0f} s)"
+    )
 
     sample = [float(stiff[i]) for i in np.linspace(0, args.n - 1, args.baseline).round().astype(int)]
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    proc = subprocess.run([sys.executable, "-c", BASELINE_SNIPPET, json.dumps(sample), str(args.duration), str(CASE)], capture_output=True, text=True, env=env, check=True)
+    proc = subprocess.run(
+        [sys.executable, "-c", BASELINE_SNIPPET, json.dumps(sample), str(args.duration), str(CASE)],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
+    )
     base = json.loads(proc.stdout)
     t_base = float(np.mean(base["times"]))
-    print(f"baseline: solve_ivp RK45 rtol=1e-6 atol=1e-9, plain-Python right-hand side: {t_base:.3f} s per configuration (mean of {len(sample)})")
+    print(
+        f"baseline: solve_ivp RK45 rtol=1e-6 atol=1e-9, plain-Python right-hand side: {t_base:.3f} s per configuration (mean of {len(sample)})"
+    )
     print(f"speed-up per configuration: {t_base / per_config:.0f}x")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak memory (max RSS of this process): {rss:.0f} MiB")

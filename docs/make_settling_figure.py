@@ -22,20 +22,26 @@ params = system_parameters(case)
 n = params.named()
 q0 = np.array([0.5 * n["base_length"], n["rest_z"], 0.0])
 h = 1e-6
-k_surge = (gravity_vector(2, q0 + [h, 0, 0], params.vector)[0] - gravity_vector(2, q0 - [h, 0, 0], params.vector)[0]) / (2 * h)
+k_surge = (
+    gravity_vector(2, q0 + [h, 0, 0], params.vector)[0] - gravity_vector(2, q0 - [h, 0, 0], params.vector)[0]
+) / (2 * h)
 m_surge = n["mass_00"]
 w_surge = np.sqrt(k_surge / m_surge)
 zeta = n["damping_00"] / (2 * np.sqrt(k_surge * m_surge))
-print(f"surge stiffness at rest {k_surge:.1f} N/m, mass {m_surge:.1f} kg, natural period {2 * np.pi / w_surge:.2f} s "
-      f"(wave period {params.wave.period:g} s, ratio {2 * np.pi / w_surge / params.wave.period:.3f}), damping ratio {zeta:.4f}")
+print(
+    f"surge stiffness at rest {k_surge:.1f} N/m, mass {m_surge:.1f} kg, natural period {2 * np.pi / w_surge:.2f} s "
+    f"(wave period {params.wave.period:g} s, ratio {2 * np.pi / w_surge / params.wave.period:.3f}), damping ratio {zeta:.4f}"
+)
 ds = simulate(case)
 x = ds.position.sel(dof="surge").values - q0[0]
 t = ds.time.values
 ex = ds.excursion_per_period.sel(dof="surge").values
 periods = (ds.period_index.values + 1) * params.wave.period
 growth = np.polyfit(periods[10:60], np.log(ex[10:60]), 1)[0]
-print(f"surge excursion per period: {ex[1]:.4f} m at {periods[1]:.0f} s, {ex[19]:.4f} m at {periods[19]:.0f} s, {ex[-1]:.3f} m at {periods[-1]:.0f} s; "
-      f"growth rate {growth:.4f} 1/s (e-folding {1 / growth:.0f} s)")
+print(
+    f"surge excursion per period: {ex[1]:.4f} m at {periods[1]:.0f} s, {ex[19]:.4f} m at {periods[19]:.0f} s, {ex[-1]:.3f} m at {periods[-1]:.0f} s; "
+    f"growth rate {growth:.4f} 1/s (e-folding {1 / growth:.0f} s)"
+)
 pp = ds.mean_excitation_power_per_period.values
 print(f"per-period mean power: {pp[1]:.1f} W (6-12 s), {pp[19]:.1f} W (114-120 s), {pp[-1]:.1f} W (594-600 s)")
 spec = np.abs(np.fft.rfft(x[(t > 300)] - x[(t > 300)].mean()))

@@ -29,7 +29,16 @@ CASES = {
     "stiff slack ties, PTO": (TENS, {**STIFF_SLACK, "pto.damping": 5000.0}),
     "quadratic drag": (HEAVE, {"float.viscous": "quadratic", "float.cd": 300.0, "pto.damping": 5000.0}),
     "heavy PTO damping": (HEAVE, {"pto.damping": 1e5}),
-    "stiff end stops": (HEAVE, {"pto.damping": 2000.0, "pto.stroke_max": 0.1, "pto.stroke_min": -0.1, "pto.end_stop_stiffness": 1e7, "pto.end_stop_damping": 2e4}),
+    "stiff end stops": (
+        HEAVE,
+        {
+            "pto.damping": 2000.0,
+            "pto.stroke_max": 0.1,
+            "pto.stroke_min": -0.1,
+            "pto.end_stop_stiffness": 1e7,
+            "pto.end_stop_damping": 2e4,
+        },
+    ),
     "large motions": ("examples/large_motion_tensegrity.toml", {}),
 }
 
@@ -46,8 +55,18 @@ def reference_powers(path, over, first_period=False):
     T = p.params.wave.period
     dur = p.n_steps * p.dt
     t0, t1 = (0.0, T) if first_period else (dur - T, dur)
-    sol = reference_solution(p.params.system, p.y0, p.params.vector, p.params.harmonics, p.params.modes, dur, t_eval=[t0, t1], rtol=1e-11, atol=1e-11)
-    e = sol.y[-eq.N_ENERGY:]
+    sol = reference_solution(
+        p.params.system,
+        p.y0,
+        p.params.vector,
+        p.params.harmonics,
+        p.params.modes,
+        dur,
+        t_eval=[t0, t1],
+        rtol=1e-11,
+        atol=1e-11,
+    )
+    e = sol.y[-eq.N_ENERGY :]
     return (e[0, 1] - e[0, 0]) / T, (e[3, 1] - e[3, 0]) / T
 
 
@@ -57,7 +76,10 @@ def test_default_settings_meet_the_stated_accuracy(name):
     over = {"simulation.duration": 30.0, **over}
     ds = run(path, over)
     exc_ref, abs_ref = reference_powers(path, over)
-    for key, ref, bound in (("mean_excitation_power", exc_ref, "excitation_power_error"), ("mean_absorbed_power", abs_ref, "absorbed_power_error")):
+    for key, ref, bound in (
+        ("mean_excitation_power", exc_ref, "excitation_power_error"),
+        ("mean_absorbed_power", abs_ref, "absorbed_power_error"),
+    ):
         got = float(ds[key])
         assert got == pytest.approx(ref, rel=ACCURACY, abs=1e-6), key
         assert np.isfinite(float(ds[bound])) and float(ds[bound]) >= 0.0
@@ -73,7 +95,10 @@ def test_stiff_slack_ties_without_damping_are_refused():
     # 1e-13 (docs/integrators.md). Its mean power changes with the tolerance beyond
     # power_tolerance even after two refinements: refused with that reason, never printed.
     over = {"simulation.duration": 30.0, **STIFF_SLACK}
-    with pytest.raises(SimulationError, match=r"refused: the mean power changes by .* above simulation.power_tolerance = 0.001: the motion is sensitive") as err:
+    with pytest.raises(
+        SimulationError,
+        match=r"refused: the mean power changes by .* above simulation.power_tolerance = 0.001: the motion is sensitive",
+    ) as err:
         run(TENS, over)
     part = err.value.partial
     assert float(part.tolerance) == pytest.approx(1e-6) and int(part.rejected_steps) > 0
@@ -86,7 +111,9 @@ def test_a_run_that_cannot_meet_its_energy_tolerance_is_refused():
     # An energy balance demanded beyond what the tolerance (even refined twice) gives: an error
     # with the reason, the part computed kept; in a batch, flagged and its powers withheld.
     over = {"simulation.duration": 12.0, "pto.damping": 2000.0, "simulation.energy_tolerance": 1e-14}
-    with pytest.raises(SimulationError, match=r"refused: the energy balance closes only to .*simulation.energy_tolerance = 1e-14") as err:
+    with pytest.raises(
+        SimulationError, match=r"refused: the energy balance closes only to .*simulation.energy_tolerance = 1e-14"
+    ) as err:
         run(HEAVE, over)
     assert err.value.partial is not None and np.isfinite(err.value.partial.position.values).all()
     assert float(err.value.partial.tolerance) == pytest.approx(1e-6)  # 1e-4 refined twice by 10
@@ -100,11 +127,20 @@ def test_a_run_that_cannot_meet_its_energy_tolerance_is_refused():
 def test_a_run_too_stiff_for_the_step_control_is_refused():
     # End stops of 1e16 N/m would need steps of ~1e-7 s: refused with the cause (the step control
     # or the energy balance, whichever gives up first), not integrated wrongly.
-    over = {"simulation.duration": 12.0, "pto.stroke_max": 0.01, "pto.stroke_min": -0.01, "pto.end_stop_stiffness": 1e16}
-    with pytest.raises(SimulationError, match=r"^refused: the (step control could not meet|energy balance closes only to)"):
+    over = {
+        "simulation.duration": 12.0,
+        "pto.stroke_max": 0.01,
+        "pto.stroke_min": -0.01,
+        "pto.end_stop_stiffness": 1e16,
+    }
+    with pytest.raises(
+        SimulationError, match=r"^refused: the (step control could not meet|energy balance closes only to)"
+    ):
         run(HEAVE, over)
     ds = run_batch([load_case(HEAVE, over)])
-    assert bool(ds.failed[0]) and int(ds.flags[0]) & FLAGS["inaccurate"] and np.isnan(float(ds.mean_excitation_power[0]))
+    assert (
+        bool(ds.failed[0]) and int(ds.flags[0]) & FLAGS["inaccurate"] and np.isnan(float(ds.mean_excitation_power[0]))
+    )
 
 
 def test_the_error_bound_shrinks_with_the_tolerance():

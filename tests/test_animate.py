@@ -39,7 +39,9 @@ def _run(tmp_path_factory, name: str, duration: float):
 
 @pytest.fixture(scope="module")
 def tensegrity(tmp_path_factory):
-    return _run(tmp_path_factory, "thesis_tensegrity", 12.0)  # two wave periods: a shorter run has no full period to measure
+    return _run(
+        tmp_path_factory, "thesis_tensegrity", 12.0
+    )  # two wave periods: a shorter run has no full period to measure
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +60,25 @@ def _gif(path: Path):
 def test_gif_frames_and_size(tensegrity, tmp_path, capsys):
     run, ds, case = tensegrity
     out = tmp_path / "run.gif"
-    rc = main(["animate", str(run), "--case", str(_case_path("thesis_tensegrity")), "--out", str(out), "--fps", "5", "--t-start", "1", "--t-end", "3", "--dpi", "50", "--json"])
+    rc = main(
+        [
+            "animate",
+            str(run),
+            "--case",
+            str(_case_path("thesis_tensegrity")),
+            "--out",
+            str(out),
+            "--fps",
+            "5",
+            "--t-start",
+            "1",
+            "--t-end",
+            "3",
+            "--dpi",
+            "50",
+            "--json",
+        ]
+    )
     assert rc == 0
     frames, (w, h), duration, middle = _gif(out)
     assert frames == 11  # 1 to 3 s at 5 frames/s, both ends
@@ -90,7 +110,10 @@ def _render(anim, path: Path) -> None:
 
 def test_slack_ties_drawn_dashed_red(tmp_path):
     """A tie shorter than its free length is drawn as a dashed red line, a taut one as a spring."""
-    case = load_case(_case_path("thesis_tensegrity"), {"simulation.duration": 12.0, "ties.free_length_a": 9.0, "ties.free_length_b": 3.0})
+    case = load_case(
+        _case_path("thesis_tensegrity"),
+        {"simulation.duration": 12.0, "ties.free_length_a": 9.0, "ties.free_length_b": 3.0},
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ds = simulate(case)
@@ -107,7 +130,25 @@ def test_slack_ties_drawn_dashed_red(tmp_path):
 def test_heave_run_draws_float_and_surface_only(heave, tmp_path):
     run, ds, case = heave
     out = tmp_path / "heave.gif"
-    assert main(["animate", str(run), "--case", str(_case_path("thesis_heave")), "--out", str(out), "--fps", "4", "--t-end", "3", "--dpi", "40"]) == 0
+    assert (
+        main(
+            [
+                "animate",
+                str(run),
+                "--case",
+                str(_case_path("thesis_heave")),
+                "--out",
+                str(out),
+                "--fps",
+                "4",
+                "--t-end",
+                "3",
+                "--dpi",
+                "40",
+            ]
+        )
+        == 0
+    )
     frames, (w, h), _, _ = _gif(out)
     assert frames == 13 and w == 280
     fig, anim, n = animate_run(ds, case, t_end=3.0, fps=4)
@@ -154,7 +195,10 @@ def test_wrong_case_and_wrong_files_exit_2(tensegrity, heave, tmp_path, capsys):
     other.write_text(_case_path("thesis_tensegrity").read_text().replace("base_length = 6.0", "base_length = 6.5"))
     cases = [
         (["animate", str(run), "--case", str(other), "--out", str(tmp_path / "x.gif")], "does not match its case"),
-        (["animate", str(run), "--case", str(_case_path("thesis_heave")), "--out", str(tmp_path / "x.gif")], "is a tensegrity run but its case"),
+        (
+            ["animate", str(run), "--case", str(_case_path("thesis_heave")), "--out", str(tmp_path / "x.gif")],
+            "is a tensegrity run but its case",
+        ),
         (["animate", str(tmp_path / "missing.nc"), "--out", str(tmp_path / "x.gif")], "file not found"),
     ]
     not_nc = tmp_path / "not.nc"
@@ -169,7 +213,20 @@ def test_wrong_case_and_wrong_files_exit_2(tensegrity, heave, tmp_path, capsys):
 def test_mp4(heave, tmp_path, capsys):
     run, ds, case = heave
     out = tmp_path / "heave.mp4"
-    argv = ["animate", str(run), "--case", str(_case_path("thesis_heave")), "--out", str(out), "--fps", "4", "--t-end", "3", "--dpi", "41"]
+    argv = [
+        "animate",
+        str(run),
+        "--case",
+        str(_case_path("thesis_heave")),
+        "--out",
+        str(out),
+        "--fps",
+        "4",
+        "--t-end",
+        "3",
+        "--dpi",
+        "41",
+    ]
     if ffmpeg_executable() is None:
         assert main(argv) == 2
         assert "needs ffmpeg" in capsys.readouterr().err

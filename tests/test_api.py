@@ -38,7 +38,11 @@ def test_load_case_from_file_dict_and_example():
     from_file = wavegrity.load_case(ROOT / "examples" / "thesis_heave.toml")
     from_example = wavegrity.load_case("thesis_heave")
     assert from_file.data == from_example.data
-    raw = {"case": {"system": "heave"}, "wave": {"height": 0.6, "period": 6.0, "depth": 30.0}, "float": {"length": 2.0, "beam": 1.0, "height": 0.5, "draft": 0.25}}
+    raw = {
+        "case": {"system": "heave"},
+        "wave": {"height": 0.6, "period": 6.0, "depth": 30.0},
+        "float": {"length": 2.0, "beam": 1.0, "height": 0.5, "draft": 0.25},
+    }
     c = wavegrity.load_case(raw, {"pto.damping": 1500.0})
     assert c["pto"]["damping"] == 1500.0 and c["wave"]["rho"] == 1030.0
     with pytest.raises(InputError, match="wave.depth"):
@@ -61,7 +65,10 @@ def test_overrides_that_do_not_apply_to_the_system_are_refused(capsys):
 def test_simulate_api_vocabulary_and_flags(tmp_path):
     ds = wavegrity.simulate("thesis_heave", {"pto.damping": 18000.0}, duration=30.0)
     assert not OLD_NAMES & set(ds.variables)
-    p = {k: float(ds[k]) for k in ("mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power")}
+    p = {
+        k: float(ds[k])
+        for k in ("mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power")
+    }
     assert p["mean_excitation_power"] == pytest.approx(p["mean_dissipated_power"] + p["mean_absorbed_power"], rel=1e-3)
     assert p["mean_electrical_power"] == pytest.approx(0.8 * p["mean_absorbed_power"])
     assert float(ds.capture_width) == pytest.approx(p["mean_absorbed_power"] / float(ds.wave_power))
@@ -73,7 +80,12 @@ def test_simulate_api_vocabulary_and_flags(tmp_path):
 
 def test_sweep_api_matches_single_runs_and_chunks_move():
     calls = []
-    sw = wavegrity.sweep("thesis_heave", {"pto.damping": [0.0, 9000.0, 18000.0], "wave.height": [0.4, 0.6]}, duration=30.0, progress=lambda d, n: calls.append((d, n)))
+    sw = wavegrity.sweep(
+        "thesis_heave",
+        {"pto.damping": [0.0, 9000.0, 18000.0], "wave.height": [0.4, 0.6]},
+        duration=30.0,
+        progress=lambda d, n: calls.append((d, n)),
+    )
     assert sw.mean_absorbed_power.dims == ("pto.damping", "wave.height") and not OLD_NAMES & set(sw.variables)
     assert len(calls) == 3 and calls[-1] == (6, 6) and [d for d, _ in calls] == sorted(d for d, _ in calls)
     one = wavegrity.simulate("thesis_heave", {"pto.damping": 9000.0, "wave.height": 0.6}, duration=30.0)
@@ -89,27 +101,62 @@ def test_power_matrix_bins_carry_flags_and_powers(tmp_path):
     sc = tmp_path / "sc.csv"
     sc.write_text("hm0,5.5,7.5\n0.1,1,0\n1.1,1,1\n")
     calls = []
-    ds = wavegrity.power_matrix("irregular_heave", sc, {"simulation.duration": 150.0}, progress=lambda d, n: calls.append(d))
+    ds = wavegrity.power_matrix(
+        "irregular_heave", sc, {"simulation.duration": 150.0}, progress=lambda d, n: calls.append(d)
+    )
     assert calls[-1] == 3
     assert not OLD_NAMES & set(ds.variables)
     fl = wavegrity.flag_lists(ds)  # C order over (hm0, te)
     assert fl[1] == []  # a bin that does not occur: not run, no flags
     big = {f["code"] for f in fl[2]}
     assert "above_budal_bound" in big and int(ds.flags.values[1, 0]) & 8
-    assert np.isnan(ds.mean_absorbed_power.values[0, 1]) and ds.mean_absorbed_power.values[1, 0] > ds.mean_absorbed_power.values[0, 0]
-    code = main(["power-matrix", "examples/irregular_heave.toml", "--scatter", str(sc), "--set", "simulation.duration=150", "--out", str(tmp_path / "pm.nc")])
+    assert (
+        np.isnan(ds.mean_absorbed_power.values[0, 1])
+        and ds.mean_absorbed_power.values[1, 0] > ds.mean_absorbed_power.values[0, 0]
+    )
+    code = main(
+        [
+            "power-matrix",
+            "examples/irregular_heave.toml",
+            "--scatter",
+            str(sc),
+            "--set",
+            "simulation.duration=150",
+            "--out",
+            str(tmp_path / "pm.nc"),
+        ]
+    )
     assert code == 0
     pm = read_netcdf(tmp_path / "pm.nc")
-    assert pm.flags.attrs["flag_meanings"].split()[0] == "diverged" and int(pm.flags.values[1, 0]) == int(ds.flags.values[1, 0])
+    assert pm.flags.attrs["flag_meanings"].split()[0] == "diverged" and int(pm.flags.values[1, 0]) == int(
+        ds.flags.values[1, 0]
+    )
 
 
 def test_power_matrix_json_flags(capsys, tmp_path):
     sc = tmp_path / "sc.csv"
     sc.write_text("hm0,5.5\n1.1,1\n")
-    code = main(["power-matrix", "examples/irregular_heave.toml", "--scatter", str(sc), "--set", "simulation.duration=150", "--json"])
+    code = main(
+        [
+            "power-matrix",
+            "examples/irregular_heave.toml",
+            "--scatter",
+            str(sc),
+            "--set",
+            "simulation.duration=150",
+            "--json",
+        ]
+    )
     d = json.loads(capsys.readouterr().out)
     assert code == 0 and not OLD_NAMES & d.keys()
-    assert {"mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power", "capture_width", "flags"} <= d.keys()
+    assert {
+        "mean_excitation_power",
+        "mean_dissipated_power",
+        "mean_absorbed_power",
+        "mean_electrical_power",
+        "capture_width",
+        "flags",
+    } <= d.keys()
     assert any(f["code"] == "above_budal_bound" and "Budal" in f["message"] for f in d["flags"][0][0])
     codes = [f["code"] for f in d["flags"][0][0]]
     assert len(codes) == len(set(codes))

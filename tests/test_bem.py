@@ -33,13 +33,20 @@ def _k(omega, depth, g=G):
     """Wavenumber by bracketing ω² = g k tanh(kh), independent of wavegrity's solver."""
     if math.isinf(depth):
         return omega**2 / g
-    return brentq(lambda k: g * k * math.tanh(k * depth) - omega**2, 1e-12, 10 * omega**2 / g + 10.0, xtol=1e-15, rtol=1e-14)
+    return brentq(
+        lambda k: g * k * math.tanh(k * depth) - omega**2, 1e-12, 10 * omega**2 / g + 10.0, xtol=1e-15, rtol=1e-14
+    )
 
 
 def _body(resolution=COARSE, center_x=0.0, lid=True):
     hull, lid_mesh = box_mesh(L, B, D, center_x, resolution, lid=lid)
-    return cpt.FloatingBody(mesh=hull, lid_mesh=lid_mesh, dofs=cpt.rigid_body_dofs(only=list(DOFS), rotation_center=(0, 0, 0)),
-                            center_of_mass=(center_x, 0, 0), mass=RHO * L * B * D)
+    return cpt.FloatingBody(
+        mesh=hull,
+        lid_mesh=lid_mesh,
+        dofs=cpt.rigid_body_dofs(only=list(DOFS), rotation_center=(0, 0, 0)),
+        center_of_mass=(center_x, 0, 0),
+        mass=RHO * L * B * D,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -127,9 +134,15 @@ def test_box_hydrostatics_against_capytaine():
     m = RHO * L * B * D
     ig = m * (L**2 + height**2) / 12
     mesh = cpt.mesh_parallelepiped(size=(L, B, height), center=(xc, 0, zg), resolution=(40, 20, 12))
-    body = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(only=list(DOFS), rotation_center=(0, 0, 0)),
-                            center_of_mass=(xc, 0, zg), mass=m)
-    c_cpt = body.compute_hydrostatic_stiffness(rho=RHO, g=G).sel(influenced_dof=list(DOFS), radiating_dof=list(DOFS)).values
+    body = cpt.FloatingBody(
+        mesh=mesh,
+        dofs=cpt.rigid_body_dofs(only=list(DOFS), rotation_center=(0, 0, 0)),
+        center_of_mass=(xc, 0, zg),
+        mass=m,
+    )
+    c_cpt = (
+        body.compute_hydrostatic_stiffness(rho=RHO, g=G).sel(influenced_dof=list(DOFS), radiating_dof=list(DOFS)).values
+    )
     m_cpt = body.compute_rigid_body_inertia(rho=RHO).sel(influenced_dof=list(DOFS), radiating_dof=list(DOFS)).values
     c, mm = box_hydrostatics(L, B, D, m, ig, zg, xc, RHO, G)
     for i, j in [(1, 1), (1, 2), (2, 1)]:
@@ -214,7 +227,9 @@ def test_cache_hit_miss_and_corruption(tmp_path, monkeypatch):
     for name in first.data_vars:
         assert second[name].dims == first[name].dims
         np.testing.assert_array_equal(second[name].values, first[name].values)
-    assert {k: v for k, v in second.attrs.items() if k != "cache"} == {k: v for k, v in first.attrs.items() if k != "cache"}
+    assert {k: v for k, v in second.attrs.items() if k != "cache"} == {
+        k: v for k, v in first.attrs.items() if k != "cache"
+    }
 
     # any input that fixes the result changes the key
     for change in ({"rho": 1025.0}, {"resolution": 4.5}, {"center_x": 0.1}, {"mass": 500.0}, {"lid": False}):
@@ -263,7 +278,12 @@ def test_mesh_file_matches_box_mesh(tmp_path, cache):
     assert from_file.attrs["n_panels"] == from_box.attrs["n_panels"] == hull.nb_faces
     assert math.isnan(from_file.attrs["resolution"])
     for name in ("added_mass", "radiation_damping", "excitation_force", "infinite_frequency_added_mass"):
-        np.testing.assert_allclose(from_file[name].values, from_box[name].values, rtol=1e-8, atol=1e-8 * float(np.abs(from_box[name].values).max()))
+        np.testing.assert_allclose(
+            from_file[name].values,
+            from_box[name].values,
+            rtol=1e-8,
+            atol=1e-8 * float(np.abs(from_box[name].values).max()),
+        )
     # the key follows the content of the file, not its name
     path.write_text(path.read_text().replace("wavegrity test box", "same panels, other title"))
     assert bem_dataset(L, B, Z, D, omega, math.inf, mesh_file=path, lid=False, cache_dir=cache).attrs["cache"] == "miss"
@@ -282,8 +302,16 @@ def test_capytaine_file_round_trip(tmp_path, cache):
 
     omega = [0.8, 1.6]
     body = _body(resolution=4)
-    test = xr.Dataset(coords={"omega": [*omega, np.inf], "radiating_dof": list(DOFS), "wave_direction": [np.pi / 2, 0.0],
-                              "water_depth": [H], "rho": [RHO], "g": [G]})
+    test = xr.Dataset(
+        coords={
+            "omega": [*omega, np.inf],
+            "radiating_dof": list(DOFS),
+            "wave_direction": [np.pi / 2, 0.0],
+            "water_depth": [H],
+            "rho": [RHO],
+            "g": [G],
+        }
+    )
     raw = cpt.BEMSolver().fill_dataset(test, body, progress_bar=False)
     assert raw.added_mass.dims == ("omega", "influenced_dof", "radiating_dof")  # Capytaine's order
     path = tmp_path / "raw.nc"
@@ -299,14 +327,25 @@ def test_capytaine_file_round_trip(tmp_path, cache):
         for r, rd in enumerate(DOFS):
             for i, inf_ in enumerate(DOFS):
                 # positional [omega, radiating, influenced] against Capytaine's labels
-                np.testing.assert_allclose(ds[name].values[:, r, i], fin[name].sel(radiating_dof=rd, influenced_dof=inf_).values, rtol=1e-12)
+                np.testing.assert_allclose(
+                    ds[name].values[:, r, i], fin[name].sel(radiating_dof=rd, influenced_dof=inf_).values, rtol=1e-12
+                )
     a_inf = raw.added_mass.sel(omega=np.inf)
-    assert ds.infinite_frequency_added_mass.values[0, 2] == pytest.approx(float(a_inf.sel(radiating_dof="Surge", influenced_dof="Pitch")), rel=1e-12)
-    assert ds.infinite_frequency_added_mass.values[2, 0] == pytest.approx(float(a_inf.sel(radiating_dof="Pitch", influenced_dof="Surge")), rel=1e-12)
+    assert ds.infinite_frequency_added_mass.values[0, 2] == pytest.approx(
+        float(a_inf.sel(radiating_dof="Surge", influenced_dof="Pitch")), rel=1e-12
+    )
+    assert ds.infinite_frequency_added_mass.values[2, 0] == pytest.approx(
+        float(a_inf.sel(radiating_dof="Pitch", influenced_dof="Surge")), rel=1e-12
+    )
     x0 = fin.excitation_force.sel(wave_direction=0.0).transpose("omega", "influenced_dof").values
     np.testing.assert_allclose(ds.excitation_force.values[:, 0, :], x0, rtol=1e-12)
-    np.testing.assert_allclose(ds.Froude_Krylov_force.values[:, 0, :] + ds.diffraction_force.values[:, 0, :], x0, rtol=1e-12)
-    np.testing.assert_allclose(ds.hydrostatic_stiffness.values, raw.hydrostatic_stiffness.sel(influenced_dof=list(DOFS), radiating_dof=list(DOFS)).values)
+    np.testing.assert_allclose(
+        ds.Froude_Krylov_force.values[:, 0, :] + ds.diffraction_force.values[:, 0, :], x0, rtol=1e-12
+    )
+    np.testing.assert_allclose(
+        ds.hydrostatic_stiffness.values,
+        raw.hydrostatic_stiffness.sel(influenced_dof=list(DOFS), radiating_dof=list(DOFS)).values,
+    )
     assert ds.attrs["model"] == "capytaine"
     assert ds.attrs["rotation_center"] == [0.0, 0.0, 0.0]
 
@@ -315,15 +354,25 @@ def test_capytaine_file_round_trip(tmp_path, cache):
     # bottom term samples randomly jittered points with an unseeded generator)
     ours = bem_dataset(L, B, Z, D, omega, H, resolution=4, cache_dir=cache)
     for name in ("added_mass", "radiation_damping", "excitation_force"):
-        np.testing.assert_allclose(ours[name].values, ds[name].values, rtol=0, atol=5e-5 * float(np.abs(ds[name].values).max()))
+        np.testing.assert_allclose(
+            ours[name].values, ds[name].values, rtol=0, atol=5e-5 * float(np.abs(ds[name].values).max())
+        )
 
 
 def test_read_hydro_file_period_axis(tmp_path):
     """A Capytaine run set up with periods (T = 0 for ω = ∞) has 'period' as its frequency dim."""
     from capytaine.io.xarray import export_dataset
 
-    test = xr.Dataset(coords={"period": [8.0, 4.0, 0.0], "radiating_dof": list(DOFS), "wave_direction": [0.0],
-                              "water_depth": [H], "rho": [RHO], "g": [G]})
+    test = xr.Dataset(
+        coords={
+            "period": [8.0, 4.0, 0.0],
+            "radiating_dof": list(DOFS),
+            "wave_direction": [0.0],
+            "water_depth": [H],
+            "rho": [RHO],
+            "g": [G],
+        }
+    )
     raw = cpt.BEMSolver().fill_dataset(test, _body(resolution=4), progress_bar=False)
     assert "period" in raw.added_mass.dims
     export_dataset(tmp_path / "periods.nc", raw)
@@ -331,15 +380,25 @@ def test_read_hydro_file_period_axis(tmp_path):
     assert ds.omega.values == pytest.approx(2 * np.pi / np.array([8.0, 4.0]))  # sorted, ω = ∞ dropped
     assert ds.added_mass.dims == ("omega", "radiating_dof", "influenced_dof")
     a_inf = raw.added_mass.sel(period=0.0)
-    assert ds.infinite_frequency_added_mass.values[2, 0] == pytest.approx(float(a_inf.sel(radiating_dof="Pitch", influenced_dof="Surge")))
+    assert ds.infinite_frequency_added_mass.values[2, 0] == pytest.approx(
+        float(a_inf.sel(radiating_dof="Pitch", influenced_dof="Surge"))
+    )
 
 
 def test_read_hydro_file_without_direction_zero_or_inf(tmp_path):
     from capytaine.io.xarray import export_dataset
 
     body = _body(resolution=4)
-    test = xr.Dataset(coords={"omega": [1.0], "radiating_dof": list(DOFS), "wave_direction": [np.pi / 2],
-                              "water_depth": [H], "rho": [RHO], "g": [G]})
+    test = xr.Dataset(
+        coords={
+            "omega": [1.0],
+            "radiating_dof": list(DOFS),
+            "wave_direction": [np.pi / 2],
+            "water_depth": [H],
+            "rho": [RHO],
+            "g": [G],
+        }
+    )
     raw = cpt.BEMSolver().fill_dataset(test, body, progress_bar=False)
     export_dataset(tmp_path / "beam_seas.nc", raw)
     with pytest.raises(InputError, match="wave_direction = 0"):
@@ -375,36 +434,52 @@ def test_thesis_against_bem(cache):
 GOOD = dict(length=L, beam=B, height=Z, draft=D, omega=[1.0, 2.0], depth=H)
 
 
-@pytest.mark.parametrize("change, needle", [
-    ({"length": 0.0}, "length"),
-    ({"beam": -1.0}, "beam"),
-    ({"height": float("nan")}, "height"),
-    ({"draft": 0.5}, "draft"),
-    ({"draft": 0.6}, "draft"),
-    ({"depth": 0.2, "draft": 0.25}, "draft"),
-    ({"depth": -3.0}, "depth"),
-    ({"depth": "deep"}, "depth"),
-    ({"omega": []}, "omega"),
-    ({"omega": [2.0, 1.0]}, "omega"),
-    ({"omega": [1.0, 1.0]}, "omega"),
-    ({"omega": [0.0, 1.0]}, "omega"),
-    ({"omega": [-1.0, 1.0]}, "omega"),
-    ({"omega": [1.0, float("inf")]}, "omega"),
-    ({"omega": [[1.0, 2.0]]}, "omega"),
-    ({"omega": [0.02, 1.0]}, "omega"),  # kh < 0.1 at 30 m
-    ({"resolution": 0.0}, "resolution"),
-    ({"rho": 0.0}, "rho"),
-    ({"mass": -1.0}, "mass"),
-    ({"pitch_inertia_cog": 0.0}, "pitch_inertia_cog"),
-    ({"cog_z": float("inf")}, "cog_z"),
-    ({"center_x": float("nan")}, "center_x"),
-])
+@pytest.mark.parametrize(
+    "change, needle",
+    [
+        ({"length": 0.0}, "length"),
+        ({"beam": -1.0}, "beam"),
+        ({"height": float("nan")}, "height"),
+        ({"draft": 0.5}, "draft"),
+        ({"draft": 0.6}, "draft"),
+        ({"depth": 0.2, "draft": 0.25}, "draft"),
+        ({"depth": -3.0}, "depth"),
+        ({"depth": "deep"}, "depth"),
+        ({"omega": []}, "omega"),
+        ({"omega": [2.0, 1.0]}, "omega"),
+        ({"omega": [1.0, 1.0]}, "omega"),
+        ({"omega": [0.0, 1.0]}, "omega"),
+        ({"omega": [-1.0, 1.0]}, "omega"),
+        ({"omega": [1.0, float("inf")]}, "omega"),
+        ({"omega": [[1.0, 2.0]]}, "omega"),
+        ({"omega": [0.02, 1.0]}, "omega"),  # kh < 0.1 at 30 m
+        ({"resolution": 0.0}, "resolution"),
+        ({"rho": 0.0}, "rho"),
+        ({"mass": -1.0}, "mass"),
+        ({"pitch_inertia_cog": 0.0}, "pitch_inertia_cog"),
+        ({"cog_z": float("inf")}, "cog_z"),
+        ({"center_x": float("nan")}, "center_x"),
+    ],
+)
 def test_bad_input(change, needle, tmp_path):
     kw = {**GOOD, **change}
     with pytest.raises(InputError, match=needle) as err:
-        bem_dataset(kw.pop("length"), kw.pop("beam"), kw.pop("height"), kw.pop("draft"), kw.pop("omega"), kw.pop("depth"), cache_dir=tmp_path, **kw)
+        bem_dataset(
+            kw.pop("length"),
+            kw.pop("beam"),
+            kw.pop("height"),
+            kw.pop("draft"),
+            kw.pop("omega"),
+            kw.pop("depth"),
+            cache_dir=tmp_path,
+            **kw,
+        )
     msg, value = str(err.value), change[needle]
-    shown = [repr(value)] + ([f"{value:g}"] if isinstance(value, float) else []) + [repr(v) for v in np.ravel(value).tolist()]
+    shown = (
+        [repr(value)]
+        + ([f"{value:g}"] if isinstance(value, float) else [])
+        + [repr(v) for v in np.ravel(value).tolist()]
+    )
     assert any(s in msg for s in shown), msg  # the message shows the offending value
     assert not list(tmp_path.iterdir())
 

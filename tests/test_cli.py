@@ -8,11 +8,34 @@ import pytest
 
 from wavegrity.cli import main
 
-WAVE_KEYS = {"wavelength", "wavenumber", "celerity", "angular_frequency", "group_velocity", "regime", "energy", "energy_deep", "power", "power_deep"}
+WAVE_KEYS = {
+    "wavelength",
+    "wavenumber",
+    "celerity",
+    "angular_frequency",
+    "group_velocity",
+    "regime",
+    "energy",
+    "energy_deep",
+    "power",
+    "power_deep",
+}
 FLOAT_KEYS = {
-    "mass", "added_mass_heave", "added_inertia_pitch", "radiation_damping_heave", "radiation_damping_pitch",
-    "viscous_damping_heave", "heave_force_amplitude", "pitch_moment_amplitude", "natural_frequency_heave",
-    "critical_damping_heave", "phase_heave", "heave_amplitude", "mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power",
+    "mass",
+    "added_mass_heave",
+    "added_inertia_pitch",
+    "radiation_damping_heave",
+    "radiation_damping_pitch",
+    "viscous_damping_heave",
+    "heave_force_amplitude",
+    "pitch_moment_amplitude",
+    "natural_frequency_heave",
+    "critical_damping_heave",
+    "phase_heave",
+    "heave_amplitude",
+    "mean_excitation_power",
+    "mean_dissipated_power",
+    "mean_absorbed_power",
 }
 
 
@@ -41,22 +64,58 @@ def test_wave_table(capsys):
 
 def test_float_json(capsys):
     code, out, err = run(
-        capsys, "float", "--length", "2", "--beam", "1", "--height", "0.5", "--draft", "0.25",
-        "--wave-height", "0.6", "--period", "6", "--depth", "30", "--km", "0.6737044", "--json",
+        capsys,
+        "float",
+        "--length",
+        "2",
+        "--beam",
+        "1",
+        "--height",
+        "0.5",
+        "--draft",
+        "0.25",
+        "--wave-height",
+        "0.6",
+        "--period",
+        "6",
+        "--depth",
+        "30",
+        "--km",
+        "0.6737044",
+        "--json",
     )
     assert code == 0, err
     data = json.loads(out)
     assert FLOAT_KEYS <= data.keys()
     assert data["mass"] == pytest.approx(515)
     assert data["heave_amplitude"] == pytest.approx(0.63916, abs=5e-5)
-    assert data["mean_excitation_power"] == pytest.approx(data["mean_dissipated_power"] + data["mean_absorbed_power"], rel=1e-12)
+    assert data["mean_excitation_power"] == pytest.approx(
+        data["mean_dissipated_power"] + data["mean_absorbed_power"], rel=1e-12
+    )
     assert "mean_power" not in data
 
 
 def test_float_with_pto(capsys):
     code, out, _ = run(
-        capsys, "float", "--length", "2", "--beam", "1", "--height", "0.5", "--draft", "0.25",
-        "--wave-height", "0.6", "--period", "6", "--depth", "30", "--pto-damping", "4000", "--json",
+        capsys,
+        "float",
+        "--length",
+        "2",
+        "--beam",
+        "1",
+        "--height",
+        "0.5",
+        "--draft",
+        "0.25",
+        "--wave-height",
+        "0.6",
+        "--period",
+        "6",
+        "--depth",
+        "30",
+        "--pto-damping",
+        "4000",
+        "--json",
     )
     data = json.loads(out)
     assert code == 0 and data["mean_absorbed_power"] > 0 and data["km"] == pytest.approx(0.68)
@@ -71,7 +130,26 @@ def test_float_with_pto(capsys):
         (["wave", "--height", "0.9", "--period", "20", "--depth", "1"], "0.78"),
         (["wave", "--height", "nan", "--period", "3", "--depth", "10"], "height must be finite"),
         (["wave", "--height", "x", "--period", "3", "--depth", "10"], "--height"),
-        (["float", "--length", "2", "--beam", "1", "--height", "0.5", "--draft", "0.6", "--wave-height", "0.6", "--period", "6", "--depth", "30"], "draft must be <= height"),
+        (
+            [
+                "float",
+                "--length",
+                "2",
+                "--beam",
+                "1",
+                "--height",
+                "0.5",
+                "--draft",
+                "0.6",
+                "--wave-height",
+                "0.6",
+                "--period",
+                "6",
+                "--depth",
+                "30",
+            ],
+            "draft must be <= height",
+        ),
     ],
 )
 def test_bad_input_exit_2_one_line(capsys, args, needle):
@@ -84,7 +162,9 @@ def test_bad_input_exit_2_one_line(capsys, args, needle):
 
 
 def test_allow_breaking_warns(capsys):
-    code, out, err = run(capsys, "wave", "--height", "5", "--period", "3", "--depth", "10", "--allow-breaking", "--json")
+    code, out, err = run(
+        capsys, "wave", "--height", "5", "--period", "3", "--depth", "10", "--allow-breaking", "--json"
+    )
     assert code == 0 and "warning" in err
     assert json.loads(out)["steepness"] > 1 / 7
 
@@ -97,7 +177,11 @@ def test_help_everywhere(capsys, cmd):
 
 def test_console_script_subprocess():
     # The installed entry point, as a user runs it: exit code 2 and one stderr line.
-    proc = subprocess.run([sys.executable, "-m", "wavegrity", "wave", "--height", "1", "--period", "-1", "--depth", "5"], capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "wavegrity", "wave", "--height", "1", "--period", "-1", "--depth", "5"],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == ["wavegrity: error: period must be > 0 s, got -1"]
 

@@ -20,14 +20,29 @@ def run(capsys, *args):
 
 def test_simulate_json_and_netcdf(capsys, tmp_path):
     nc = tmp_path / "run.nc"
-    code, out, err = run(capsys, "simulate", HEAVE, "--duration", "30", "--set", "simulation.time_step=0.01", "--out", str(nc), "--json")
+    code, out, err = run(
+        capsys, "simulate", HEAVE, "--duration", "30", "--set", "simulation.time_step=0.01", "--out", str(nc), "--json"
+    )
     assert code == 0, err
     data = json.loads(out)
-    assert {"mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power", "capture_width", "flags", "mean_excitation_power_per_period", "settled", "wave_power", "slack"} <= data.keys()
+    assert {
+        "mean_excitation_power",
+        "mean_dissipated_power",
+        "mean_absorbed_power",
+        "mean_electrical_power",
+        "capture_width",
+        "flags",
+        "mean_excitation_power_per_period",
+        "settled",
+        "wave_power",
+        "slack",
+    } <= data.keys()
     assert "mean_power" not in data and "mean_power_per_period" not in data
     assert len(data["mean_excitation_power_per_period"]) == 5  # complete 6-s periods in 30 s
     assert data["mean_excitation_power"] == pytest.approx(data["mean_excitation_power_per_period"][-1])
-    assert data["mean_excitation_power"] == pytest.approx(data["mean_dissipated_power"] + data["mean_absorbed_power"], rel=1e-3)
+    assert data["mean_excitation_power"] == pytest.approx(
+        data["mean_dissipated_power"] + data["mean_absorbed_power"], rel=1e-3
+    )
     assert data["slack"] is None and data["settled"] is True
     assert data["wave_power"] == pytest.approx(2154.43, abs=0.01)  # (2-47) at h = 30 m
     ds = read_netcdf(nc)
@@ -48,7 +63,17 @@ def test_simulate_tensegrity_warns_and_reports(capsys, tmp_path):
 
 def test_simulate_divergence_writes_partial(capsys, tmp_path):
     nc = tmp_path / "bad.nc"
-    code, out, err = run(capsys, "simulate", TENS, "--duration", "30", "--set", "coefficients.pitch_moment_amplitude=2e5", "--out", str(nc))
+    code, out, err = run(
+        capsys,
+        "simulate",
+        TENS,
+        "--duration",
+        "30",
+        "--set",
+        "coefficients.pitch_moment_amplitude=2e5",
+        "--out",
+        str(nc),
+    )
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert "diverged" in err and "partial result written" in err
     part = read_netcdf(nc)
@@ -72,7 +97,22 @@ def test_bad_input(capsys, args, needle):
 
 def test_sweep_json_grid_order(capsys, tmp_path):
     nc = tmp_path / "sweep.nc"
-    code, out, err = run(capsys, "sweep", HEAVE, "--vary", "pto.damping=0:4000:3", "--vary", "wave.height=0.4:0.6:2", "--duration", "30", "--set", "coefficients.viscous_damping_heave=700", "--out", str(nc), "--json")
+    code, out, err = run(
+        capsys,
+        "sweep",
+        HEAVE,
+        "--vary",
+        "pto.damping=0:4000:3",
+        "--vary",
+        "wave.height=0.4:0.6:2",
+        "--duration",
+        "30",
+        "--set",
+        "coefficients.viscous_damping_heave=700",
+        "--out",
+        str(nc),
+        "--json",
+    )
     assert code == 0, err
     data = json.loads(out)
     assert data["parameters"] == {"pto.damping": [0.0, 2000.0, 4000.0], "wave.height": [0.4, 0.6]}
@@ -97,13 +137,17 @@ def test_plot_run_and_sweep(capsys, tmp_path):
             f = tmp_path / "f" / f"{name}.{ext}"
             assert f.exists() and f.stat().st_size > 5000
     sw = tmp_path / "sw.nc"
-    assert run(capsys, "sweep", TENS, "--vary", "ties.stiffness=200:2000:3", "--duration", "12", "--out", str(sw))[0] == 0
+    assert (
+        run(capsys, "sweep", TENS, "--vary", "ties.stiffness=200:2000:3", "--duration", "12", "--out", str(sw))[0] == 0
+    )
     code, out, _ = run(capsys, "plot", str(sw), "--out", str(tmp_path / "g"))
     assert code == 0 and (tmp_path / "g" / "sweep_ties_stiffness.png").stat().st_size > 5000
     assert run(capsys, "plot", str(tmp_path / "missing.nc"))[0] == 2
 
 
-@pytest.mark.parametrize("cmd", [["simulate"], ["sweep"], ["plot"], ["xframe"], ["xframe", "reverse"], ["xframe", "examples"]])
+@pytest.mark.parametrize(
+    "cmd", [["simulate"], ["sweep"], ["plot"], ["xframe"], ["xframe", "reverse"], ["xframe", "examples"]]
+)
 def test_help(capsys, cmd):
     code, out, _ = run(capsys, *cmd, "--help")
     assert code == 0 and "Usage" in out

@@ -17,7 +17,7 @@ from wavegrity.dynamics.integrators import integrate_batch
 from wavegrity.dynamics.model import case_hydro_dataset, initial_state, system_parameters
 from wavegrity.dynamics.simulate import NotSettledWarning, simulate, time_grid
 from wavegrity.harvest.bounds import budal_upper_bound, point_absorber_limit
-from wavegrity.hydro.dataset import THESIS_SIGN, model_matrices
+from wavegrity.hydro.dataset import model_matrices
 from wavegrity.hydro.radiation import impulse_response
 from wavegrity.waves import RegularWave, wave_power
 
@@ -37,21 +37,29 @@ def test_thesis_model_through_the_new_path_reproduces_v0_1(key):
     # Values recorded with wavegrity 0.1 (tests/data/make_thesis_reference.py), before the
     # hydrodynamics became a dataset and the kernel was unified.
     name = key.split("{")[0]
-    over = json.loads(key[len(name):])
+    over = json.loads(key[len(name) :])
     # v0.1 integrated with fixed-step RK4: a tolerance loose enough that the step control accepts
     # every full output step is that scheme exactly (1e-9); the default tolerance takes substeps
     # where its error estimate asks for them and stays within 1e-5 of it.
-    case = load_case(f"examples/{name}.toml", over).with_overrides({"simulation.duration": 60.0 if "irregular" not in name else 200.0})
+    case = load_case(f"examples/{name}.toml", over).with_overrides(
+        {"simulation.duration": 60.0 if "irregular" not in name else 200.0}
+    )
     ref = REF[key]
     # The irregular sea: v0.1 normalised JONSWAP by Goda's C(γ) = 1 − 0.287 ln γ, now by quadrature
     # (exact H_m0; wavegrity.waves.spectra): at γ = 3.3 the spectrum's energy differs by 0.26 %,
     # so that case is compared at that level.
     exact = 1e-9 if "irregular" not in name else 5e-3
     ds = quiet(simulate, case.with_overrides({"simulation.tolerance": 1e-2, "simulation.energy_tolerance": 1.0}))
-    assert float(ds.tolerance) == 1e-2 and int(ds.rejected_steps) == 0 and float(ds.min_step) == pytest.approx(float(ds.attrs["time_step"]), rel=1e-12)
+    assert (
+        float(ds.tolerance) == 1e-2
+        and int(ds.rejected_steps) == 0
+        and float(ds.min_step) == pytest.approx(float(ds.attrs["time_step"]), rel=1e-12)
+    )
     assert float(ds.mean_excitation_power) == pytest.approx(ref["mean_power"], rel=exact)
     assert float(ds.mean_absorbed_power) == pytest.approx(ref["mean_absorbed_power"], rel=exact, abs=1e-12)
-    assert np.allclose(ds.position.isel(time=-1).values, ref["position_end"], rtol=exact, atol=1e-12 if exact < 1e-6 else 5e-3)
+    assert np.allclose(
+        ds.position.isel(time=-1).values, ref["position_end"], rtol=exact, atol=1e-12 if exact < 1e-6 else 5e-3
+    )
     if exact < 1e-6:
         assert np.allclose(ds.mean_excitation_power_per_period.values, ref["per_period"], rtol=exact)
     ds = quiet(simulate, case)
@@ -81,14 +89,24 @@ def test_frequency_domain_heave_equals_the_thesis_steady_state():
     from wavegrity.hydro import RectangularFloat, float_coefficients
 
     case = load_case("examples/thesis_heave.toml", {"pto.damping": 1500.0})
-    fc = float_coefficients(RectangularFloat(2, 1, 0.5, 0.25), RegularWave(0.6, 6.0, 30.0), km=case["float"]["km"], ki=case["float"]["ki"])
+    fc = float_coefficients(
+        RectangularFloat(2, 1, 0.5, 0.25), RegularWave(0.6, 6.0, 30.0), km=case["float"]["km"], ki=case["float"]["ki"]
+    )
     fd = heave_steady_state(fc, 0.6, 30.0, 1.0, pto_damping=1500.0)
     r = response(case)
     assert abs(complex(r.motion.values[0, 0])) == pytest.approx(fd.amplitude, rel=1e-9)
 
 
 def test_cummins_regular_wave_settles_to_the_rao_and_its_power():
-    case = load_case(BEM_HEAVE, {"pto.damping": 800.0, "simulation.duration": 180.0, "simulation.time_step": 0.02, "hydro.memory_tolerance": 0.005})
+    case = load_case(
+        BEM_HEAVE,
+        {
+            "pto.damping": 800.0,
+            "simulation.duration": 180.0,
+            "simulation.time_step": 0.02,
+            "hydro.memory_tolerance": 0.005,
+        },
+    )
     p = system_parameters(case)
     assert p.memory and p.modes.shape[0] >= 1
     ds = quiet(simulate, case)
@@ -132,7 +150,7 @@ def test_cummins_free_decay_matches_direct_convolution_of_the_impulse_response()
         vh = v[i] + 0.5 * dt * acc
         z[i + 1] = z[i] + dt * vh
         # μ_{i+1} = dt Σ' K(t_{i+1} − τ) v(τ): the history part plus ½ dt K(0) v_{i+1}
-        hist = dt * (np.dot(k[i + 1:0:-1], v[: i + 1]) - 0.5 * k[i + 1] * v[0])
+        hist = dt * (np.dot(k[i + 1 : 0 : -1], v[: i + 1]) - 0.5 * k[i + 1] * v[0])
         # m a = −c z − hist − (½ dt K0 + bv) v_{i+1}, v_{i+1} = vh + ½ dt a
         g = 0.5 * dt * k[0] + bv
         acc = (-c * z[i + 1] - hist - g * vh) / (m + 0.5 * dt * g)
@@ -154,8 +172,10 @@ def test_bem_tensegrity_is_coupled_and_forced_in_surge():
     p = system_parameters(case)
     mm = p.matrices
     assert abs(mm.excitation[0]) > 0.02 * abs(mm.excitation[1])  # surge excitation exists
-    assert abs(mm.added_mass[0, 2]) > 0 and mm.added_mass[0, 2] == pytest.approx(mm.added_mass[2, 0], rel=0.1)  # symmetric to the BEM's discretisation
-    inv = p.vector[eq.MINV:eq.MINV + 9].reshape(3, 3)
+    assert abs(mm.added_mass[0, 2]) > 0 and mm.added_mass[0, 2] == pytest.approx(
+        mm.added_mass[2, 0], rel=0.1
+    )  # symmetric to the BEM's discretisation
+    inv = p.vector[eq.MINV : eq.MINV + 9].reshape(3, 3)
     assert abs(inv[0, 2]) > 0  # surge-pitch coupling in the inverse mass matrix
     ds = quiet(simulate, case)
     assert np.all(np.isfinite(ds.position.values))
@@ -188,7 +208,10 @@ def test_optimal_powers_on_bem_respect_the_physical_limits(period):
 
 def test_complex_conjugate_optimum_tends_to_the_point_absorber_limit():
     # A 2 m body in a 156 m wave: in heave alone, |X|²/(8B) → J λ / 2π (Haskind, small body).
-    case = load_case(BEM_HEAVE, {"wave.period": 10.0, "coefficients.viscous_damping_heave": 0.0, "coefficients.viscous_damping_surge": 0.0})
+    case = load_case(
+        BEM_HEAVE,
+        {"wave.period": 10.0, "coefficients.viscous_damping_heave": 0.0, "coefficients.viscous_damping_surge": 0.0},
+    )
     ls = linear_system(case)
     pcc = float(complex_conjugate_power(ls)[0])
     w = RegularWave(0.6, 10.0, 30.0)
@@ -200,8 +223,18 @@ def test_hydro_command_json(capsys):
     assert main(["hydro", BEM_HEAVE, "--periods", "3,4,5,6,8,10", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["model"] == "capytaine" and data["period"] == [3.0, 4.0, 5.0, 6.0, 8.0, 10.0]
-    for key in ("added_mass_surge", "added_mass_heave", "added_inertia_pitch", "added_mass_surge_pitch", "radiation_damping_surge",
-                "radiation_damping_heave", "radiation_damping_pitch", "excitation_surge", "excitation_heave", "excitation_pitch"):
+    for key in (
+        "added_mass_surge",
+        "added_mass_heave",
+        "added_inertia_pitch",
+        "added_mass_surge_pitch",
+        "radiation_damping_surge",
+        "radiation_damping_heave",
+        "radiation_damping_pitch",
+        "excitation_surge",
+        "excitation_heave",
+        "excitation_pitch",
+    ):
         assert len(data[key]) == 6 and all(np.isfinite(data[key]))
     assert main(["hydro", "examples/thesis_heave.toml", "--periods", "3,4,5,6,8,10", "--json"]) == 0
     thesis = json.loads(capsys.readouterr().out)
@@ -222,7 +255,13 @@ def test_hydro_out_and_file_model_round_trip(tmp_path, capsys):
     assert main(["hydro", str(case), "--json"]) == 0
     read = json.loads(capsys.readouterr().out)
     assert read["model"] == "capytaine"  # the producer is kept in the file
-    for key in ("added_mass_heave", "radiation_damping_heave", "excitation_heave", "excitation_phase_pitch", "added_mass_surge_pitch"):
+    for key in (
+        "added_mass_heave",
+        "radiation_damping_heave",
+        "excitation_heave",
+        "excitation_phase_pitch",
+        "added_mass_surge_pitch",
+    ):
         assert np.allclose(read[key], direct[key], rtol=1e-12, atol=0)
     # Off the file's grid the file model interpolates (PCHIP); the BEM model solves at the wave's ω.
     a = optimal_linear_pto(load_case(BEM_HEAVE))
@@ -237,6 +276,18 @@ def test_bad_hydro_inputs(tmp_path, capsys):
     assert "hydro.file" in capsys.readouterr().err
     bad = tmp_path / "bad.nc"
     bad.write_text("not a netcdf file")
-    assert main(["simulate", "examples/thesis_heave.toml", "--set", "hydro.model=file", "--set", f"hydro.file={json.dumps(str(bad))}"]) == 2
+    assert (
+        main(
+            [
+                "simulate",
+                "examples/thesis_heave.toml",
+                "--set",
+                "hydro.model=file",
+                "--set",
+                f"hydro.file={json.dumps(str(bad))}",
+            ]
+        )
+        == 2
+    )
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "bad.nc" in err

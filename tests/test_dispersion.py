@@ -51,7 +51,10 @@ def test_section_4_2_1_published_numbers():
 
 def _reference_k(omega, depth):
     """Independent method: bracketed root of (2-24) with scipy's brentq."""
-    f = lambda k: omega**2 - G * k * math.tanh(k * depth)  # noqa: E731
+
+    def f(k):
+        return omega**2 - G * k * math.tanh(k * depth)
+
     k_deep = omega**2 / G
     return brentq(f, k_deep * 0.5, max(k_deep, omega / math.sqrt(G * depth)) * 2, xtol=1e-300, rtol=1e-15, maxiter=500)
 

@@ -13,7 +13,6 @@ from wavegrity.dynamics.heave_steady_state import heave_steady_state
 from wavegrity.dynamics.integrators import integrate_batch, reference_solution
 from wavegrity.dynamics.model import initial_state, static_equilibrium, system_parameters
 from wavegrity.dynamics.simulate import NotSettledWarning, SimulationError, simulate, sweep, time_grid
-from wavegrity.errors import InputError
 from wavegrity.hydro import RectangularFloat, float_coefficients
 from wavegrity.mechanism import XFrame, jacobian, reverse_position
 from wavegrity.waves import RegularWave
@@ -49,7 +48,9 @@ def test_heave_free_decay_matches_damped_oscillator():
     y0 = np.zeros(params.n_state)
     y0[1] = 0.1
     dt, spp, steps = time_grid(6.0, 0.005, 20.0)
-    out = integrate_batch("heave", y0[None], params.vector[None], params.harmonics[None], params.modes[None], dt, steps, 1, spp)
+    out = integrate_batch(
+        "heave", y0[None], params.vector[None], params.harmonics[None], params.modes[None], dt, steps, 1, spp
+    )
     t = np.arange(steps + 1) * dt
     zeta = c / (2 * math.sqrt(k * m))
     wn = math.sqrt(k / m)
@@ -91,8 +92,24 @@ def test_tensegrity_thesis_case_runs_and_does_not_settle():
 
 
 def test_tensegrity_at_rest_stays_at_static_equilibrium():
-    case = load_case(TENS, {"coefficients.heave_force_amplitude": 0.0, "coefficients.pitch_moment_amplitude": 0.0, "simulation.start": "equilibrium", "simulation.duration": 30.0})
-    ds = run(TENS, **{"coefficients.heave_force_amplitude": 0.0, "coefficients.pitch_moment_amplitude": 0.0, "simulation.start": "equilibrium", "simulation.duration": 30.0})
+    case = load_case(
+        TENS,
+        {
+            "coefficients.heave_force_amplitude": 0.0,
+            "coefficients.pitch_moment_amplitude": 0.0,
+            "simulation.start": "equilibrium",
+            "simulation.duration": 30.0,
+        },
+    )
+    ds = run(
+        TENS,
+        **{
+            "coefficients.heave_force_amplitude": 0.0,
+            "coefficients.pitch_moment_amplitude": 0.0,
+            "simulation.start": "equilibrium",
+            "simulation.duration": 30.0,
+        },
+    )
     q_eq = static_equilibrium(system_parameters(case))
     assert np.max(np.abs(ds.position.values - q_eq)) < 1e-10
     # The rest pose p = (L0/2, hm) is not the equilibrium: the tie pretension (kA (LA - LA0) = 401 N each)
@@ -103,16 +120,26 @@ def test_tensegrity_at_rest_stays_at_static_equilibrium():
 
 def test_undamped_unforced_conserves_energy():
     over = {
-        "coefficients.heave_force_amplitude": 0.0, "coefficients.pitch_moment_amplitude": 0.0,
-        "coefficients.radiation_damping_heave": 0.0, "coefficients.radiation_damping_pitch": 0.0,
-        "coefficients.viscous_damping_heave": 0.0, "coefficients.viscous_damping_surge": 0.0,
+        "coefficients.heave_force_amplitude": 0.0,
+        "coefficients.pitch_moment_amplitude": 0.0,
+        "coefficients.radiation_damping_heave": 0.0,
+        "coefficients.radiation_damping_pitch": 0.0,
+        "coefficients.viscous_damping_heave": 0.0,
+        "coefficients.viscous_damping_surge": 0.0,
         "simulation.duration": 60.0,
     }
     ds = run(TENS, **over)
     e = ds.stored_energy.values
     assert np.ptp(e) <= 1e-8 * e[0]
     assert float(np.ptp(ds.position.sel(dof="heave").values)) > 0.05  # it does move (pretension, from the rest pose)
-    hv = run(HEAVE, **{"coefficients.heave_force_amplitude": 0.0, "coefficients.radiation_damping_heave": 0.0, "coefficients.viscous_damping_heave": 0.0})
+    hv = run(
+        HEAVE,
+        **{
+            "coefficients.heave_force_amplitude": 0.0,
+            "coefficients.radiation_damping_heave": 0.0,
+            "coefficients.viscous_damping_heave": 0.0,
+        },
+    )
     assert float(np.max(np.abs(hv.position.values))) == 0.0  # at rest and unforced: nothing moves
 
 
@@ -123,7 +150,9 @@ def test_gravity_vector_is_gradient_of_potential_energy():
         q = np.array([3.0, 6.0, 0.0]) + rng.normal(scale=[0.5, 0.5, 0.2])
         g = eq.gravity_vector(2, q, p)
         h = 1e-6
-        num = np.array([(eq.potential_energy(2, q + h * e, p) - eq.potential_energy(2, q - h * e, p)) / (2 * h) for e in np.eye(3)])
+        num = np.array(
+            [(eq.potential_energy(2, q + h * e, p) - eq.potential_energy(2, q - h * e, p)) / (2 * h) for e in np.eye(3)]
+        )
         assert np.allclose(g, num, rtol=1e-6, atol=1e-6)
 
 
@@ -137,9 +166,25 @@ def test_gravity_vector_matches_printed_3_48_to_3_50():
     lb = math.hypot(q1 + L / 2 * math.cos(q3) - L0, q2 + L / 2 * math.sin(q3))
     ka, kb, a0, b0 = n["k_a"], n["k_b"], n["free_length_a"], n["free_length_b"]
     g1 = ka * (la - a0) * (q1 - L / 2 * math.cos(q3)) / la + kb * (lb - b0) * (q1 + L / 2 * math.cos(q3) - L0) / lb
-    g2 = n["stiffness_11"] * (q2 - n["rest_z"]) + ka * (la - a0) * (q2 - L / 2 * math.sin(q3)) / la + kb * (lb - b0) * (q2 + L / 2 * math.sin(q3)) / lb
-    g3 = n["stiffness_22"] * q3 + ka * (la - a0) * ((q1 - L / 2 * math.cos(q3)) * L / 2 * math.sin(q3) - (q2 - L / 2 * math.sin(q3)) * L / 2 * math.cos(q3)) / la \
-        + kb * (lb - b0) * (-(q1 + L / 2 * math.cos(q3) - L0) * L / 2 * math.sin(q3) + (q2 + L / 2 * math.sin(q3)) * L / 2 * math.cos(q3)) / lb
+    g2 = (
+        n["stiffness_11"] * (q2 - n["rest_z"])
+        + ka * (la - a0) * (q2 - L / 2 * math.sin(q3)) / la
+        + kb * (lb - b0) * (q2 + L / 2 * math.sin(q3)) / lb
+    )
+    g3 = (
+        n["stiffness_22"] * q3
+        + ka
+        * (la - a0)
+        * ((q1 - L / 2 * math.cos(q3)) * L / 2 * math.sin(q3) - (q2 - L / 2 * math.sin(q3)) * L / 2 * math.cos(q3))
+        / la
+        + kb
+        * (lb - b0)
+        * (
+            -(q1 + L / 2 * math.cos(q3) - L0) * L / 2 * math.sin(q3)
+            + (q2 + L / 2 * math.sin(q3)) * L / 2 * math.cos(q3)
+        )
+        / lb
+    )
     assert np.allclose(eq.gravity_vector(2, np.array([q1, q2, q3]), p), [g1, g2, g3], rtol=1e-12)
 
 
@@ -188,7 +233,9 @@ def test_rk4_against_solve_ivp():
     params = system_parameters(case)
     y0 = initial_state(params)
     dt, spp, steps = time_grid(6.0, 0.01, 60.0)
-    out = integrate_batch("tensegrity", y0[None], params.vector[None], params.harmonics[None], params.modes[None], dt, steps, spp, spp)
+    out = integrate_batch(
+        "tensegrity", y0[None], params.vector[None], params.harmonics[None], params.modes[None], dt, steps, spp, spp
+    )
     t_b = np.arange(steps // spp + 1) * 6.0
     ref = reference_solution("tensegrity", y0, params.vector, params.harmonics, params.modes, 60.0, t_eval=t_b)
     rk_pp = np.diff(out["boundaries"][0, :, 0]) / 6.0
@@ -228,9 +275,15 @@ def test_sweep_grid_order_and_batch_equals_single():
     case = load_case(TENS, {"simulation.duration": 30.0})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NotSettledWarning)
-        ds = sweep(case, [("ties.stiffness", np.array([200.0, 600.0])), ("mechanism.base_length", np.array([5.0, 6.0, 7.0]))])
-        single = simulate(load_case(TENS, {"simulation.duration": 30.0, "ties.stiffness": 600.0, "mechanism.base_length": 7.0}))
+        ds = sweep(
+            case, [("ties.stiffness", np.array([200.0, 600.0])), ("mechanism.base_length", np.array([5.0, 6.0, 7.0]))]
+        )
+        single = simulate(
+            load_case(TENS, {"simulation.duration": 30.0, "ties.stiffness": 600.0, "mechanism.base_length": 7.0})
+        )
     assert ds.mean_excitation_power.dims == ("ties.stiffness", "mechanism.base_length")
-    assert float(ds.mean_excitation_power.sel({"ties.stiffness": 600.0, "mechanism.base_length": 7.0})) == pytest.approx(float(single.mean_excitation_power), rel=1e-12)
+    assert float(
+        ds.mean_excitation_power.sel({"ties.stiffness": 600.0, "mechanism.base_length": 7.0})
+    ) == pytest.approx(float(single.mean_excitation_power), rel=1e-12)
     flat = ds.mean_excitation_power.values.ravel()
     assert flat[5] == pytest.approx(float(single.mean_excitation_power), rel=1e-12)  # C order: last key fastest

@@ -36,7 +36,16 @@ ROOT = Path(__file__).resolve().parent.parent
 THESIS = ROOT / "examples" / "thesis_tensegrity.toml"
 ARTIFACTS = Path(__file__).resolve().parent / "artifacts"
 CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
 
 
 def _simulate(case):
@@ -53,7 +62,9 @@ def _simulate(case):
 def test_every_schema_key_has_a_control_with_its_unit_and_range():
     cs = {c.dotted: c for c in controls()}
     assert set(cs) == {f"{s}.{k}" for s, keys in SCHEMA.items() for k in keys}
-    assert cs["wave.height"].kind == "float" and cs["wave.height"].unit == "m" and cs["wave.height"].range_text == "> 0 m"
+    assert (
+        cs["wave.height"].kind == "float" and cs["wave.height"].unit == "m" and cs["wave.height"].range_text == "> 0 m"
+    )
     assert cs["wave.seed"].kind == "int" and cs["wave.seed"].low == 0
     assert cs["wave.type"].kind == "choice" and cs["wave.type"].check == SCHEMA["wave"]["type"][2]
     assert cs["pto.damping_2"].range_text == "≥ 0 N*s/m"
@@ -69,7 +80,14 @@ def test_every_schema_key_has_a_control_with_its_unit_and_range():
 
 
 def test_a_new_schema_key_gets_a_control(monkeypatch):
-    monkeypatch.setitem(SCHEMA, "newsection", {"choice": (str, "a", ("a", "b"), "", "a new choice"), "only_b": (float, None, "positive", "m", "b: used with choice b")})
+    monkeypatch.setitem(
+        SCHEMA,
+        "newsection",
+        {
+            "choice": (str, "a", ("a", "b"), "", "a new choice"),
+            "only_b": (float, None, "positive", "m", "b: used with choice b"),
+        },
+    )
     cs = {c.dotted: c for c in controls()}
     assert cs["newsection.choice"].kind == "choice"
     assert cs["newsection.only_b"].kind == "float"
@@ -138,7 +156,9 @@ def test_explorer_in_process_matches_the_library():
     ex.compute()
     assert ex.last_error == ""
     expected = _simulate(case_of(ex.raw, source))
-    assert float(ex.src_series.data["p_abs"][-1]) == float(expected.generator_power_2[-1] + expected.generator_power_5[-1])
+    assert float(ex.src_series.data["p_abs"][-1]) == float(
+        expected.generator_power_2[-1] + expected.generator_power_5[-1]
+    )
     assert ex.src_current.data["p"][0] == pytest.approx(float(expected.mean_absorbed_power), rel=1e-9)
     assert ex.sweep_key == "pto.damping" and len(ex.src_sweep.data["x"]) == 50
     saved = tomllib.loads(ex.toml_text())
@@ -176,7 +196,14 @@ class Server:
         self.log = log
         self._err = open(log, "w")
         env = dict(os.environ, PYTHONUNBUFFERED="1")
-        self.proc = subprocess.Popen([sys.executable, "-m", "wavegrity", "explore", str(case)], stdout=subprocess.PIPE, stderr=self._err, text=True, env=env, cwd=str(case.parent))
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "wavegrity", "explore", str(case)],
+            stdout=subprocess.PIPE,
+            stderr=self._err,
+            text=True,
+            env=env,
+            cwd=str(case.parent),
+        )
         lines: queue.Queue = queue.Queue()
         threading.Thread(target=lambda: [lines.put(x) for x in self.proc.stdout], daemon=True).start()
         deadline = time.monotonic() + 180
@@ -270,7 +297,11 @@ class Page:
                 st = self.status()
             except Exception:  # not rendered yet
                 st = {}
-            if st.get("state") in states and st.get("generation") == st.get("requested") and int(st["requested"]) > after:
+            if (
+                st.get("state") in states
+                and st.get("generation") == st.get("requested")
+                and int(st["requested"]) > after
+            ):
                 return st
             time.sleep(0.05)
         raise AssertionError(f"the page did not finish computing: status {st}")
@@ -285,7 +316,10 @@ class Page:
         return from_toml(self.page.evaluate("() => Bokeh.documents[0].get_model_by_name('wg-case').data.toml[0]"))
 
     def column(self, source: str, name: str) -> np.ndarray:
-        return np.array(self.page.evaluate(f"() => Array.from(Bokeh.documents[0].get_model_by_name('{source}').data['{name}'])"), float)
+        return np.array(
+            self.page.evaluate(f"() => Array.from(Bokeh.documents[0].get_model_by_name('{source}').data['{name}'])"),
+            float,
+        )
 
     def type_into(self, dotted: str, text: str):
         box = self.page.locator(f".wg-field-{dotted.replace('.', '-')} input").first
@@ -305,15 +339,36 @@ def page(browser, server):
 
 def test_page_loads_offline_without_console_errors(page, case_file):
     origin = page.url.rstrip("/")
-    foreign = [u for u in page.requests if not (u.startswith(origin) or u.startswith(origin.replace("http", "ws")) or u.startswith(("blob:", "data:")))]
+    foreign = [
+        u
+        for u in page.requests
+        if not (u.startswith(origin) or u.startswith(origin.replace("http", "ws")) or u.startswith(("blob:", "data:")))
+    ]
     assert foreign == [], f"the page fetched from outside the server: {foreign}"
     assert any("/static/js/bokeh" in u for u in page.requests)  # Bokeh served by this server
     assert page.errors == []
     expected = _simulate(load_case(case_file))
     assert page.value("mean_absorbed_power") == float(expected.mean_absorbed_power)
-    assert set(page.page.locator("[data-wg=flags] li").evaluate_all("els => els.map(e => e.dataset.flag)")) >= {"diverged", "not_settled", "above_budal_bound", "slack_tie"}
-    for dotted in ("wave.height", "wave.period", "wave.depth", "float.length", "mechanism.base_length", "mechanism.point_offset", "mechanism.base_depth",
-                   "ties.stiffness", "ties.free_length_a", "pto.damping_2", "pto.stiffness_5", "simulation.duration"):
+    assert set(page.page.locator("[data-wg=flags] li").evaluate_all("els => els.map(e => e.dataset.flag)")) >= {
+        "diverged",
+        "not_settled",
+        "above_budal_bound",
+        "slack_tie",
+    }
+    for dotted in (
+        "wave.height",
+        "wave.period",
+        "wave.depth",
+        "float.length",
+        "mechanism.base_length",
+        "mechanism.point_offset",
+        "mechanism.base_depth",
+        "ties.stiffness",
+        "ties.free_length_a",
+        "pto.damping_2",
+        "pto.stiffness_5",
+        "simulation.duration",
+    ):
         assert page.page.locator(f".wg-field-{dotted.replace('.', '-')}").count() >= 1, dotted
     if "hydro" in SCHEMA and "model" in SCHEMA["hydro"]:
         assert page.page.locator(".wg-field-hydro-model").count() >= 1
@@ -372,7 +427,12 @@ def test_moving_a_slider_updates_power_and_plots_to_the_library_values(page, ser
     p_abs = page.column("wg-series", "p_abs")
     np.testing.assert_allclose(p_abs, ds.generator_power_2.values + ds.generator_power_5.values, rtol=1e-12, atol=1e-12)
     assert not np.allclose(p_abs, before_p)
-    np.testing.assert_allclose(page.column("wg-series", "heave"), ds.position.values[:, 1] - case["mechanism"]["base_depth"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        page.column("wg-series", "heave"),
+        ds.position.values[:, 1] - case["mechanism"]["base_depth"],
+        rtol=0,
+        atol=1e-12,
+    )
     np.testing.assert_allclose(page.column("wg-periods", "p"), ds.mean_absorbed_power_per_period.values, rtol=1e-12)
     # The live sweep: over pto.damping, the current value marked at the power of the batch.
     assert page.column("wg-sweep-current", "x")[0] == damping
@@ -401,7 +461,12 @@ def test_save_case_reproduces_the_page_with_wavegrity_simulate(page, tmp_path):
     dl.value.save_as(saved)
     raw = tomllib.loads(saved.read_text())
     assert raw["pto"]["damping_2"] == 650.0 and raw["ties"]["free_length_b"] == 4.1
-    out = subprocess.run([sys.executable, "-m", "wavegrity", "simulate", str(saved), "--json"], capture_output=True, text=True, cwd=tmp_path)
+    out = subprocess.run(
+        [sys.executable, "-m", "wavegrity", "simulate", str(saved), "--json"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout)["mean_absorbed_power"] == shown
     # "Load case" opens it again after a change.

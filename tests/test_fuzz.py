@@ -17,7 +17,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from wavegrity.cases import REQUIRED, SCHEMA, case_from_dict, load_case
+from wavegrity.cases import SCHEMA, case_from_dict, load_case
 from wavegrity.cli import main
 from wavegrity.errors import WavegrityError
 
@@ -26,7 +26,21 @@ HEAVE = str(ROOT / "examples" / "thesis_heave.toml")
 TENSEGRITY = str(ROOT / "examples" / "thesis_tensegrity.toml")
 IRREGULAR = str(ROOT / "examples" / "irregular_heave.toml")
 FRAME = ["--platform-length", "3", "--base-length", "4.5", "--point-offset", "1.5"]
-SPECTRUM = ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "200"]
+SPECTRUM = [
+    "spectrum",
+    "--type",
+    "jonswap",
+    "--hm0",
+    "0.6",
+    "--tp",
+    "6",
+    "--fmin",
+    "0.05",
+    "--fmax",
+    "0.6",
+    "--n",
+    "200",
+]
 FAST = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -67,7 +81,27 @@ def check_contract(argv, finite_json=True):
 
 # ----------------------------------------------------------------- values a hostile user types
 
-EXTREME = st.sampled_from(["0", "-0", "-1", "1e-320", "1e-300", "1e-30", "1e30", "1e200", "1e300", "1.7976931348623157e308", "nan", "inf", "-inf", "abc", "", "0x10", "1_000"])
+EXTREME = st.sampled_from(
+    [
+        "0",
+        "-0",
+        "-1",
+        "1e-320",
+        "1e-300",
+        "1e-30",
+        "1e30",
+        "1e200",
+        "1e300",
+        "1.7976931348623157e308",
+        "nan",
+        "inf",
+        "-inf",
+        "abc",
+        "",
+        "0x10",
+        "1_000",
+    ]
+)
 FLOATS = st.one_of(
     st.floats(min_value=-1e12, max_value=1e12, allow_nan=False).map(repr),
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
@@ -77,35 +111,83 @@ POSITIVE = st.one_of(st.floats(min_value=1e-3, max_value=1e3).map(repr), FLOATS)
 
 
 @FAST
-@given(height=POSITIVE, period=POSITIVE, depth=POSITIVE, rho=st.one_of(st.just("1030"), FLOATS), g=st.one_of(st.just("9.8"), FLOATS), breaking=st.booleans())
+@given(
+    height=POSITIVE,
+    period=POSITIVE,
+    depth=POSITIVE,
+    rho=st.one_of(st.just("1030"), FLOATS),
+    g=st.one_of(st.just("9.8"), FLOATS),
+    breaking=st.booleans(),
+)
 def test_fuzz_wave(height, period, depth, rho, g, breaking):
-    check_contract(["wave", "--height", height, "--period", period, "--depth", depth, "--rho", rho, "--g", g, "--json"] + (["--allow-breaking"] if breaking else []))
+    check_contract(
+        ["wave", "--height", height, "--period", period, "--depth", depth, "--rho", rho, "--g", g, "--json"]
+        + (["--allow-breaking"] if breaking else [])
+    )
 
 
 @FAST
-@given(vals=st.lists(POSITIVE, min_size=7, max_size=7), pto=st.one_of(st.just("0"), FLOATS), km=st.one_of(st.none(), FLOATS))
+@given(
+    vals=st.lists(POSITIVE, min_size=7, max_size=7),
+    pto=st.one_of(st.just("0"), FLOATS),
+    km=st.one_of(st.none(), FLOATS),
+)
 def test_fuzz_float(vals, pto, km):
     names = ["--length", "--beam", "--height", "--draft", "--wave-height", "--period", "--depth"]
-    argv = ["float"] + [x for pair in zip(names, vals) for x in pair] + ["--pto-damping", pto, "--json"] + (["--km", km] if km is not None else [])
+    argv = (
+        ["float"]
+        + [x for pair in zip(names, vals) for x in pair]
+        + ["--pto-damping", pto, "--json"]
+        + (["--km", km] if km is not None else [])
+    )
     check_contract(argv)
 
 
 @FAST
 @given(
-    kind=st.sampled_from(["jonswap", "pierson-moskowitz"]), hm0=POSITIVE, period=POSITIVE, use_te=st.booleans(),
-    gamma=st.one_of(st.floats(min_value=0.5, max_value=40).map(repr), FLOATS), fmin=POSITIVE, fmax=POSITIVE,
+    kind=st.sampled_from(["jonswap", "pierson-moskowitz"]),
+    hm0=POSITIVE,
+    period=POSITIVE,
+    use_te=st.booleans(),
+    gamma=st.one_of(st.floats(min_value=0.5, max_value=40).map(repr), FLOATS),
+    fmin=POSITIVE,
+    fmax=POSITIVE,
     n=st.one_of(st.integers(-5, 3000).map(str), st.sampled_from(["1e9", "1000000000", "2.5"])),
-    depth=st.one_of(st.none(), POSITIVE), rho=st.one_of(st.just("1030"), FLOATS),
+    depth=st.one_of(st.none(), POSITIVE),
+    rho=st.one_of(st.just("1030"), FLOATS),
 )
 def test_fuzz_spectrum(kind, hm0, period, use_te, gamma, fmin, fmax, n, depth, rho):
-    argv = ["spectrum", "--type", kind, "--hm0", hm0, "--te" if use_te else "--tp", period, "--gamma", gamma, "--fmin", fmin, "--fmax", fmax, "--n", n, "--rho", rho, "--json"]
+    argv = [
+        "spectrum",
+        "--type",
+        kind,
+        "--hm0",
+        hm0,
+        "--te" if use_te else "--tp",
+        period,
+        "--gamma",
+        gamma,
+        "--fmin",
+        fmin,
+        "--fmax",
+        fmax,
+        "--n",
+        n,
+        "--rho",
+        rho,
+        "--json",
+    ]
     if depth is not None:
         argv += ["--depth", depth]
     check_contract(argv)
 
 
 @FAST
-@given(cmd=st.sampled_from(["reverse", "forward", "reverse-velocity", "forward-velocity"]), vals=st.lists(FLOATS, min_size=6, max_size=6), frame=st.lists(st.one_of(POSITIVE, st.sampled_from(["3", "4.5", "1.5"])), min_size=3, max_size=3))
+@given(
+    cmd=st.sampled_from(["reverse", "forward", "reverse-velocity", "forward-velocity"]),
+    vals=st.lists(FLOATS, min_size=6, max_size=6),
+    frame=st.lists(st.one_of(POSITIVE, st.sampled_from(["3", "4.5", "1.5"])), min_size=3, max_size=3),
+)
 def test_fuzz_xframe(cmd, vals, frame):
     frame_args = ["--platform-length", frame[0], "--base-length", frame[1], "--point-offset", frame[2]]
     if cmd in ("reverse", "reverse-velocity"):
@@ -121,11 +203,21 @@ def test_fuzz_xframe(cmd, vals, frame):
 
 # ----------------------------------------------------------------- the case schema
 
+
 def _value_for(typ, check):
     """Values of every type and range for one schema key: valid, out of range, wrong type, extreme."""
-    wrong = st.one_of(st.text(max_size=5), st.booleans(), st.lists(st.integers(), max_size=2), st.dictionaries(st.text(max_size=2), st.integers(), max_size=1))
+    wrong = st.one_of(
+        st.text(max_size=5),
+        st.booleans(),
+        st.lists(st.integers(), max_size=2),
+        st.dictionaries(st.text(max_size=2), st.integers(), max_size=1),
+    )
     if typ is float:
-        good = st.floats(allow_nan=True, allow_infinity=True) | st.floats(min_value=-1e6, max_value=1e6) | st.sampled_from([0.0, 1e-300, 1e300, -1.0])
+        good = (
+            st.floats(allow_nan=True, allow_infinity=True)
+            | st.floats(min_value=-1e6, max_value=1e6)
+            | st.sampled_from([0.0, 1e-300, 1e300, -1.0])
+        )
     elif typ is int:
         good = st.integers(-10, 10**12)
     elif typ is bool:
@@ -160,7 +252,21 @@ def test_fuzz_case_schema(base, over):
 
 
 @settings(max_examples=200, deadline=None)
-@given(raw=st.dictionaries(st.sampled_from(list(SCHEMA) + ["nope"]), st.one_of(st.dictionaries(st.text(max_size=12), st.one_of(st.integers(), st.floats(), st.text(max_size=4), st.booleans()), max_size=4), st.integers(), st.text(max_size=3)), max_size=4))
+@given(
+    raw=st.dictionaries(
+        st.sampled_from(list(SCHEMA) + ["nope"]),
+        st.one_of(
+            st.dictionaries(
+                st.text(max_size=12),
+                st.one_of(st.integers(), st.floats(), st.text(max_size=4), st.booleans()),
+                max_size=4,
+            ),
+            st.integers(),
+            st.text(max_size=3),
+        ),
+        max_size=4,
+    )
+)
 def test_fuzz_raw_case_documents(raw):
     try:
         case_from_dict(raw)
@@ -172,23 +278,43 @@ def _toml(value):
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, float):
-        return "nan" if math.isnan(value) else ("inf" if value == math.inf else ("-inf" if value == -math.inf else repr(value)))
+        return (
+            "nan"
+            if math.isnan(value)
+            else ("inf" if value == math.inf else ("-inf" if value == -math.inf else repr(value)))
+        )
     if isinstance(value, str):
         return json.dumps(value)
     return json.dumps(value)
 
 
-SIM_KEYS = [k for k in KEYS if k[0] in ("wave", "float", "pto", "mooring", "ties", "simulation", "mechanism") and SCHEMA[k[0]][k[1]][0] in (float, int, bool)]
+SIM_KEYS = [
+    k
+    for k in KEYS
+    if k[0] in ("wave", "float", "pto", "mooring", "ties", "simulation", "mechanism")
+    and SCHEMA[k[0]][k[1]][0] in (float, int, bool)
+]
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(base=st.sampled_from([HEAVE, TENSEGRITY]), chosen=st.lists(st.sampled_from(SIM_KEYS), min_size=1, max_size=2, unique=True), data=st.data())
+@given(
+    base=st.sampled_from([HEAVE, TENSEGRITY]),
+    chosen=st.lists(st.sampled_from(SIM_KEYS), min_size=1, max_size=2, unique=True),
+    data=st.data(),
+)
 def test_fuzz_simulate_overrides(base, chosen, data):
     """A short `simulate --json` with random --set values of numeric keys: the CLI contract holds."""
     argv = ["simulate", base, "--duration", "12", "--json"]
     for sec, key in chosen:
         typ = SCHEMA[sec][key][0]
-        value = data.draw(st.one_of(st.sampled_from([0, -1, 1e-6, 1e6, 1e300, 0.5, 3, 1e12] if typ is not bool else [True, False]), st.floats(min_value=1e-3, max_value=1e4)) if typ is not bool else st.booleans())
+        value = data.draw(
+            st.one_of(
+                st.sampled_from([0, -1, 1e-6, 1e6, 1e300, 0.5, 3, 1e12] if typ is not bool else [True, False]),
+                st.floats(min_value=1e-3, max_value=1e4),
+            )
+            if typ is not bool
+            else st.booleans()
+        )
         if key in ("duration",):
             continue
         argv += ["--set", f"{sec}.{key}={_toml(value)}"]
@@ -201,12 +327,107 @@ CORPUS = [
     # the issue's list
     ["sweep", HEAVE, "--vary", "mooring.lines=0:1:3", "--duration", "12", "--set", "mooring.stiffness=100"],
     ["simulate", HEAVE, "--duration", "12", "--set", "float.draft=40", "--set", "float.height=50"],
-    ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "200", "--rho", "-1"],
-    ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "200", "--gamma", "20", "--json"],
-    ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "200", "--gamma", "33"],
-    ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "1000000000"],
-    ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "200", "--plot", "{tmp}/new/dir/x.png"],
-    ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "200", "--plot", "{tmp}/x.xyz"],
+    [
+        "spectrum",
+        "--type",
+        "jonswap",
+        "--hm0",
+        "0.6",
+        "--tp",
+        "6",
+        "--fmin",
+        "0.05",
+        "--fmax",
+        "0.6",
+        "--n",
+        "200",
+        "--rho",
+        "-1",
+    ],
+    [
+        "spectrum",
+        "--type",
+        "jonswap",
+        "--hm0",
+        "0.6",
+        "--tp",
+        "6",
+        "--fmin",
+        "0.05",
+        "--fmax",
+        "0.6",
+        "--n",
+        "200",
+        "--gamma",
+        "20",
+        "--json",
+    ],
+    [
+        "spectrum",
+        "--type",
+        "jonswap",
+        "--hm0",
+        "0.6",
+        "--tp",
+        "6",
+        "--fmin",
+        "0.05",
+        "--fmax",
+        "0.6",
+        "--n",
+        "200",
+        "--gamma",
+        "33",
+    ],
+    [
+        "spectrum",
+        "--type",
+        "jonswap",
+        "--hm0",
+        "0.6",
+        "--tp",
+        "6",
+        "--fmin",
+        "0.05",
+        "--fmax",
+        "0.6",
+        "--n",
+        "1000000000",
+    ],
+    [
+        "spectrum",
+        "--type",
+        "jonswap",
+        "--hm0",
+        "0.6",
+        "--tp",
+        "6",
+        "--fmin",
+        "0.05",
+        "--fmax",
+        "0.6",
+        "--n",
+        "200",
+        "--plot",
+        "{tmp}/new/dir/x.png",
+    ],
+    [
+        "spectrum",
+        "--type",
+        "jonswap",
+        "--hm0",
+        "0.6",
+        "--tp",
+        "6",
+        "--fmin",
+        "0.05",
+        "--fmax",
+        "0.6",
+        "--n",
+        "200",
+        "--plot",
+        "{tmp}/x.xyz",
+    ],
     ["simulate", HEAVE, "--duration", "1e9"],
     ["simulate", TENSEGRITY, "--duration", "1e9"],
     ["sweep", IRREGULAR, "--vary", "pto.damping=0:1000:100000"],
@@ -222,32 +443,211 @@ CORPUS = [
     ["wave", "--height", "1e-300", "--period", "1e-300", "--depth", "1e300"],
     ["wave", "--height", "2", "--period", "1e300", "--depth", "10"],
     ["wave", "--height", "2", "--period", "3", "--depth", "1e308", "--json"],
-    ["float", "--length", "1e300", "--beam", "1e300", "--height", "1e300", "--draft", "1e299", "--wave-height", "0.6", "--period", "6", "--depth", "1e300"],
-    ["float", "--length", "2", "--beam", "1", "--height", "0.5", "--draft", "0.25", "--wave-height", "0.6", "--period", "6", "--depth", "30", "--pto-damping", "1e308", "--json"],
-    ["float", "--length", "2", "--beam", "1", "--height", "0.5", "--draft", "0.25", "--wave-height", "0.1", "--period", "6", "--depth", "0.2", "--allow-breaking"],
+    [
+        "float",
+        "--length",
+        "1e300",
+        "--beam",
+        "1e300",
+        "--height",
+        "1e300",
+        "--draft",
+        "1e299",
+        "--wave-height",
+        "0.6",
+        "--period",
+        "6",
+        "--depth",
+        "1e300",
+    ],
+    [
+        "float",
+        "--length",
+        "2",
+        "--beam",
+        "1",
+        "--height",
+        "0.5",
+        "--draft",
+        "0.25",
+        "--wave-height",
+        "0.6",
+        "--period",
+        "6",
+        "--depth",
+        "30",
+        "--pto-damping",
+        "1e308",
+        "--json",
+    ],
+    [
+        "float",
+        "--length",
+        "2",
+        "--beam",
+        "1",
+        "--height",
+        "0.5",
+        "--draft",
+        "0.25",
+        "--wave-height",
+        "0.1",
+        "--period",
+        "6",
+        "--depth",
+        "0.2",
+        "--allow-breaking",
+    ],
     ["spectrum", "--type", "jonswap", "--hm0", "1e200", "--tp", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "200"],
-    ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "1e-300", "--fmin", "0.05", "--fmax", "0.6", "--n", "200"],
-    ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "1e-300", "--fmax", "1e300", "--n", "200", "--json"],
+    [
+        "spectrum",
+        "--type",
+        "jonswap",
+        "--hm0",
+        "0.6",
+        "--tp",
+        "1e-300",
+        "--fmin",
+        "0.05",
+        "--fmax",
+        "0.6",
+        "--n",
+        "200",
+    ],
+    [
+        "spectrum",
+        "--type",
+        "jonswap",
+        "--hm0",
+        "0.6",
+        "--tp",
+        "6",
+        "--fmin",
+        "1e-300",
+        "--fmax",
+        "1e300",
+        "--n",
+        "200",
+        "--json",
+    ],
     ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "0.05", "--fmax", "inf", "--n", "200"],
-    ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "200", "--depth", "1e-300"],
-    ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--te", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "200", "--gamma", "1e10"],
+    [
+        "spectrum",
+        "--type",
+        "jonswap",
+        "--hm0",
+        "0.6",
+        "--tp",
+        "6",
+        "--fmin",
+        "0.05",
+        "--fmax",
+        "0.6",
+        "--n",
+        "200",
+        "--depth",
+        "1e-300",
+    ],
+    [
+        "spectrum",
+        "--type",
+        "jonswap",
+        "--hm0",
+        "0.6",
+        "--te",
+        "6",
+        "--fmin",
+        "0.05",
+        "--fmax",
+        "0.6",
+        "--n",
+        "200",
+        "--gamma",
+        "1e10",
+    ],
     ["xframe", "reverse", *FRAME, "--x", "1e300", "--z", "2", "--phi", "170", "--json"],
-    ["xframe", "reverse", "--platform-length", "1e300", "--base-length", "1e300", "--point-offset", "1e299", "--x", "1.5", "--z", "2", "--phi", "170", "--json"],
+    [
+        "xframe",
+        "reverse",
+        "--platform-length",
+        "1e300",
+        "--base-length",
+        "1e300",
+        "--point-offset",
+        "1e299",
+        "--x",
+        "1.5",
+        "--z",
+        "2",
+        "--phi",
+        "170",
+        "--json",
+    ],
     ["xframe", "forward", *FRAME, "--s2", "1e300", "--s5", "5.0155", "--theta1", "30.2969"],
-    ["xframe", "reverse-velocity", *FRAME, "--x", "1.5", "--z", "2", "--phi", "170", "--xdot", "1e308", "--zdot", "1e308", "--phidot", "1e308", "--json"],
-    ["xframe", "forward-velocity", *FRAME, "--s2", "3.4482", "--s5", "5.0155", "--theta1", "30.2969", "--v2", "1e308", "--v5", "1e308", "--omega1", "1e308", "--json"],
+    [
+        "xframe",
+        "reverse-velocity",
+        *FRAME,
+        "--x",
+        "1.5",
+        "--z",
+        "2",
+        "--phi",
+        "170",
+        "--xdot",
+        "1e308",
+        "--zdot",
+        "1e308",
+        "--phidot",
+        "1e308",
+        "--json",
+    ],
+    [
+        "xframe",
+        "forward-velocity",
+        *FRAME,
+        "--s2",
+        "3.4482",
+        "--s5",
+        "5.0155",
+        "--theta1",
+        "30.2969",
+        "--v2",
+        "1e308",
+        "--v5",
+        "1e308",
+        "--omega1",
+        "1e308",
+        "--json",
+    ],
     ["simulate", HEAVE, "--duration", "12", "--set", "wave.rho=1e308"],
     ["simulate", HEAVE, "--duration", "12", "--set", "wave.height=1e200", "--set", "wave.allow_breaking=true"],
     ["simulate", HEAVE, "--duration", "12", "--set", "wave.period=1e200"],
     ["simulate", HEAVE, "--duration", "12", "--set", "float.length=1e200"],
     ["simulate", HEAVE, "--duration", "12", "--set", "simulation.time_step=1e-300"],
-    ["simulate", IRREGULAR, "--duration", "100", "--set", "simulation.discard=10", "--set", "wave.n_frequencies=100000000"],
+    [
+        "simulate",
+        IRREGULAR,
+        "--duration",
+        "100",
+        "--set",
+        "simulation.discard=10",
+        "--set",
+        "wave.n_frequencies=100000000",
+    ],
     ["sweep", HEAVE, "--vary", "pto.damping=0:inf:3", "--duration", "12"],
     ["sweep", HEAVE, "--vary", "case.system=0:1:2", "--duration", "12"],
     ["plot", "{tmp}/missing.nc"],
     ["plot", HEAVE],
     ["optimize-pto", HEAVE, "--set", "wave.rho=1e308"],
-    ["power-matrix", IRREGULAR, "--scatter", str(ROOT / "examples" / "isla_fuerte_scatter.csv"), "--out", "{tmp}/pm.txt"],
+    [
+        "power-matrix",
+        IRREGULAR,
+        "--scatter",
+        str(ROOT / "examples" / "isla_fuerte_scatter.csv"),
+        "--out",
+        "{tmp}/pm.txt",
+    ],
 ]
 
 

@@ -67,7 +67,18 @@ def test_tensegrity_optimum_common_and_per_generator():
 def test_energy_balance_with_pto_and_springs():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NotSettledWarning)
-        ds = simulate(load_case(TENS, {"pto.damping_2": 3000.0, "pto.damping_5": 500.0, "pto.stiffness": 150.0, "simulation.duration": 60.0, "simulation.time_step": 0.01}))
+        ds = simulate(
+            load_case(
+                TENS,
+                {
+                    "pto.damping_2": 3000.0,
+                    "pto.damping_5": 500.0,
+                    "pto.stiffness": 150.0,
+                    "simulation.duration": 60.0,
+                    "simulation.time_step": 0.01,
+                },
+            )
+        )
     stored = ds.stored_energy.values
     err = np.nanmax(np.abs(ds.energy_balance_error.values))
     assert err <= 1e-6 * max(float(ds.work[-1]), np.ptp(stored))
@@ -77,7 +88,9 @@ def test_energy_balance_with_pto_and_springs():
     p = np.trapezoid((ds.generator_power_2 + ds.generator_power_5).values[last], t[last]) / 6.0
     assert p == pytest.approx(float(ds.mean_absorbed_power), rel=5e-3)
     assert float(ds.mean_electrical_power) == pytest.approx(0.8 * float(ds.mean_absorbed_power))
-    assert float(ds.mean_generator_power_2 + ds.mean_generator_power_5) == pytest.approx(float(ds.mean_absorbed_power), rel=5e-3)
+    assert float(ds.mean_generator_power_2 + ds.mean_generator_power_5) == pytest.approx(
+        float(ds.mean_absorbed_power), rel=5e-3
+    )
 
 
 def test_generator_forces_by_virtual_work():
@@ -133,13 +146,20 @@ def test_flags_exactly_when_they_should():
     assert "Budal" in text and "leaves the water" in text and "goes under" in text and "1S2" in text
     assert "point-absorber" not in text
     # One amplitude past the draft and the freeboard: one flag, not two (codes: wavegrity.flags).
-    assert above.flag_codes == ["above_budal_bound", "leaves_water_and_submerged", "stroke_above_limit"] and len(above.flags) == 3
+    assert (
+        above.flag_codes == ["above_budal_bound", "leaves_water_and_submerged", "stroke_above_limit"]
+        and len(above.flags) == 3
+    )
     assert [f["code"] for f in above.flag_list()] == above.flag_codes
     only_draft = check_power(0.5 * pb, w, 1.0, 1.0, 0.25, 0.5, 0.3)
     assert only_draft.flag_codes == ["leaves_water"] and "leaves the water" in only_draft.flags[0]
-    huge = check_power(1.01 * point_absorber_limit(above.incident_wave_power, w.wavelength), w, 1.0, 100.0, 2.0, 2.0, 0.1)
+    huge = check_power(
+        1.01 * point_absorber_limit(above.incident_wave_power, w.wavelength), w, 1.0, 100.0, 2.0, 2.0, 0.1
+    )
     assert any("point-absorber limit in heave" in f for f in huge.flags)
-    all_modes = check_power(1.01 * point_absorber_limit(above.incident_wave_power, w.wavelength), w, 1.0, 100.0, 2.0, 2.0, 0.1, modes="all")
+    all_modes = check_power(
+        1.01 * point_absorber_limit(above.incident_wave_power, w.wavelength), w, 1.0, 100.0, 2.0, 2.0, 0.1, modes="all"
+    )
     assert all_modes.flags == []
     assert below.capture_width == pytest.approx(0.99 * pb / below.incident_wave_power)
 
@@ -149,9 +169,18 @@ def test_cli_optimize_pto(capsys):
     out = capsys.readouterr()
     assert code == 0, out.err
     d = json.loads(out.out)
-    assert {"optimal_damping", "mean_absorbed_power", "mean_electrical_power", "capture_width", "bounds", "flags"} <= d.keys()
+    assert {
+        "optimal_damping",
+        "mean_absorbed_power",
+        "mean_electrical_power",
+        "capture_width",
+        "bounds",
+        "flags",
+    } <= d.keys()
     assert {"point_absorber_heave", "point_absorber_all_modes", "budal"} <= d["bounds"].keys()
-    assert any(f["code"] == "above_budal_bound" and "Budal" in f["message"] for f in d["flags"])  # the thesis float model absorbs more than Budal's bound
+    assert any(
+        f["code"] == "above_budal_bound" and "Budal" in f["message"] for f in d["flags"]
+    )  # the thesis float model absorbs more than Budal's bound
     assert d["mean_electrical_power"] == pytest.approx(0.8 * d["mean_absorbed_power"])
     code = main(["optimize-pto", HEAVE, "--per-generator"])
     assert code == 2 and "per_generator" in capsys.readouterr().err
@@ -161,5 +190,7 @@ def test_common_search_ignores_per_generator_values_in_the_case():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NotSettledWarning)
         plain = optimize_pto(load_case(TENS, {"simulation.duration": 30.0}))
-        preset = optimize_pto(load_case(TENS, {"simulation.duration": 30.0, "pto.damping_2": 1.0, "pto.damping_5": 1.0}))
+        preset = optimize_pto(
+            load_case(TENS, {"simulation.duration": 30.0, "pto.damping_2": 1.0, "pto.damping_5": 1.0})
+        )
     assert preset.optimal_damping == pytest.approx(plain.optimal_damping, rel=1e-9)

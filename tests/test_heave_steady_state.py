@@ -44,7 +44,9 @@ def test_solution_satisfies_the_equation_of_motion(coeffs):
     b = coeffs.radiation_damping_heave + s.viscous_damping + 3000.0
     z = s.amplitude * np.exp(-1j * s.phase)
     assert abs((-(w**2) * M + 1j * w * b + K) * z - coeffs.heave_force_amplitude) <= 1e-9 * coeffs.heave_force_amplitude
-    assert s.viscous_damping == pytest.approx(8 / (3 * math.pi) * w * s.amplitude * coeffs.drag_coefficient_heave, rel=1e-13)
+    assert s.viscous_damping == pytest.approx(
+        8 / (3 * math.pi) * w * s.amplitude * coeffs.drag_coefficient_heave, rel=1e-13
+    )
 
 
 def test_power_balance(coeffs):
@@ -70,10 +72,23 @@ def test_independent_fixed_point_iteration(coeffs):
 
 def _toy(**over):
     base = dict(
-        mass=100.0, waterplane_area=1.0, km=0.7, ki=0.08, added_mass_heave=50.0, added_mass_surge=1.0,
-        added_inertia_pitch=1.0, pitch_inertia=1.0, restoring_heave=600.0, restoring_pitch=1.0,
-        radiation_damping_heave=0.0, radiation_damping_pitch=0.0, drag_coefficient_heave=0.0,
-        heave_force_amplitude=100.0, pitch_moment_amplitude=0.0, omega=2.0, wavelength=10.0,
+        mass=100.0,
+        waterplane_area=1.0,
+        km=0.7,
+        ki=0.08,
+        added_mass_heave=50.0,
+        added_mass_surge=1.0,
+        added_inertia_pitch=1.0,
+        pitch_inertia=1.0,
+        restoring_heave=600.0,
+        restoring_pitch=1.0,
+        radiation_damping_heave=0.0,
+        radiation_damping_pitch=0.0,
+        drag_coefficient_heave=0.0,
+        heave_force_amplitude=100.0,
+        pitch_moment_amplitude=0.0,
+        omega=2.0,
+        wavelength=10.0,
     )
     base.update(over)
     return FloatCoefficients(**base)

@@ -78,7 +78,9 @@ def test_radiation_damping_formula():
     nu = omega**2 / 9.8
     rz = 2 * math.exp(-nu * 0.25) * math.sin(nu * 0.5)
     assert radiated_wave_amplitude_ratio(omega, 1.0, 0.25) == pytest.approx(rz, rel=1e-15)
-    assert radiation_damping_heave(omega, 2.0, 1.0, 0.25) == pytest.approx(1030 * 9.8**2 / omega**3 * rz**2 * 2.0, rel=1e-14)
+    assert radiation_damping_heave(omega, 2.0, 1.0, 0.25) == pytest.approx(
+        1030 * 9.8**2 / omega**3 * rz**2 * 2.0, rel=1e-14
+    )
 
 
 def test_excitation_long_wave_limits():
@@ -120,9 +122,7 @@ def test_added_mass_formulas():
     assert pitch_added_inertia(2.0, 1.0, 1.0) == pytest.approx(math.pi * 1030 * 16 / 16)
 
 
-@given(
-    L=st.floats(0.1, 50), B=st.floats(0.1, 50), d=st.floats(0.05, 5), T=st.floats(2, 20)
-)
+@given(L=st.floats(0.1, 50), B=st.floats(0.1, 50), d=st.floats(0.05, 5), T=st.floats(2, 20))
 def test_coefficients_finite_and_positive(L, B, d, T):
     body = RectangularFloat(L, B, d * 2, d)
     w = RegularWave(0.1, T, 50.0, allow_breaking=True)
@@ -134,7 +134,12 @@ def test_coefficients_finite_and_positive(L, B, d, T):
 
 @pytest.mark.parametrize(
     "args,name",
-    [((2, 1, 0.5, 0.6), "draft must be <= height"), ((-2, 1, 0.5, 0.25), "length"), ((2, 0, 0.5, 0.25), "beam"), ((2, 1, float("nan"), 0.25), "height")],
+    [
+        ((2, 1, 0.5, 0.6), "draft must be <= height"),
+        ((-2, 1, 0.5, 0.25), "length"),
+        ((2, 0, 0.5, 0.25), "beam"),
+        ((2, 1, float("nan"), 0.25), "height"),
+    ],
 )
 def test_bad_float(args, name):
     with pytest.raises(InputError, match=name):

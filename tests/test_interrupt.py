@@ -24,8 +24,13 @@ EXE = Path(sys.executable).with_name("wavegrity")
 def test_a_signal_keeps_the_completed_chunks(tmp_path, sig, code, word):
     out = tmp_path / "sweep.nc"
     n = 8000
-    proc = subprocess.Popen([str(EXE), "sweep", "examples/thesis_heave.toml", "--vary", f"pto.damping=100:5000:{n}", "--out", str(out)],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [str(EXE), "sweep", "examples/thesis_heave.toml", "--vary", f"pto.damping=100:5000:{n}", "--out", str(out)],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     time.sleep(8.0)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
@@ -39,6 +44,11 @@ def test_a_signal_keeps_the_completed_chunks(tmp_path, sig, code, word):
     done = ds.sizes["configuration"]
     assert 0 < done < n and f"{done} of {n} configurations completed" in ds.attrs["partial"]
     # The completed configurations are the first ones of the grid, with their real results.
-    first = run_batch([load_case(ROOT / "examples/thesis_heave.toml", {"pto.damping": float(d)}) for d in np.linspace(100, 5000, n)[[0, done - 1]]])
+    first = run_batch(
+        [
+            load_case(ROOT / "examples/thesis_heave.toml", {"pto.damping": float(d)})
+            for d in np.linspace(100, 5000, n)[[0, done - 1]]
+        ]
+    )
     assert np.allclose(ds.mean_absorbed_power.values[[0, done - 1]], first.mean_absorbed_power.values, rtol=1e-12)
     ds.close()

@@ -60,7 +60,9 @@ def test_synthesis_variance_seed_and_repeat():
     assert np.array_equal(again, eta[:100])
     other = surface_elevation_series(components_from_spectrum(f, s, seed=8), t[:100])
     assert not np.allclose(other, eta[:100])
-    assert surface_elevation_series(c, [3.0 + c.repeat_period])[0] == pytest.approx(surface_elevation_series(c, [3.0])[0], abs=1e-9)
+    assert surface_elevation_series(c, [3.0 + c.repeat_period])[0] == pytest.approx(
+        surface_elevation_series(c, [3.0])[0], abs=1e-9
+    )
     with pytest.raises(InputError, match="uniform"):
         components_from_spectrum(np.array([0.1, 0.2, 0.4]), np.ones(3), 1)
 
@@ -81,11 +83,26 @@ def test_narrow_line_reproduces_regular_wave(tmp_path):
     df = 0.002
     p = tmp_path / "line.csv"
     p.write_text(f"frequency,density\n{1 / 6.0!r},{0.6**2 / 8 / df!r}\n")
-    common = {"simulation.duration": 120.0, "simulation.time_step": 0.01, "coefficients.viscous_damping_heave": 700.0, "pto.damping": 5000.0}
+    common = {
+        "simulation.duration": 120.0,
+        "simulation.time_step": 0.01,
+        "coefficients.viscous_damping_heave": 700.0,
+        "pto.damping": 5000.0,
+    }
     reg = simulate(load_case("examples/thesis_heave.toml", common))
     line = load_case(
         "examples/thesis_heave.toml",
-        {**common, "wave.type": "spectrum_file", "wave.height": None, "wave.period": None, "wave.spectrum_file": str(p), "wave.fmin": 1 / 6.0 - df / 2, "wave.fmax": 1 / 6.0 + df / 2, "wave.seed": 3, "simulation.discard": 60.0},
+        {
+            **common,
+            "wave.type": "spectrum_file",
+            "wave.height": None,
+            "wave.period": None,
+            "wave.spectrum_file": str(p),
+            "wave.fmin": 1 / 6.0 - df / 2,
+            "wave.fmax": 1 / 6.0 + df / 2,
+            "wave.seed": 3,
+            "simulation.discard": 60.0,
+        },
     )
     irr = simulate(line)
     assert irr.attrs["hm0"] / math.sqrt(2) == pytest.approx(0.6, rel=1e-12)  # the equivalent regular wave is the line
@@ -122,7 +139,9 @@ def test_power_matrix_and_annual_energy(tmp_path):
     assert annual_energy(ds) == pytest.approx(expected, rel=1e-12)
     assert np.allclose(ds.capture_width.values[0], ds.mean_absorbed_power.values[0] / ds.energy_flux.values[0])
     # Nearly linear system: power grows as H_m0^2 at fixed T_e (viscous damping linearised per bin: 3 %).
-    assert ds.mean_absorbed_power.values[1, 1] / ds.mean_absorbed_power.values[0, 1] == pytest.approx((0.6 / 0.4) ** 2, rel=0.03)
+    assert ds.mean_absorbed_power.values[1, 1] / ds.mean_absorbed_power.values[0, 1] == pytest.approx(
+        (0.6 / 0.4) ** 2, rel=0.03
+    )
 
 
 def test_shipped_scatter_is_marked_illustrative():
@@ -136,18 +155,66 @@ def test_shipped_scatter_is_marked_illustrative():
 
 
 def test_cli_spectrum_and_power_matrix(capsys, tmp_path):
-    code = main(["spectrum", "--type", "jonswap", "--hm0", "1.5", "--tp", "8", "--fmin", "0.02", "--fmax", "1.5", "--n", "2000", "--json"])
+    code = main(
+        [
+            "spectrum",
+            "--type",
+            "jonswap",
+            "--hm0",
+            "1.5",
+            "--tp",
+            "8",
+            "--fmin",
+            "0.02",
+            "--fmax",
+            "1.5",
+            "--n",
+            "2000",
+            "--json",
+        ]
+    )
     d = json.loads(capsys.readouterr().out)
     assert code == 0 and {"frequency", "density", "hm0", "te", "tp", "energy_flux"} <= d.keys()
     assert d["hm0"] == pytest.approx(1.5, rel=5e-3) and len(d["frequency"]) == 2000
     assert d["energy_flux"] == pytest.approx(spectra.energy_flux_deep(d["hm0"], d["te"]), rel=1e-9)
-    code = main(["spectrum", "--type", "pierson-moskowitz", "--hm0", "1", "--te", "6", "--fmin", "0.02", "--fmax", "2", "--n", "3000", "--depth", "20", "--json"])
+    code = main(
+        [
+            "spectrum",
+            "--type",
+            "pierson-moskowitz",
+            "--hm0",
+            "1",
+            "--te",
+            "6",
+            "--fmin",
+            "0.02",
+            "--fmax",
+            "2",
+            "--n",
+            "3000",
+            "--depth",
+            "20",
+            "--json",
+        ]
+    )
     d = json.loads(capsys.readouterr().out)
     assert code == 0 and d["te"] == pytest.approx(6.0, rel=3e-3)
     assert main(["spectrum", "--type", "jonswap", "--hm0", "1", "--fmin", "0.1", "--fmax", "1", "--n", "10"]) == 2
     sc = tmp_path / "sc.csv"
     sc.write_text("hm0,5.5\n0.5,1\n")
-    code = main(["power-matrix", IRR, "--scatter", str(sc), "--set", "simulation.duration=150", "--out", str(tmp_path / "pm.nc"), "--json"])
+    code = main(
+        [
+            "power-matrix",
+            IRR,
+            "--scatter",
+            str(sc),
+            "--set",
+            "simulation.duration=150",
+            "--out",
+            str(tmp_path / "pm.nc"),
+            "--json",
+        ]
+    )
     d = json.loads(capsys.readouterr().out)
     assert code == 0 and d["annual_energy"] == pytest.approx(d["mean_absorbed_power"][0][0] * HOURS_PER_YEAR)
     assert main(["plot", str(tmp_path / "pm.nc"), "--out", str(tmp_path / "f")]) == 0
@@ -157,9 +224,22 @@ def test_cli_spectrum_and_power_matrix(capsys, tmp_path):
 
 def test_tensegrity_in_an_irregular_sea():
     # Both systems run through the same engine with an irregular [wave] section.
-    over = {"wave.type": "jonswap", "wave.height": None, "wave.period": None, "wave.hm0": 0.6, "wave.tp": 6.0, "wave.seed": 5,
-            "wave.ramp": 20.0, "simulation.duration": 200.0, "simulation.discard": 40.0, "pto.damping": 5000.0, "simulation.time_step": 0.01,
-            "float.viscous": "quadratic", "coefficients.viscous_damping_heave": None, "coefficients.viscous_damping_surge": None}
+    over = {
+        "wave.type": "jonswap",
+        "wave.height": None,
+        "wave.period": None,
+        "wave.hm0": 0.6,
+        "wave.tp": 6.0,
+        "wave.seed": 5,
+        "wave.ramp": 20.0,
+        "simulation.duration": 200.0,
+        "simulation.discard": 40.0,
+        "pto.damping": 5000.0,
+        "simulation.time_step": 0.01,
+        "float.viscous": "quadratic",
+        "coefficients.viscous_damping_heave": None,
+        "coefficients.viscous_damping_surge": None,
+    }
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NotSettledWarning)
         ds = simulate(load_case("examples/thesis_tensegrity.toml", over))

@@ -32,7 +32,11 @@ def test_a_second_process_compiles_nothing():
 def test_a_changed_kernel_source_drops_the_stale_cache(tmp_path, monkeypatch):
     d = tmp_path / "__pycache__"
     d.mkdir()
-    stale = [d / "equations.rhs-1.py311.nbi", d / "equations.rhs-1.py311.1.nbc", d / "integrators._integrate-9.py311.nbi"]
+    stale = [
+        d / "equations.rhs-1.py311.nbi",
+        d / "equations.rhs-1.py311.1.nbc",
+        d / "integrators._integrate-9.py311.nbi",
+    ]
     other = d / "spectra.something-3.py311.nbi"
     for f in stale + [other]:
         f.write_bytes(b"x")

@@ -50,7 +50,10 @@ def prism(zw, th):
     still water, from the submerged cross-section as a trapezoid (the waterline crosses both
     ends) or a triangle (an end and the bottom), in body coordinates — independent of the code."""
     c, s = math.cos(th), math.sin(th)
-    zeta = lambda xi: -(zw + xi * s) / c  # noqa: E731  the waterline Z = 0 in body coordinates
+
+    def zeta(xi):  # the waterline Z = 0 in body coordinates
+        return -(zw + xi * s) / c
+
     ha, hb = zeta(XA) - ZB, zeta(XB) - ZB  # submerged heights of the ends above the bottom
     if 0 <= ha <= Z and 0 <= hb <= Z:  # trapezoid
         area = L * (ha + hb) / 2
@@ -80,7 +83,20 @@ def pose(th, ha):
 
 # trapezoids (the waterline crosses both ends), and triangles at the aft end (θ > 0 lifts the
 # fore end out) and at the fore end (ha < 0)
-@pytest.mark.parametrize("th, ha", [(0.0, 0.25), (0.05, 0.2), (-0.1, 0.1), (0.12, 0.45), (-0.15, 0.05), (0.3, 0.2), (0.6, 0.45), (-0.3, -0.4), (-0.5, -0.9)])
+@pytest.mark.parametrize(
+    "th, ha",
+    [
+        (0.0, 0.25),
+        (0.05, 0.2),
+        (-0.1, 0.1),
+        (0.12, 0.45),
+        (-0.15, 0.05),
+        (0.3, 0.2),
+        (0.6, 0.45),
+        (-0.3, -0.4),
+        (-0.5, -0.9),
+    ],
+)
 def test_prism_in_still_water(th, ha):
     zw = pose(th, ha)
     fz, m = prism(zw, th)
@@ -128,9 +144,19 @@ def test_hydrostatic_stiffness_is_the_box_s():
     p = system_parameters(load_case(TENS, {"hydro.hydrostatics": "nonlinear"})).vector
     q0 = np.array([3.0, 6.0, 0.0])
     h = 1e-6
-    k = np.array([-(eq.conservative_forces(2, q0 + h * e, p) - eq.conservative_forces(2, q0 - h * e, p)) / (2 * h) for e in np.eye(3)]).T
+    k = np.array(
+        [
+            -(eq.conservative_forces(2, q0 + h * e, p) - eq.conservative_forces(2, q0 - h * e, p)) / (2 * h)
+            for e in np.eye(3)
+        ]
+    ).T
     pl = system_parameters(load_case(TENS)).vector
-    kl = np.array([-(eq.conservative_forces(2, q0 + h * e, pl) - eq.conservative_forces(2, q0 - h * e, pl)) / (2 * h) for e in np.eye(3)]).T
+    kl = np.array(
+        [
+            -(eq.conservative_forces(2, q0 + h * e, pl) - eq.conservative_forces(2, q0 - h * e, pl)) / (2 * h)
+            for e in np.eye(3)
+        ]
+    ).T
     ties = kl - np.diag([0.0, RHO * G * L * B, pl[eq.IDX["stiffness_22"]]])
     assert k[1, 1] - ties[1, 1] == pytest.approx(RHO * G * L * B, rel=1e-6)
     assert k[2, 2] - ties[2, 2] == pytest.approx(C55, rel=1e-6)
@@ -218,7 +244,12 @@ def test_static_equilibrium_small_and_large_loads():
     q_lin = static_equilibrium(system_parameters(load_case(TENS, big)))
     assert abs(q_lin[1] - z_exact) > 0.1  # the linear buoyancy keeps growing: a different answer
     # A large asymmetric load: the equilibrium balances the independent prism formula.
-    asym = {"ties.stiffness": None, "ties.stiffness_a": 400.0, "ties.stiffness_b": 900.0, "hydro.hydrostatics": "nonlinear"}
+    asym = {
+        "ties.stiffness": None,
+        "ties.stiffness_a": 400.0,
+        "ties.stiffness_b": 900.0,
+        "hydro.hydrostatics": "nonlinear",
+    }
     p = system_parameters(load_case(TENS, asym))
     q = static_equilibrium(p)
     fz, m = prism(q[1] - 6.0, q[2])
@@ -241,8 +272,15 @@ def assert_balance(ds, rel):
 
 
 def test_energy_balance_with_end_stops():
-    over = {"pto.damping": 1500.0, "pto.stroke_min": -0.25, "pto.stroke_max": 0.25, "pto.end_stop_stiffness": 2e4,
-            "pto.end_stop_damping": 800.0, "simulation.duration": 60.0, "simulation.time_step": 0.0025}
+    over = {
+        "pto.damping": 1500.0,
+        "pto.stroke_min": -0.25,
+        "pto.stroke_max": 0.25,
+        "pto.end_stop_stiffness": 2e4,
+        "pto.end_stop_damping": 800.0,
+        "simulation.duration": 60.0,
+        "simulation.time_step": 0.0025,
+    }
     ds = run(TENS, **over)
     assert float(ds.end_stop_contact_time) > 0 and int(ds.end_stop_impacts) >= 2 and float(ds.max_end_stop_force) > 0
     assert float(ds.end_stop_loss[-1]) > 0
@@ -256,8 +294,20 @@ def test_energy_balance_with_end_stops():
     n = system_parameters(load_case(TENS, over)).named()
     assert float(ds.s2.max()) < n["neutral_2"] + 0.25 + float(ds.max_end_stop_force) / 2e4 + 1e-6
     # the heaving float's stops, with the body-exact model
-    hv = run(HEAVE, **{"wave.height": 0.3, "pto.damping": 500.0, "pto.stroke_min": -0.1, "pto.stroke_max": 0.1, "pto.end_stop_stiffness": 5e4,
-                       "pto.end_stop_damping": 1000.0, "simulation.duration": 30.0, "simulation.time_step": 0.0025}, **BOTH)
+    hv = run(
+        HEAVE,
+        **{
+            "wave.height": 0.3,
+            "pto.damping": 500.0,
+            "pto.stroke_min": -0.1,
+            "pto.stroke_max": 0.1,
+            "pto.end_stop_stiffness": 5e4,
+            "pto.end_stop_damping": 1000.0,
+            "simulation.duration": 30.0,
+            "simulation.time_step": 0.0025,
+        },
+        **BOTH,
+    )
     assert float(hv.end_stop_contact_time) > 0 and float(hv.end_stop_loss[-1]) > 0
     assert_balance(hv, 1e-6)
 
@@ -299,25 +349,38 @@ def test_tie_past_its_breaking_load_is_flagged():
     assert int(b.flags[0]) & FLAGS["tie_breaking_load"] and not int(b.flags[1]) & FLAGS["tie_breaking_load"]
     assert float(b.max_tension_a[1]) == pytest.approx(float(ds.max_tension_a), rel=1e-12)
     sw = sweep(load_case(TENS, {"simulation.duration": 30.0}), [("ties.breaking_tension", np.array([500.0, 1e6]))])
-    assert np.isfinite(sw.max_tension_a.values).all() and np.isfinite(float(sw[f"break_time_{side}"][0])) and np.isnan(float(sw.break_time_a[1]))
+    assert (
+        np.isfinite(sw.max_tension_a.values).all()
+        and np.isfinite(float(sw[f"break_time_{side}"][0]))
+        and np.isnan(float(sw.break_time_a[1]))
+    )
 
 
 # ---------------------------------------------------------------- input
 
 
-@pytest.mark.parametrize("over, match", [
-    ({"pto.stroke_min": 0.2, "pto.end_stop_stiffness": 1e4}, r"pto.stroke_min must be <= 0 m.*got 0.2"),
-    ({"pto.stroke_max": -0.1, "pto.end_stop_stiffness": 1e4}, r"pto.stroke_max must be >= 0"),
-    ({"pto.stroke_max": 0.3}, r"pto.stroke_max = 0.3 m needs pto.end_stop_stiffness"),
-    ({"pto.end_stop_stiffness": 1e4}, r"pto.end_stop_stiffness = 10000 is given without any stroke range"),
-    ({"pto.stroke_min_2": -0.3, "pto.stroke_min": -0.2, "pto.end_stop_stiffness": 1e4}, r"pto.stroke_min .* and pto.stroke_min_2 are both given"),
-    ({"pto.end_stop_stiffness": -5.0, "pto.stroke_max": 0.3}, r"pto.end_stop_stiffness must be > 0 N/m, got -5"),
-    ({"ties.breaking_tension": 0.0}, r"ties.breaking_tension must be > 0 N, got 0"),
-    ({"ties.breaking_tension": 500.0, "ties.breaking_tension_a": 400.0}, r"both given"),
-    ({"hydro.hydrostatics": "exact"}, r"hydro.hydrostatics must be one of 'linear', 'nonlinear', got 'exact'"),
-    ({"hydro.froude_krylov": 1}, r"hydro.froude_krylov must be a string, got 1"),
-    ({"hydro.hydrostatics": "nonlinear", "coefficients.restoring_pitch": 6000.0}, r"coefficients.restoring_pitch = 6000 is a linear hydrostatic stiffness"),
-])
+@pytest.mark.parametrize(
+    "over, match",
+    [
+        ({"pto.stroke_min": 0.2, "pto.end_stop_stiffness": 1e4}, r"pto.stroke_min must be <= 0 m.*got 0.2"),
+        ({"pto.stroke_max": -0.1, "pto.end_stop_stiffness": 1e4}, r"pto.stroke_max must be >= 0"),
+        ({"pto.stroke_max": 0.3}, r"pto.stroke_max = 0.3 m needs pto.end_stop_stiffness"),
+        ({"pto.end_stop_stiffness": 1e4}, r"pto.end_stop_stiffness = 10000 is given without any stroke range"),
+        (
+            {"pto.stroke_min_2": -0.3, "pto.stroke_min": -0.2, "pto.end_stop_stiffness": 1e4},
+            r"pto.stroke_min .* and pto.stroke_min_2 are both given",
+        ),
+        ({"pto.end_stop_stiffness": -5.0, "pto.stroke_max": 0.3}, r"pto.end_stop_stiffness must be > 0 N/m, got -5"),
+        ({"ties.breaking_tension": 0.0}, r"ties.breaking_tension must be > 0 N, got 0"),
+        ({"ties.breaking_tension": 500.0, "ties.breaking_tension_a": 400.0}, r"both given"),
+        ({"hydro.hydrostatics": "exact"}, r"hydro.hydrostatics must be one of 'linear', 'nonlinear', got 'exact'"),
+        ({"hydro.froude_krylov": 1}, r"hydro.froude_krylov must be a string, got 1"),
+        (
+            {"hydro.hydrostatics": "nonlinear", "coefficients.restoring_pitch": 6000.0},
+            r"coefficients.restoring_pitch = 6000 is a linear hydrostatic stiffness",
+        ),
+    ],
+)
 def test_bad_input_names_key_and_value(over, match):
     with pytest.raises(InputError, match=match):
         load_case(TENS, over)
@@ -334,11 +397,42 @@ def test_stiff_end_stops_take_substeps_and_close_the_energy_balance():
     # 1e7 N/m stops are far beyond RK4's stability at the 0.05-s output step: the step control
     # shortens the step in contact, and the run whose energy balance missed at the default
     # tolerance is refined automatically; the mean power agrees with a much tighter run.
-    case = load_case(HEAVE, {"pto.stroke_max": 0.1, "pto.end_stop_stiffness": 1e7, "pto.end_stop_damping": 2e4, "pto.damping": 2000.0, "simulation.duration": 60.0})
-    ds = run(case.source, **{"pto.stroke_max": 0.1, "pto.end_stop_stiffness": 1e7, "pto.end_stop_damping": 2e4, "pto.damping": 2000.0, "simulation.duration": 60.0})
-    assert int(ds.end_stop_impacts) > 5 and int(ds.accepted_steps) > 2 * ds.attrs["steps_per_period"] * ds.mean_absorbed_power_per_period.size
+    case = load_case(
+        HEAVE,
+        {
+            "pto.stroke_max": 0.1,
+            "pto.end_stop_stiffness": 1e7,
+            "pto.end_stop_damping": 2e4,
+            "pto.damping": 2000.0,
+            "simulation.duration": 60.0,
+        },
+    )
+    ds = run(
+        case.source,
+        **{
+            "pto.stroke_max": 0.1,
+            "pto.end_stop_stiffness": 1e7,
+            "pto.end_stop_damping": 2e4,
+            "pto.damping": 2000.0,
+            "simulation.duration": 60.0,
+        },
+    )
+    assert (
+        int(ds.end_stop_impacts) > 5
+        and int(ds.accepted_steps) > 2 * ds.attrs["steps_per_period"] * ds.mean_absorbed_power_per_period.size
+    )
     assert float(ds.energy_balance_residual) <= case["simulation"]["energy_tolerance"]
-    tight = run(case.source, **{"pto.stroke_max": 0.1, "pto.end_stop_stiffness": 1e7, "pto.end_stop_damping": 2e4, "pto.damping": 2000.0, "simulation.duration": 60.0, "simulation.tolerance": 1e-9})
+    tight = run(
+        case.source,
+        **{
+            "pto.stroke_max": 0.1,
+            "pto.end_stop_stiffness": 1e7,
+            "pto.end_stop_damping": 2e4,
+            "pto.damping": 2000.0,
+            "simulation.duration": 60.0,
+            "simulation.tolerance": 1e-9,
+        },
+    )
     for name in ("mean_absorbed_power", "mean_excitation_power"):
         assert float(ds[name]) == pytest.approx(float(tight[name]), rel=1e-3)
 

@@ -18,7 +18,13 @@ from wavegrity.mechanism import (
     reverse_position,
     reverse_velocity,
 )
-from wavegrity.studies.mechanism_examples import TABLE_3_2_FRAME, TABLE_3_2_PATH, TABLE_3_2_PUBLISHED, circle_example, table_3_2_data
+from wavegrity.studies.mechanism_examples import (
+    TABLE_3_2_FRAME,
+    TABLE_3_2_PATH,
+    TABLE_3_2_PUBLISHED,
+    circle_example,
+    table_3_2_data,
+)
 
 
 def test_table_3_2_to_four_decimals():
@@ -41,7 +47,9 @@ def test_tie_lengths_match_3_10_3_11():
     st_ = reverse_position(f, x, z, theta + math.pi)
     L = 2.0
     assert st_.la == pytest.approx(math.hypot(x - L / 2 * math.cos(theta), z - L / 2 * math.sin(theta)), rel=1e-14)
-    assert st_.lb == pytest.approx(math.hypot(x + L / 2 * math.cos(theta) - 6.0, z + L / 2 * math.sin(theta)), rel=1e-14)
+    assert st_.lb == pytest.approx(
+        math.hypot(x + L / 2 * math.cos(theta) - 6.0, z + L / 2 * math.sin(theta)), rel=1e-14
+    )
 
 
 def test_joint_angles_close_the_loop():
@@ -74,7 +82,13 @@ def test_forward_of_reverse_is_identity(frame, x, z, phi):
     assert math.remainder(pose.phi - phi, 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
 
 
-@given(frame=frames, s2=st.floats(0.2, 20), s5=st.floats(0.2, 20), theta1=st.floats(-math.pi, math.pi), branch=st.sampled_from([1, -1]))
+@given(
+    frame=frames,
+    s2=st.floats(0.2, 20),
+    s5=st.floats(0.2, 20),
+    theta1=st.floats(-math.pi, math.pi),
+    branch=st.sampled_from([1, -1]),
+)
 def test_reverse_of_forward_is_identity(frame, s2, s5, theta1, branch):
     L, L0 = frame.platform_length, frame.base_length
     p1 = np.array([s2 * math.cos(theta1), s2 * math.sin(theta1)])
@@ -108,7 +122,12 @@ def test_cannot_close_names_values():
 
 @pytest.mark.parametrize(
     "args,needle",
-    [((3.0, 4.5, 0.0), "point_offset must be > 0"), ((3.0, 4.5, 3.0), "point_offset must be < platform_length"), ((-3.0, 4.5, 1.0), "platform_length"), ((3.0, 0.0, 1.0), "base_length")],
+    [
+        ((3.0, 4.5, 0.0), "point_offset must be > 0"),
+        ((3.0, 4.5, 3.0), "point_offset must be < platform_length"),
+        ((-3.0, 4.5, 1.0), "platform_length"),
+        ((3.0, 0.0, 1.0), "base_length"),
+    ],
 )
 def test_bad_frame(args, needle):
     with pytest.raises(InputError, match=needle):

@@ -172,9 +172,16 @@ def test_impedance_is_the_fourier_transform_of_the_kernel():
     lam = np.array([-0.7 + 2.2j, -1.5 + 0.0j, -0.4 + 5.0j])
     r = np.array([3.0 - 1.0j, -2.0 + 0.0j, 0.5 + 0.8j])
     m = rad.RadiationModes(
-        poles=lam, residues=r, influenced=np.array([0, 1, 1]), radiating=np.array([1, 1, 1]), n_dof=2,
-        fit_error=np.zeros((2, 2)), impedance_error=np.zeros((2, 2)), order=np.zeros((2, 2), int),
-        omega=np.zeros(0), t=np.zeros(0),
+        poles=lam,
+        residues=r,
+        influenced=np.array([0, 1, 1]),
+        radiating=np.array([1, 1, 1]),
+        n_dof=2,
+        fit_error=np.zeros((2, 2)),
+        impedance_error=np.zeros((2, 2)),
+        order=np.zeros((2, 2), int),
+        omega=np.zeros(0),
+        t=np.zeros(0),
     )
     t = np.linspace(0, 40, 400001)
     k = m.kernel(t)
@@ -325,7 +332,9 @@ def box():
     cpt = pytest.importorskip("capytaine")
     xr = pytest.importorskip("xarray")
     t0 = time.perf_counter()
-    mesh = cpt.mesh_parallelepiped(size=(2.0, 1.0, 0.25), center=(0, 0, -0.125), resolution=(16, 8, 2), missing_sides={"top"})
+    mesh = cpt.mesh_parallelepiped(
+        size=(2.0, 1.0, 0.25), center=(0, 0, -0.125), resolution=(16, 8, 2), missing_sides={"top"}
+    )
     body = cpt.FloatingBody(
         mesh=mesh,
         lid_mesh=mesh.generate_lid(z=0.0),
@@ -374,4 +383,12 @@ def test_capytaine_fit(box):
     for i, j in [(0, 1), (1, 0), (1, 2), (2, 1)]:
         assert modes.order[i, j] == 0 and modes.fit_error[i, j] < 1e-6
     assert modes.impedance_error[1, 1] < 0.1 and modes.impedance_error[2, 2] < 0.1
-    print("orders", modes.order.tolist(), "fit", modes.fit_error.round(4).tolist(), "impedance", modes.impedance_error.round(4).tolist(), f"{elapsed * 1e3:.0f} ms")
+    print(
+        "orders",
+        modes.order.tolist(),
+        "fit",
+        modes.fit_error.round(4).tolist(),
+        "impedance",
+        modes.impedance_error.round(4).tolist(),
+        f"{elapsed * 1e3:.0f} ms",
+    )

@@ -80,5 +80,12 @@ def test_long_commands_are_in_the_readme():
 @pytest.mark.parametrize("index", range(len(python_blocks(README))))
 def test_readme_python_examples_run(index, tmp_path):
     code = python_blocks(README)[index]
-    r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=600, env={**os.environ, "MPLBACKEND": "Agg"})
+    r = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
     assert r.returncode == 0, r.stderr[-2000:]

@@ -51,7 +51,15 @@ def _child_env():
 
 
 def _wavegrity(*args, preexec_fn=None, timeout=180):
-    return subprocess.run([sys.executable, "-m", "wavegrity", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=timeout, env=_child_env(), preexec_fn=preexec_fn)
+    return subprocess.run(
+        [sys.executable, "-m", "wavegrity", *map(str, args)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=_child_env(),
+        preexec_fn=preexec_fn,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -110,8 +118,14 @@ def test_signal_during_the_write_leaves_the_existing_result_intact(tmp_path, goo
     target.write_bytes(good_run.read_bytes())
     before = target.read_bytes()
     # 1500 s at the 0.05-s output interval: a file of several MB, so the write lasts long enough to be hit
-    proc = subprocess.Popen([sys.executable, "-m", "wavegrity", "simulate", HEAVE, "--duration", "1500", "--out", str(target)],
-                            cwd=ROOT, env=_child_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wavegrity", "simulate", HEAVE, "--duration", "1500", "--out", str(target)],
+        cwd=ROOT,
+        env=_child_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     hit = _wait_for(tmp_path, ".run.nc.", proc)
     if hit:
         proc.send_signal(sig)
@@ -167,15 +181,47 @@ def test_full_disk_leaves_the_existing_result_intact(small_tmpfs, good_run):
     assert sorted(p.name for p in small_tmpfs.iterdir()) == ["run.nc"]
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["simulate", HEAVE, "--duration", "1e9", "--out", "{tmp}/run.txt"], "--out must end in .nc"),
-    (["simulate", HEAVE, "--duration", "1e9", "--out", "/proc/no/run.nc"], "cannot create the directory"),
-    (["simulate", HEAVE, "--duration", "1e9", "--out", "{tmp}"], "is a directory"),
-    (["sweep", IRREGULAR, "--vary", "pto.damping=0:1:100000", "--out", "{tmp}/x.csv"], "--out must end in .nc"),
-    (["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "1000000000", "--plot", "{tmp}/s.xyz"], "figure format 'xyz'"),
-    (["power-matrix", IRREGULAR, "--scatter", str(ROOT / "examples" / "isla_fuerte_scatter.csv"), "--plot", "{tmp}/m.doc"], "figure format 'doc'"),
-    (["xframe", "examples", "--out", "/proc/no"], "cannot create the directory"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["simulate", HEAVE, "--duration", "1e9", "--out", "{tmp}/run.txt"], "--out must end in .nc"),
+        (["simulate", HEAVE, "--duration", "1e9", "--out", "/proc/no/run.nc"], "cannot create the directory"),
+        (["simulate", HEAVE, "--duration", "1e9", "--out", "{tmp}"], "is a directory"),
+        (["sweep", IRREGULAR, "--vary", "pto.damping=0:1:100000", "--out", "{tmp}/x.csv"], "--out must end in .nc"),
+        (
+            [
+                "spectrum",
+                "--type",
+                "jonswap",
+                "--hm0",
+                "0.6",
+                "--tp",
+                "6",
+                "--fmin",
+                "0.05",
+                "--fmax",
+                "0.6",
+                "--n",
+                "1000000000",
+                "--plot",
+                "{tmp}/s.xyz",
+            ],
+            "figure format 'xyz'",
+        ),
+        (
+            [
+                "power-matrix",
+                IRREGULAR,
+                "--scatter",
+                str(ROOT / "examples" / "isla_fuerte_scatter.csv"),
+                "--plot",
+                "{tmp}/m.doc",
+            ],
+            "figure format 'doc'",
+        ),
+        (["xframe", "examples", "--out", "/proc/no"], "cannot create the directory"),
+    ],
+)
 def test_output_paths_are_checked_before_computing(tmp_path, args, needle):
     """Each of these would compute for hours or allocate terabytes: the path error must come first."""
     start = time.perf_counter()
@@ -192,12 +238,32 @@ def test_check_output_file_accepts_a_new_file_in_a_new_directory(tmp_path):
 # ----------------------------------------------------------------- resources
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["simulate", HEAVE, "--duration", "1e9"], "TB of memory"),
-    (["simulate", HEAVE, "--duration", "12", "--set", "simulation.time_step=1e-300"], "integrator steps"),
-    (["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "1000000000"], "reduce --n"),
-    (["sweep", IRREGULAR, "--vary", "pto.damping=0:1000:100000"], "100000 configurations"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["simulate", HEAVE, "--duration", "1e9"], "TB of memory"),
+        (["simulate", HEAVE, "--duration", "12", "--set", "simulation.time_step=1e-300"], "integrator steps"),
+        (
+            [
+                "spectrum",
+                "--type",
+                "jonswap",
+                "--hm0",
+                "0.6",
+                "--tp",
+                "6",
+                "--fmin",
+                "0.05",
+                "--fmax",
+                "0.6",
+                "--n",
+                "1000000000",
+            ],
+            "reduce --n",
+        ),
+        (["sweep", IRREGULAR, "--vary", "pto.damping=0:1000:100000"], "100000 configurations"),
+    ],
+)
 def test_oversized_requests_are_refused_before_allocation(args, needle):
     """Run under a 2-GB address-space limit: an allocation attempt would show as a MemoryError instead."""
     r = _wavegrity(*args, preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30)), timeout=120)
@@ -216,7 +282,9 @@ def test_estimate_scales_and_refuses_with_the_remedy(monkeypatch):
         check_run(one)
     monkeypatch.setenv("WAVEGRITY_MEMORY_LIMIT", str(one.memory * 2))
     assert check_run(one) is one
-    huge = estimate_run(1e308, 1e-308, 1e-308, n_configs=10**6, n_frequencies=10**9)  # floating point: no overflow error
+    huge = estimate_run(
+        1e308, 1e-308, 1e-308, n_configs=10**6, n_frequencies=10**9
+    )  # floating point: no overflow error
     assert huge.memory == float("inf") or huge.memory > 1e300
 
 
@@ -248,7 +316,23 @@ def test_goda_normalisation_was_wrong_at_large_gamma():
 def test_gamma_outside_the_admissible_range_is_refused(gamma):
     with pytest.raises(InputError, match="between 1 and 20"):
         spectra.jonswap([0.1, 0.2], 0.6, 6.0, gamma)
-    code, _, lines = run_cli("spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--gamma", gamma, "--fmin", "0.05", "--fmax", "0.6", "--n", "50")
+    code, _, lines = run_cli(
+        "spectrum",
+        "--type",
+        "jonswap",
+        "--hm0",
+        "0.6",
+        "--tp",
+        "6",
+        "--gamma",
+        gamma,
+        "--fmin",
+        "0.05",
+        "--fmax",
+        "0.6",
+        "--n",
+        "50",
+    )
     assert_clean_error(code, lines, "between 1 and 20")
     code, _, lines = run_cli("simulate", IRREGULAR, "--duration", "2", "--set", f"wave.gamma={gamma}")
     assert_clean_error(code, lines, "wave.gamma must be between 1 and 20")
@@ -257,16 +341,33 @@ def test_gamma_outside_the_admissible_range_is_refused(gamma):
 def test_spectrum_overflow_names_the_parameter():
     with pytest.raises(InputError, match="hm0 = 1e"):
         spectra.jonswap([0.1, 0.2], 1e200, 6.0)
-    code, _, lines = run_cli("spectrum", "--type", "pierson-moskowitz", "--hm0", "0.6", "--tp", "1e-300", "--fmin", "0.05", "--fmax", "0.6", "--n", "10")
+    code, _, lines = run_cli(
+        "spectrum",
+        "--type",
+        "pierson-moskowitz",
+        "--hm0",
+        "0.6",
+        "--tp",
+        "1e-300",
+        "--fmin",
+        "0.05",
+        "--fmax",
+        "0.6",
+        "--n",
+        "10",
+    )
     assert code in (0, 2)
     if code == 2:
         assert_clean_error(code, lines)
 
 
-@pytest.mark.parametrize("over, needle", [
-    ({"wave.hm0": 20.0}, "depth-induced breaking"),
-    ({"wave.hm0": 6.0, "wave.tp": 3.0}, "breaking limit 1/7"),
-])
+@pytest.mark.parametrize(
+    "over, needle",
+    [
+        ({"wave.hm0": 20.0}, "depth-induced breaking"),
+        ({"wave.hm0": 6.0, "wave.tp": 3.0}, "breaking limit 1/7"),
+    ],
+)
 def test_irregular_seas_have_breaking_limits(over, needle):
     from wavegrity.cases import load_case
 
@@ -277,8 +378,29 @@ def test_irregular_seas_have_breaking_limits(over, needle):
 
 
 def test_spectrum_rho_and_g_are_validated():
-    base = ["spectrum", "--type", "jonswap", "--hm0", "0.6", "--tp", "6", "--fmin", "0.05", "--fmax", "0.6", "--n", "50"]
-    for opt, value in (("--rho", "-1"), ("--rho", "0"), ("--g", "-9.8"), ("--rho", "nan"), ("--fmax", "inf"), ("--depth", "-3")):
+    base = [
+        "spectrum",
+        "--type",
+        "jonswap",
+        "--hm0",
+        "0.6",
+        "--tp",
+        "6",
+        "--fmin",
+        "0.05",
+        "--fmax",
+        "0.6",
+        "--n",
+        "50",
+    ]
+    for opt, value in (
+        ("--rho", "-1"),
+        ("--rho", "0"),
+        ("--g", "-9.8"),
+        ("--rho", "nan"),
+        ("--fmax", "inf"),
+        ("--depth", "-3"),
+    ):
         code, _, lines = run_cli(*base, opt, value)
         assert_clean_error(code, lines, opt)
 
@@ -302,20 +424,37 @@ def foreign_files(tmp_path_factory, good_run):
     return d
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["plot", "{d}/xframe/table_3-2.nc"], "is not a wavegrity simulate, sweep or power-matrix result"),
-    (["plot", "{d}/xframe/section_3-3-3_circle.nc"], "lacks position"),
-    (["plot", "{d}/random.nc"], "is not a wavegrity"),
-    (["plot", "{d}/text.nc"], "cannot read"),
-    (["plot", "{d}/truncated.nc"], "cannot read"),
-    (["plot", "{d}/xframe/table_3-2.csv"], "cannot read"),
-    (["plot", "{d}"], "directory"),
-    (["simulate", "{d}/latin1.toml"], "not UTF-8"),
-    (["simulate", "{d}/binary.toml"], "not UTF-8"),
-    (["simulate", "{d}"], "directory"),
-    (["power-matrix", IRREGULAR, "--scatter", "{d}/latin1.csv"], "not UTF-8"),
-    (["simulate", IRREGULAR, "--set", "wave.type=spectrum_file", "--set", "wave.spectrum_file={d}/spectrum_latin1.csv", "--duration", "20", "--set", "simulation.discard=0"], "not UTF-8"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["plot", "{d}/xframe/table_3-2.nc"], "is not a wavegrity simulate, sweep or power-matrix result"),
+        (["plot", "{d}/xframe/section_3-3-3_circle.nc"], "lacks position"),
+        (["plot", "{d}/random.nc"], "is not a wavegrity"),
+        (["plot", "{d}/text.nc"], "cannot read"),
+        (["plot", "{d}/truncated.nc"], "cannot read"),
+        (["plot", "{d}/xframe/table_3-2.csv"], "cannot read"),
+        (["plot", "{d}"], "directory"),
+        (["simulate", "{d}/latin1.toml"], "not UTF-8"),
+        (["simulate", "{d}/binary.toml"], "not UTF-8"),
+        (["simulate", "{d}"], "directory"),
+        (["power-matrix", IRREGULAR, "--scatter", "{d}/latin1.csv"], "not UTF-8"),
+        (
+            [
+                "simulate",
+                IRREGULAR,
+                "--set",
+                "wave.type=spectrum_file",
+                "--set",
+                "wave.spectrum_file={d}/spectrum_latin1.csv",
+                "--duration",
+                "20",
+                "--set",
+                "simulation.discard=0",
+            ],
+            "not UTF-8",
+        ),
+    ],
+)
 def test_files_from_elsewhere_give_one_line(foreign_files, tmp_path, args, needle):
     argv = [a.format(d=foreign_files) for a in args]
     if argv[0] == "plot":
@@ -337,25 +476,68 @@ def test_plot_window_must_hold_samples(good_run, tmp_path):
 
 
 def test_integer_keys_are_swept_as_integers():
-    code, _, lines = run_cli("sweep", HEAVE, "--vary", "mooring.lines=0:1:3", "--duration", "12", "--set", "mooring.stiffness=100")
+    code, _, lines = run_cli(
+        "sweep", HEAVE, "--vary", "mooring.lines=0:1:3", "--duration", "12", "--set", "mooring.stiffness=100"
+    )
     assert_clean_error(code, lines, "integer key")
     import json
 
-    code, out, lines = run_cli("sweep", HEAVE, "--vary", "mooring.lines=0:2:3", "--duration", "12", "--set", "mooring.stiffness=100", "--json")
+    code, out, lines = run_cli(
+        "sweep", HEAVE, "--vary", "mooring.lines=0:2:3", "--duration", "12", "--set", "mooring.stiffness=100", "--json"
+    )
     assert code == 0, lines
     assert json.loads(out)["parameters"]["mooring.lines"] == [0, 1, 2]
 
 
 def test_draft_deeper_than_the_water_is_refused():
-    code, _, lines = run_cli("float", "--length", "2", "--beam", "1", "--height", "0.5", "--draft", "0.25", "--wave-height", "0.1", "--period", "6", "--depth", "0.2", "--allow-breaking")
+    code, _, lines = run_cli(
+        "float",
+        "--length",
+        "2",
+        "--beam",
+        "1",
+        "--height",
+        "0.5",
+        "--draft",
+        "0.25",
+        "--wave-height",
+        "0.1",
+        "--period",
+        "6",
+        "--depth",
+        "0.2",
+        "--allow-breaking",
+    )
     assert_clean_error(code, lines, "draft must be < depth")
-    code, _, lines = run_cli("simulate", HEAVE, "--duration", "12", "--set", "float.draft=40", "--set", "float.height=50")
+    code, _, lines = run_cli(
+        "simulate", HEAVE, "--duration", "12", "--set", "float.draft=40", "--set", "float.height=50"
+    )
     assert_clean_error(code, lines, "float.draft must be < wave.depth")
 
 
 def test_non_finite_results_are_refused_not_printed():
     code, _, lines = run_cli("wave", "--height", "2", "--period", "3", "--depth", "10", "--rho", "1e308")
     assert_clean_error(code, lines, "--rho = 1e+308")
-    code, _, lines = run_cli("xframe", "forward-velocity", "--platform-length", "3", "--base-length", "4.5", "--point-offset", "1.5",
-                             "--s2", "3.4482", "--s5", "5.0155", "--theta1", "30.2969", "--v2", "1e308", "--v5", "1e308", "--omega1", "1e308")
+    code, _, lines = run_cli(
+        "xframe",
+        "forward-velocity",
+        "--platform-length",
+        "3",
+        "--base-length",
+        "4.5",
+        "--point-offset",
+        "1.5",
+        "--s2",
+        "3.4482",
+        "--s5",
+        "5.0155",
+        "--theta1",
+        "30.2969",
+        "--v2",
+        "1e308",
+        "--v5",
+        "1e308",
+        "--omega1",
+        "1e308",
+    )
     assert_clean_error(code, lines, "non-finite")

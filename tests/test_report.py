@@ -19,7 +19,16 @@ from wavegrity.plots.mechanism import figure_3_5, figure_3_6
 
 ARTIFACTS = Path(__file__).resolve().parent / "artifacts"
 CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
 PAGE_WIDTH_PX = 1100  # the report's text column (body max-width, content box)
 
 
@@ -43,29 +52,63 @@ def loaded(report):
             page.on("console", lambda m: messages.append((m.type, m.text)))
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.goto((report / "report.html").as_uri(), wait_until="load")
-            page.evaluate("() => Promise.all([...document.images].map(i => { i.loading = 'eager'; return i.decode().catch(() => null); }))")
-            images = page.evaluate("() => [...document.images].map(i => ({alt: i.alt, complete: i.complete, w: i.naturalWidth, h: i.naturalHeight, shown: i.getBoundingClientRect().width}))")
-            toc = page.evaluate("() => [...document.querySelectorAll('nav#contents a')].map(a => a.getAttribute('href'))")
+            page.evaluate(
+                "() => Promise.all([...document.images].map(i => { i.loading = 'eager'; return i.decode().catch(() => null); }))"
+            )
+            images = page.evaluate(
+                "() => [...document.images].map(i => ({alt: i.alt, complete: i.complete, w: i.naturalWidth, h: i.naturalHeight, shown: i.getBoundingClientRect().width}))"
+            )
+            toc = page.evaluate(
+                "() => [...document.querySelectorAll('nav#contents a')].map(a => a.getAttribute('href'))"
+            )
             targets = page.evaluate("(ids) => ids.map(id => !!document.getElementById(id))", [h[1:] for h in toc])
-            csv_links = page.evaluate("() => [...document.querySelectorAll('a[href$=\".csv\"]')].map(a => a.getAttribute('href'))")
+            csv_links = page.evaluate(
+                "() => [...document.querySelectorAll('a[href$=\".csv\"]')].map(a => a.getAttribute('href'))"
+            )
             viewport = page.evaluate("() => document.querySelector('meta[name=viewport]')?.content")
-            title = page.evaluate("() => document.querySelector('h1').textContent + ' ' + document.querySelector('header').textContent")
-            matrix = page.evaluate("() => { const t = document.querySelector('#table_3_2 table.matrix'); return t ? {head: [...t.querySelectorAll('thead tr')].map(r => [...r.cells].map(c => c.textContent.trim())), rows: [...t.querySelectorAll('tbody tr')].map(r => [...r.cells].map(c => c.textContent.trim()))} : null; }")
-            footer = page.evaluate("() => Object.fromEntries([...document.querySelectorAll('footer dt')].map(dt => [dt.textContent, dt.nextElementSibling.textContent]))")
-            captions = page.evaluate("() => [...document.querySelectorAll('figure figcaption')].map(c => c.textContent)")
+            title = page.evaluate(
+                "() => document.querySelector('h1').textContent + ' ' + document.querySelector('header').textContent"
+            )
+            matrix = page.evaluate(
+                "() => { const t = document.querySelector('#table_3_2 table.matrix'); return t ? {head: [...t.querySelectorAll('thead tr')].map(r => [...r.cells].map(c => c.textContent.trim())), rows: [...t.querySelectorAll('tbody tr')].map(r => [...r.cells].map(c => c.textContent.trim()))} : null; }"
+            )
+            footer = page.evaluate(
+                "() => Object.fromEntries([...document.querySelectorAll('footer dt')].map(dt => [dt.textContent, dt.nextElementSibling.textContent]))"
+            )
+            captions = page.evaluate(
+                "() => [...document.querySelectorAll('figure figcaption')].map(c => c.textContent)"
+            )
             page.click("nav#contents a[href='#absorbed_power']")
-            jumped = page.evaluate("() => Math.abs(document.getElementById('absorbed_power').getBoundingClientRect().top) < 5")
+            jumped = page.evaluate(
+                "() => Math.abs(document.getElementById('absorbed_power').getBoundingClientRect().top) < 5"
+            )
             page.evaluate("() => window.scrollTo(0, 0)")
             ARTIFACTS.mkdir(exist_ok=True)
             shot = ARTIFACTS / "report.png"
             page.screenshot(path=str(shot), full_page=False)
             narrow = browser.new_page(viewport={"width": 400, "height": 800})
             narrow.goto((report / "report.html").as_uri(), wait_until="load")
-            overflow = narrow.evaluate("() => document.documentElement.scrollWidth - document.documentElement.clientWidth")
+            overflow = narrow.evaluate(
+                "() => document.documentElement.scrollWidth - document.documentElement.clientWidth"
+            )
         finally:
             browser.close()
-    return dict(messages=messages, errors=errors, images=images, toc=toc, targets=targets, csv_links=csv_links, viewport=viewport, title=title,
-                matrix=matrix, footer=footer, captions=captions, jumped=jumped, shot=shot, overflow=overflow)
+    return dict(
+        messages=messages,
+        errors=errors,
+        images=images,
+        toc=toc,
+        targets=targets,
+        csv_links=csv_links,
+        viewport=viewport,
+        title=title,
+        matrix=matrix,
+        footer=footer,
+        captions=captions,
+        jumped=jumped,
+        shot=shot,
+        overflow=overflow,
+    )
 
 
 def test_page_loads_without_console_errors_and_screenshot_taken(loaded):
@@ -94,7 +137,13 @@ def test_table_of_contents_resolves(loaded):
 
 def test_csv_links_point_at_files(loaded, report):
     links = set(loaded["csv_links"])
-    assert {"table_3_2.csv", "power_results.csv", "absorbed_power.csv", "all_numbers.csv", "thesis_vs_bem_table.csv"} <= links
+    assert {
+        "table_3_2.csv",
+        "power_results.csv",
+        "absorbed_power.csv",
+        "all_numbers.csv",
+        "thesis_vs_bem_table.csv",
+    } <= links
     for href in links:
         assert (report / href).is_file(), href
 
@@ -122,7 +171,17 @@ def test_table_3_2_is_the_thesis_matrix(loaded, report):
     m = loaded["matrix"]
     assert m is not None
     assert m["head"][0] == ["Original path", "Reverse kinematics", "Forward kinematics"]
-    assert m["head"][1] == ["xmd (m)", "zmd (m)", "φd (deg)", "1S2 (m)", "4S5 (m)", "0θ1 (deg)", "xm (m)", "zm (m)", "φ (deg)"]
+    assert m["head"][1] == [
+        "xmd (m)",
+        "zmd (m)",
+        "φd (deg)",
+        "1S2 (m)",
+        "4S5 (m)",
+        "0θ1 (deg)",
+        "xm (m)",
+        "zm (m)",
+        "φ (deg)",
+    ]
     assert len(m["rows"]) == 5 and all(len(r) == 9 for r in m["rows"])
     assert m["rows"][0][:6] == ["1.50", "2.00", "170", "3.4482", "5.0155", "30.2969"]  # thesis Table 3-2, first row
     assert m["rows"][4][3:6] == ["5.1428", "4.4267", "39.3445"]
@@ -146,7 +205,9 @@ def test_absorbed_power_optima_on_their_curves_and_in_the_legend(report):
     at_bound = any(abs(np.log(v / b)) < 1e-3 for v in (c2, c5) for b in (10.0, 2.0e5))
     assert ("AT SEARCH BOUND" in per_gen) == at_bound  # flagged exactly when it sits at a bound
     page = (report / "report.html").read_text()
-    assert ("optimum at the search bound" in page) == (at_bound or "AT SEARCH BOUND" in rows["heaving float (b_pz): optimal PTO damping"]["note"])
+    assert ("optimum at the search bound" in page) == (
+        at_bound or "AT SEARCH BOUND" in rows["heaving float (b_pz): optimal PTO damping"]["note"]
+    )
 
 
 def test_absorbed_figure_markers_lie_on_their_curves():
@@ -156,11 +217,22 @@ def test_absorbed_figure_markers_lie_on_their_curves():
     from wavegrity.studies.reproduce import _absorbed_figure
 
     grid = np.geomspace(10, 2e5, 9)
-    curve = 1000 * np.exp(-np.log(grid / 3000) ** 2)
+    curve = 1000 * np.exp(-(np.log(grid / 3000) ** 2))
     bounds = SimpleNamespace(budal=900.0)
-    res = {k: SimpleNamespace(curve_damping=grid, curve_power=curve * s, optimal_damping=3000.0, mean_power=1000.0 * s, mean_absorbed_power=1000.0 * s, bounds=bounds)
-           for k, s in (("heave", 1.0), ("tensegrity", 0.8))}
-    res["tensegrity_per_generator"] = SimpleNamespace(optimal_damping=[2000.0, 2e5], mean_power=850.0, mean_absorbed_power=850.0, bounds=bounds)
+    res = {
+        k: SimpleNamespace(
+            curve_damping=grid,
+            curve_power=curve * s,
+            optimal_damping=3000.0,
+            mean_power=1000.0 * s,
+            mean_absorbed_power=1000.0 * s,
+            bounds=bounds,
+        )
+        for k, s in (("heave", 1.0), ("tensegrity", 0.8))
+    }
+    res["tensegrity_per_generator"] = SimpleNamespace(
+        optimal_damping=[2000.0, 2e5], mean_power=850.0, mean_absorbed_power=850.0, bounds=bounds
+    )
     fig = _absorbed_figure(res, {"heave": "heave", "tensegrity": "tens", "tensegrity_per_generator": "per gen"})
     ax = fig.axes[0]
     lines = {ln.get_label(): ln for ln in ax.get_lines()}

@@ -10,12 +10,58 @@ FIGURES = ["2-4", "3-4", "3-5", "3-6", "4-2", "4-3", "4-4", "4-5", "4-6", "4-7",
 
 # Every table and number the issue names, by CSV and (published value, unit).
 REQUIRED = {
-    "section_2_5.csv": [("14.0367", "m"), ("0.4476", "rad/m"), ("4.6789", "m/s"), ("2.0944", "rad/s"), ("70.8471", "kJ/m"), ("11.8078", "kW/m")],
-    "section_4_2_1.csv": [("56.1081", "m"), ("0.112", "rad/m"), ("9.3514", "m/s"), ("1.0472", "rad/s"), ("2.125", "kW/m")],
-    "table_3_2.csv": [("3.4482", "m"), ("5.0155", "m"), ("30.2969", "deg"), ("5.1428", "m"), ("4.4267", "m"), ("39.3445", "deg")],
-    "table_4_1.csv": [("515.0", "kg"), ("1090.0", "kg"), ("2040.0", "N·s/m"), ("695.09", "N·s/m"), ("11900.0", "N"), ("3.55", "rad/s"), ("0.209", "rad"), ("0.6327", "m")],
-    "table_4_2.csv": [("50.56", "kg"), ("240.45", "kg·m²"), ("182.4", "kg·m²"), ("7150.0", "N·m/rad"), ("4.32", "m"), ("679.24", "N·m·s/rad"), ("6.95", "N·s/m"), ("445.0", "N·m")],
-    "power_results.csv": [("0.82", "kW"), ("38.6", "%"), ("1.3", "kW"), ("0.6231", "kW"), ("29.31", "%"), ("1.5", "kW"), ("9.29", "points of P")],
+    "section_2_5.csv": [
+        ("14.0367", "m"),
+        ("0.4476", "rad/m"),
+        ("4.6789", "m/s"),
+        ("2.0944", "rad/s"),
+        ("70.8471", "kJ/m"),
+        ("11.8078", "kW/m"),
+    ],
+    "section_4_2_1.csv": [
+        ("56.1081", "m"),
+        ("0.112", "rad/m"),
+        ("9.3514", "m/s"),
+        ("1.0472", "rad/s"),
+        ("2.125", "kW/m"),
+    ],
+    "table_3_2.csv": [
+        ("3.4482", "m"),
+        ("5.0155", "m"),
+        ("30.2969", "deg"),
+        ("5.1428", "m"),
+        ("4.4267", "m"),
+        ("39.3445", "deg"),
+    ],
+    "table_4_1.csv": [
+        ("515.0", "kg"),
+        ("1090.0", "kg"),
+        ("2040.0", "N·s/m"),
+        ("695.09", "N·s/m"),
+        ("11900.0", "N"),
+        ("3.55", "rad/s"),
+        ("0.209", "rad"),
+        ("0.6327", "m"),
+    ],
+    "table_4_2.csv": [
+        ("50.56", "kg"),
+        ("240.45", "kg·m²"),
+        ("182.4", "kg·m²"),
+        ("7150.0", "N·m/rad"),
+        ("4.32", "m"),
+        ("679.24", "N·m·s/rad"),
+        ("6.95", "N·s/m"),
+        ("445.0", "N·m"),
+    ],
+    "power_results.csv": [
+        ("0.82", "kW"),
+        ("38.6", "%"),
+        ("1.3", "kW"),
+        ("0.6231", "kW"),
+        ("29.31", "%"),
+        ("1.5", "kW"),
+        ("9.29", "points of P"),
+    ],
 }
 
 
@@ -33,7 +79,16 @@ def test_every_required_row_is_present(report):
     for name, wanted in REQUIRED.items():
         rows = read(report / name)
         assert rows, name
-        assert list(rows[0].keys()) == ["quantity", "symbol", "unit", "published", "computed", "relative_difference", "status", "note"]
+        assert list(rows[0].keys()) == [
+            "quantity",
+            "symbol",
+            "unit",
+            "published",
+            "computed",
+            "relative_difference",
+            "status",
+            "note",
+        ]
         have = {(r["published"], r["unit"]) for r in rows}
         for item in wanted:
             assert item in have, (name, item)

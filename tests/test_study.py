@@ -118,32 +118,54 @@ def test_issue_example_parses_verbatim():
     assert d[0] == 100.0 and d[-1] == 1e4 and np.allclose(np.diff(np.log10(d)), 2.0 / 9)
     assert g.overrides((1, 2, 0)) == {"ties.stiffness": k[1], "pto.damping": d[2], "mechanism.base_length": 4.0}
     assert g.factors[1].coords["pto_damping"][1]["units"] == "N*s/m"
-    assert chunk_shape(g.shape, 1000) == (33, 10, 3) and chunk_shape(g.shape, 7) == (1, 2, 3) and chunk_shape(g.shape, 2) == (1, 1, 2)
+    assert (
+        chunk_shape(g.shape, 1000) == (33, 10, 3)
+        and chunk_shape(g.shape, 7) == (1, 2, 3)
+        and chunk_shape(g.shape, 2) == (1, 1, 2)
+    )
     problem = load_optimization(EXAMPLES / "study_tensegrity.toml")  # its [optimize] section
     assert [v.spacing for v in problem.variables] == ["linear", "log", "linear"]
-    assert problem.constraints == {"below_budal": True, "max_stroke": 1.0, "no_slack": True} and problem.base["pto"]["stroke_limit"] == 1.0
+    assert (
+        problem.constraints == {"below_budal": True, "max_stroke": 1.0, "no_slack": True}
+        and problem.base["pto"]["stroke_limit"] == 1.0
+    )
 
 
 def test_integer_keys_stay_integer(tmp_path):
-    st = load_study(write(tmp_path, f'[study]\ncase = "{HEAVE}"\n[vary]\n"mooring.lines" = {{ start = 0, stop = 4, num = 3 }}\n"wave.seed" = [1, 2]\n'))
+    st = load_study(
+        write(
+            tmp_path,
+            f'[study]\ncase = "{HEAVE}"\n[vary]\n"mooring.lines" = {{ start = 0, stop = 4, num = 3 }}\n"wave.seed" = [1, 2]\n',
+        )
+    )
     lines = st.grid.factors[0].coords["mooring_lines"][0]
     assert lines.dtype == np.int64 and list(lines) == [0, 2, 4]
     assert all(type(o["mooring.lines"]) is int for o in st.grid.factors[0].overrides)
     with pytest.raises(InputError, match="integer key"):
-        load_study(write(tmp_path, f'[study]\ncase = "{HEAVE}"\n[vary]\n"mooring.lines" = {{ start = 0, stop = 4, num = 4 }}\n'))
+        load_study(
+            write(
+                tmp_path, f'[study]\ncase = "{HEAVE}"\n[vary]\n"mooring.lines" = {{ start = 0, stop = 4, num = 4 }}\n'
+            )
+        )
 
 
 def test_study_runs_into_zarr_with_units_and_failures(tmp_path, capsys):
     # pto.damping = 1e5 needs substeps within the 0.05-s output step (the step control takes them);
     # 1e6 N/m ties with too little damping tip the platform: those configurations fail with that cause.
-    study = write(tmp_path, f'[study]\ncase = "{TENS}"\n[set]\n"simulation.duration" = 30.0\n[vary]\n"ties.stiffness" = {{ values = [200.0, 500.0, 1e6] }}\n"pto.damping" = {{ values = [500.0, 1e5, 2000.0] }}\n')
+    study = write(
+        tmp_path,
+        f'[study]\ncase = "{TENS}"\n[set]\n"simulation.duration" = 30.0\n[vary]\n"ties.stiffness" = {{ values = [200.0, 500.0, 1e6] }}\n"pto.damping" = {{ values = [500.0, 1e5, 2000.0] }}\n',
+    )
     out = tmp_path / "s.zarr"
     code, text, err = run(capsys, "study", study, "--out", out, "--json", "--chunk-size", "4")
     assert code == 0, err
     s = json.loads(text)
     assert (s["configurations"], s["completed"], s["failed"], s["chunks"]) == (9, 9, 2, 3)
     assert s["elapsed_s"] > 0
-    assert {(f["configuration"]["ties_stiffness"], f["configuration"]["pto_damping"]) for f in s["failures"]} == {(1e6, 500.0), (1e6, 2000.0)}
+    assert {(f["configuration"]["ties_stiffness"], f["configuration"]["pto_damping"]) for f in s["failures"]} == {
+        (1e6, 500.0),
+        (1e6, 2000.0),
+    }
     assert all("diverged" in f["cause"] for f in s["failures"])
     ds = open_study(out).load()
     p = ds.mean_absorbed_power
@@ -156,14 +178,19 @@ def test_study_runs_into_zarr_with_units_and_failures(tmp_path, capsys):
     base = load_case(TENS, {"simulation.duration": 30.0})
     direct = run_batch([base.with_overrides({"ties.stiffness": 500.0, "pto.damping": d}) for d in (500.0, 2000.0)])
     for name in ("mean_absorbed_power", "capture_width", "max_stroke", "flags"):
-        assert np.array_equal(ds[name].sel(ties_stiffness=500.0, pto_damping=[500.0, 2000.0]).values, direct[name].values)
+        assert np.array_equal(
+            ds[name].sel(ties_stiffness=500.0, pto_damping=[500.0, 2000.0]).values, direct[name].values
+        )
     # An existing result is never overwritten unless asked; --resume on a complete store runs nothing.
     code, _, err = run(capsys, "study", study, "--out", out)
     assert code == 2 and len(err.strip().splitlines()) == 1 and "--resume" in err and "--overwrite" in err
     code, text, _ = run(capsys, "study", study, "--out", out, "--resume", "--json")
     assert code == 0 and json.loads(text)["chunks_run"] == 0
     code, text, _ = run(capsys, "study", study, "--out", out, "--overwrite", "--json")
-    assert code == 0 and (json.loads(text)["chunks_run"], json.loads(text)["chunks"]) == (1, 1)  # the default chunk size
+    assert code == 0 and (json.loads(text)["chunks_run"], json.loads(text)["chunks"]) == (
+        1,
+        1,
+    )  # the default chunk size
     # A different study refuses to resume into this store.
     other = write(tmp_path, study.read_text().replace("200.0, 500.0, 1e6", "200.0, 500.0, 800.0, 1e6"), "other.toml")
     code, _, err = run(capsys, "study", other, "--out", out, "--resume")
@@ -173,7 +200,9 @@ def test_study_runs_into_zarr_with_units_and_failures(tmp_path, capsys):
 def test_table_of_cases_and_scatter_diagram(tmp_path):
     (tmp_path / "cases.csv").write_text("pto.damping,float.draft,mooring.lines\n5000,0.25,0\n18000,0.2,2\n")
     (tmp_path / "scatter.csv").write_text("# hours per year\nhm0,4.5,5.5\n0.5,1000,2000\n1.0,500,0\n")
-    study = write(tmp_path, f"""
+    study = write(
+        tmp_path,
+        f"""
 [study]
 case = "{IRREGULAR}"
 table = "cases.csv"
@@ -186,7 +215,8 @@ scatter_units = "hours"
 "mooring.stiffness" = 100.0
 [vary]
 "pto.stiffness" = [0.0, 500.0]
-""")
+""",
+    )
     s = run_study(load_study(study), tmp_path / "sea.zarr")
     assert s["dims"] == {"pto_stiffness": 2, "case": 2, "hm0": 2, "te": 2} and s["failed"] == 0
     ds = open_study(tmp_path / "sea.zarr").load()
@@ -196,8 +226,26 @@ scatter_units = "hours"
     expected = (ds.mean_absorbed_power * ds.hours).sum(("hm0", "te"))
     assert np.allclose(ds.annual_energy, expected, rtol=1e-14) and ds.annual_energy.attrs["units"] == "Wh"
     # One cell against a direct run: row 1 of the table, H_m0 = 1 m, T_e = 4.5 s.
-    c = load_case(IRREGULAR, {"simulation.duration": 100.0, "simulation.discard": 20.0, "wave.n_frequencies": 30, "mooring.stiffness": 100.0})
-    c = c.with_overrides({"pto.stiffness": 500.0, "pto.damping": 18000.0, "float.draft": 0.2, "mooring.lines": 2, "wave.hm0": 1.0, "wave.te": 4.5, "wave.tp": None})
+    c = load_case(
+        IRREGULAR,
+        {
+            "simulation.duration": 100.0,
+            "simulation.discard": 20.0,
+            "wave.n_frequencies": 30,
+            "mooring.stiffness": 100.0,
+        },
+    )
+    c = c.with_overrides(
+        {
+            "pto.stiffness": 500.0,
+            "pto.damping": 18000.0,
+            "float.draft": 0.2,
+            "mooring.lines": 2,
+            "wave.hm0": 1.0,
+            "wave.te": 4.5,
+            "wave.tp": None,
+        }
+    )
     assert float(ds.mean_absorbed_power[1, 1, 1, 0]) == float(run_batch([c]).mean_absorbed_power[0])
 
 
@@ -214,7 +262,12 @@ def test_local_cluster_equals_in_process_bit_for_bit(kill_study, reference, tmp_
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
 def test_killed_study_resumes_to_the_uninterrupted_store(sig, kill_study, reference, tmp_path, capsys):
     out = tmp_path / "killed.zarr"
-    proc = subprocess.Popen([sys.executable, "-m", "wavegrity", "study", str(kill_study), "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wavegrity", "study", str(kill_study), "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.monotonic() + 90
         while completed_chunks(out) < 3:
@@ -244,7 +297,12 @@ def test_worker_killed_mid_study_is_retried(kill_study, reference, tmp_path):
 
     out = tmp_path / "worker.zarr"
     killed = []
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.CRITICAL) as cluster, Client(cluster) as client:
+    with (
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.CRITICAL
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         pids = client.run(os.getpid)
 
         def progress(done, total):
@@ -297,11 +355,19 @@ def test_optimizer_matches_the_exhaustive_tensegrity_grid_and_honours_constraint
     best = p.where(p == p.max(), drop=True)
     r = optimize(load_optimization(study))
     assert r.objective_value == float(p.max())
-    assert r.optimum == {"ties.stiffness": float(best.ties_stiffness[0]), "pto.damping": float(best.pto_damping[0]), "ties.free_length_a": float(best.ties_free_length_a[0])}
-    assert "above_budal_bound" in r.as_dict()["at_optimum"]["flags"]  # unconstrained, the best design beats Budal's bound
+    assert r.optimum == {
+        "ties.stiffness": float(best.ties_stiffness[0]),
+        "pto.damping": float(best.pto_damping[0]),
+        "ties.free_length_a": float(best.ties_free_length_a[0]),
+    }
+    assert (
+        "above_budal_bound" in r.as_dict()["at_optimum"]["flags"]
+    )  # unconstrained, the best design beats Budal's bound
 
     # Constrained: absorbed power within Budal's bound and strokes <= 1.05 m.
-    constrained = write(tmp_path, GRID_STUDY + "[optimize.constraints]\nbelow_budal = true\nmax_stroke = 1.05\n", "constrained.toml")
+    constrained = write(
+        tmp_path, GRID_STUDY + "[optimize.constraints]\nbelow_budal = true\nmax_stroke = 1.05\n", "constrained.toml"
+    )
     rc = optimize(load_optimization(constrained))
     ok = (p <= ds.budal_bound) & (ds.max_stroke <= 1.05)
     assert rc.objective_value == float(p.where(ok).max()) < float(p.max())
@@ -320,12 +386,18 @@ BAD = [
     ('[vary]\n"pto.damping" = { start = 1.0, stop = 2.0, num = 0 }\n', "empty range, num must be >= 1, got 0"),
     ('[vary]\n"pto.damping" = { values = [] }\n', "pto.damping: values must be a non-empty list"),
     ('[vary]\n"pto.damping" = [100.0, -5.0]\n', "pto.damping must be >= 0 N*s/m, got -5.0"),
-    ('[vary]\n"pto.damping" = { start = 0.0, stop = 10.0, num = 3, spacing = "log" }\n', "log range needs start and stop > 0"),
+    (
+        '[vary]\n"pto.damping" = { start = 0.0, stop = 10.0, num = 3, spacing = "log" }\n',
+        "log range needs start and stop > 0",
+    ),
     ('[vary]\n"pto.damping" = { start = 1.0, stop = 2.0, nun = 3 }\n', "unknown field 'nun'"),
     ("[vary]\n", "varies nothing"),
     ('[varry]\n"pto.damping" = [1.0]\n', "unknown section [varry]"),
     ('[study]\nchunk_size = 0\n[vary]\n"pto.damping" = [1.0]\n', "chunk size must be a whole number >= 1, got 0"),
-    ('[study]\nscatter = "negative.csv"\nscatter_units = "hours"\n', "hours at hm0 = 0.5 m, te = 5.5 s must be >= 0, got -3"),
+    (
+        '[study]\nscatter = "negative.csv"\nscatter_units = "hours"\n',
+        "hours at hm0 = 0.5 m, te = 5.5 s must be >= 0, got -3",
+    ),
     ('[study]\ntable = "bad_table.csv"\n', "row 3: pto.damping = 'abc' is not a valid float"),
 ]
 
@@ -351,15 +423,24 @@ def test_bad_optimizations_and_executors(tmp_path, capsys):
         (good.replace("[1e3, 1e4]", "[1e4, 1e3]"), "empty range, min must be < max"),
         (good + "[optimize.constraints]\nno_slak = true\n", "unknown constraint optimize.constraints.no_slak"),
         (good.replace('"pto.damping"', '"pto.dumping"'), "unknown key pto.dumping"),
-        (good.replace("[optimize.bounds]", "[optimize]\nobjective = \"annual_energy\"\n[optimize.bounds]"), "needs a scatter diagram"),
+        (
+            good.replace("[optimize.bounds]", '[optimize]\nobjective = "annual_energy"\n[optimize.bounds]'),
+            "needs a scatter diagram",
+        ),
     ]
     for text, needle in cases:
         code, _, err = run(capsys, "optimize", write(tmp_path, text))
         assert code == 2 and len(err.strip().splitlines()) == 1 and needle in err, err
     study = write(tmp_path, f'[study]\ncase = "{HEAVE}"\n[vary]\n"pto.damping" = [1e3]\n')
-    code, _, err = run(capsys, "study", study, "--out", tmp_path / "x.zarr", "--workers", "2", "--scheduler", "tcp://127.0.0.1:9")
+    code, _, err = run(
+        capsys, "study", study, "--out", tmp_path / "x.zarr", "--workers", "2", "--scheduler", "tcp://127.0.0.1:9"
+    )
     assert code == 2 and "not both" in err
     start = time.monotonic()
     code, _, err = run(capsys, "study", study, "--out", tmp_path / "x.zarr", "--scheduler", "tcp://127.0.0.1:9")
-    assert code == 2 and len(err.strip().splitlines()) == 1 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in err
+    assert (
+        code == 2
+        and len(err.strip().splitlines()) == 1
+        and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in err
+    )
     assert time.monotonic() - start < 20 and not (tmp_path / "x.zarr").exists()

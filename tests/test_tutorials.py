@@ -14,7 +14,14 @@ TUTORIALS = Path(__file__).resolve().parents[1] / "docs" / "tutorials"
 def test_tutorial_runs(name, tmp_path):
     # From a folder outside the repository: the tutorials use the bundled examples.
     env = {**os.environ, "WAVEGRITY_TUTORIAL_QUICK": "1", "MPLBACKEND": "Agg"}
-    r = subprocess.run([sys.executable, str(TUTORIALS / name), str(tmp_path / "out")], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    r = subprocess.run(
+        [sys.executable, str(TUTORIALS / name), str(tmp_path / "out")],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert r.returncode == 0, r.stderr[-3000:]
     assert "mean_absorbed_power" in r.stdout and "Traceback" not in r.stderr
     if name == "thesis_case.py":

@@ -99,8 +99,12 @@ def test_velocity_is_gradient_of_potential():
     w = RegularWave(1.0, 5.0, 8.0)
     x, z, t, d = 3.0, -2.5, 0.7, 1e-6
     u, vert = particle_velocity(w, x, z, t)
-    assert u == pytest.approx((velocity_potential(w, x + d, z, t) - velocity_potential(w, x - d, z, t)) / (2 * d), rel=1e-7)
-    assert vert == pytest.approx((velocity_potential(w, x, z + d, t) - velocity_potential(w, x, z - d, t)) / (2 * d), rel=1e-7)
+    assert u == pytest.approx(
+        (velocity_potential(w, x + d, z, t) - velocity_potential(w, x - d, z, t)) / (2 * d), rel=1e-7
+    )
+    assert vert == pytest.approx(
+        (velocity_potential(w, x, z + d, t) - velocity_potential(w, x, z - d, t)) / (2 * d), rel=1e-7
+    )
     _, at_floor = particle_velocity(w, x, -8.0, t)
     assert at_floor == pytest.approx(0.0, abs=1e-15)  # (2-7) sea-floor condition
 
@@ -117,7 +121,11 @@ def test_particle_paths_are_ellipses():
     assert np.ptp(z) / 2 == pytest.approx(b, rel=1e-4)
     assert a == pytest.approx(b, rel=1e-3)  # nearly circular, as Figure 2-4 shows
     xi, zeta = particle_displacement(w, 5.0, -3.0, np.linspace(0, 3, 50))
-    assert np.allclose((xi / (w.height * math.cosh(k * 7) / (2 * math.sinh(k * h)))) ** 2 + (zeta / (w.height * math.sinh(k * 7) / (2 * math.sinh(k * h)))) ** 2, 1.0)
+    assert np.allclose(
+        (xi / (w.height * math.cosh(k * 7) / (2 * math.sinh(k * h)))) ** 2
+        + (zeta / (w.height * math.sinh(k * 7) / (2 * math.sinh(k * h)))) ** 2,
+        1.0,
+    )
 
 
 def test_kinematics_deep_water_no_overflow():

@@ -26,22 +26,43 @@ ROOT = Path(__file__).resolve().parents[1]
 def installed(tmp_path_factory):
     base = tmp_path_factory.mktemp("wheel")
     src = base / "src"
-    shutil.copytree(ROOT / "src", src / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"), symlinks=False)
+    shutil.copytree(
+        ROOT / "src", src / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"), symlinks=False
+    )
     for name in ("pyproject.toml", "README.md", "LICENSE"):
         shutil.copy(ROOT / name, src / name)
     dist = base / "dist"
-    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(src)], capture_output=True, text=True, timeout=600)
-    if r.returncode != 0 and ("setuptools" in r.stderr and ("network" in r.stderr.lower() or "No matching distribution" in r.stderr)):
+    r = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(src)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    if r.returncode != 0 and (
+        "setuptools" in r.stderr and ("network" in r.stderr.lower() or "No matching distribution" in r.stderr)
+    ):
         pytest.skip(f"cannot build the wheel here (setuptools >= 77 unavailable offline): {r.stderr[-300:]}")
     assert r.returncode == 0, r.stderr[-2000:]
     wheel = next(dist.glob("wavegrity-*.whl"))
     env_dir = base / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(env_dir)], check=True)
     py = env_dir / "bin" / "python"
-    target = Path(subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], capture_output=True, text=True, check=True).stdout.strip())
+    target = Path(
+        subprocess.run(
+            [str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+    )
     deps = [p for p in site.getsitepackages() if Path(p).is_dir()] or [sysconfig.get_paths()["purelib"]]
     (target / "_wavegrity_test_deps.pth").write_text("\n".join(deps) + "\n")
-    r = subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "install", "--no-deps", "--no-index", "-q", str(wheel)], capture_output=True, text=True, timeout=600)
+    r = subprocess.run(
+        [sys.executable, "-m", "pip", "--python", str(py), "install", "--no-deps", "--no-index", "-q", str(wheel)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert r.returncode == 0, r.stderr[-2000:]
     work = base / "elsewhere"
     work.mkdir()
@@ -52,11 +73,18 @@ def installed(tmp_path_factory):
 
 
 def run(inst, *args, timeout=600):
-    return subprocess.run(list(map(str, args)), cwd=inst["cwd"], env=inst["env"], capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        list(map(str, args)), cwd=inst["cwd"], env=inst["env"], capture_output=True, text=True, timeout=timeout
+    )
 
 
 def test_the_wheel_is_the_package_imported(installed):
-    r = run(installed, installed["py"], "-c", "import wavegrity, wavegrity.api as a; print(wavegrity.__file__); print(a.example_path('thesis_heave'))")
+    r = run(
+        installed,
+        installed["py"],
+        "-c",
+        "import wavegrity, wavegrity.api as a; print(wavegrity.__file__); print(a.example_path('thesis_heave'))",
+    )
     assert r.returncode == 0, r.stderr
     module, example = r.stdout.split()
     assert str(ROOT) not in module and str(ROOT) not in example  # not the checkout
@@ -67,7 +95,9 @@ def test_commands_run_outside_the_checkout(installed):
     wg = installed["bin"] / "wavegrity"
     r = run(installed, wg, "reproduce", "--help")
     assert r.returncode == 0 and "--quick" in r.stdout, r.stderr
-    example = run(installed, installed["py"], "-c", "import wavegrity; print(wavegrity.example_path('thesis_tensegrity'))").stdout.strip()
+    example = run(
+        installed, installed["py"], "-c", "import wavegrity; print(wavegrity.example_path('thesis_tensegrity'))"
+    ).stdout.strip()
     r = run(installed, wg, "simulate", example, "--duration", "12", "--json")
     assert r.returncode == 0, r.stderr[-2000:]
     assert json.loads(r.stdout)["mean_excitation_power"] > 0

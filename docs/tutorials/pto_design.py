@@ -23,13 +23,15 @@ DURATION = 60.0 if QUICK else 120.0
 # (docs/case-keys.md). Here: the thesis's float (§4.3) heaving alone in H = 0.6 m, T = 6 s,
 # h = 30 m. Its viscous damping is linearised by (2-61) at the amplitude of each run, and the
 # closed-form optimum iterates that linearisation to consistency (harvest.optimal).
-case = wavegrity.load_case({
-    "case": {"system": "heave", "name": "PTO design study"},
-    "wave": {"height": 0.6, "period": 6.0, "depth": 30.0},
-    "float": {"length": 2.0, "beam": 1.0, "height": 0.5, "draft": 0.25, "km": 0.6737},
-    "pto": {"efficiency": 0.8},
-    "simulation": {"duration": DURATION, "time_step": 0.01},
-})
+case = wavegrity.load_case(
+    {
+        "case": {"system": "heave", "name": "PTO design study"},
+        "wave": {"height": 0.6, "period": 6.0, "depth": 30.0},
+        "float": {"length": 2.0, "beam": 1.0, "height": 0.5, "draft": 0.25, "km": 0.6737},
+        "pto": {"efficiency": 0.8},
+        "simulation": {"duration": DURATION, "time_step": 0.01},
+    }
+)
 
 # --- 2. A sweep of the damping --------------------------------------------------------------
 # sweep() runs every value as one compiled batch (in chunks, so a progress callback moves)
@@ -50,9 +52,11 @@ print(f"best of the grid: {best:.4g} N·s/m")
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")  # the runs at the grid points are checked by the flags below
     opt = wavegrity.optimize_pto(case)
-print(f"optimal damping {opt.optimal_damping:.5g} N·s/m (closed form {opt.closed_form_damping:.5g}),"
-      f" mean_absorbed_power {opt.mean_absorbed_power:.2f} W (closed form {opt.closed_form_power:.2f} W),"
-      f" mean_electrical_power {opt.mean_electrical_power:.2f} W")
+print(
+    f"optimal damping {opt.optimal_damping:.5g} N·s/m (closed form {opt.closed_form_damping:.5g}),"
+    f" mean_absorbed_power {opt.mean_absorbed_power:.2f} W (closed form {opt.closed_form_power:.2f} W),"
+    f" mean_electrical_power {opt.mean_electrical_power:.2f} W"
+)
 assert abs(opt.mean_absorbed_power / opt.closed_form_power - 1) < 1e-2
 
 # --- 4. Can we trust it? --------------------------------------------------------------------
@@ -62,6 +66,8 @@ assert abs(opt.mean_absorbed_power / opt.closed_form_power - 1) < 1e-2
 # (hydro.model = "capytaine") and the body-exact hydrostatics (docs/large-motions.md).
 for f in opt.flag_list():
     print(f"  [{f['code']}] {f['message']}")
-print(f"capture width {opt.bounds.capture_width:.3f} m for a {case['float']['beam']:g}-m float;"
-      f" Budal's bound {opt.bounds.budal:.1f} W")
+print(
+    f"capture width {opt.bounds.capture_width:.3f} m for a {case['float']['beam']:g}-m float;"
+    f" Budal's bound {opt.bounds.budal:.1f} W"
+)
 assert "above_budal_bound" in {f["code"] for f in opt.flag_list()}

@@ -64,7 +64,9 @@ assert "leaves_water_and_submerged" in run.attrs["flag_codes"].split()
 # --- 4. The heaving float in the same sea ------------------------------------------------
 # The thesis compares the tensegrity with the float heaving alone (§4.3, Table 4-1).
 heave = wavegrity.simulate("thesis_heave", duration=DURATION)
-print(f"heaving float: mean_excitation_power {float(heave.mean_excitation_power):.2f} W, settled {'yes' if bool(heave.settled) else 'no'}")
+print(
+    f"heaving float: mean_excitation_power {float(heave.mean_excitation_power):.2f} W, settled {'yes' if bool(heave.settled) else 'no'}"
+)
 
 # --- 5. Files and figures ----------------------------------------------------------------
 # The Dataset writes to NetCDF as the CLI's --out does; `wavegrity plot run.nc` draws the

@@ -26,7 +26,17 @@ except PackageNotFoundError:  # a source tree that was never installed
 #: seconds instead of the < 0.5 s it must.
 _LAZY = {
     name: "wavegrity.api"
-    for name in ("load_case", "simulate", "sweep", "optimize_pto", "power_matrix", "reproduce", "example_path", "example_names", "flag_lists")
+    for name in (
+        "load_case",
+        "simulate",
+        "sweep",
+        "optimize_pto",
+        "power_matrix",
+        "reproduce",
+        "example_path",
+        "example_names",
+        "flag_lists",
+    )
 }
 
 __all__ = ["__version__", *_LAZY]

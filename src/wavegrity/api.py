@@ -35,8 +35,18 @@ from .cases import Case
 from .errors import InputError
 
 __all__ = [
-    "load_case", "example_path", "example_names", "check_overrides_apply", "simulate", "run_flags",
-    "sweep", "parse_vary", "flag_lists", "optimize_pto", "power_matrix", "reproduce",
+    "load_case",
+    "example_path",
+    "example_names",
+    "check_overrides_apply",
+    "simulate",
+    "run_flags",
+    "sweep",
+    "parse_vary",
+    "flag_lists",
+    "optimize_pto",
+    "power_matrix",
+    "reproduce",
 ]
 
 Progress = Callable[[int, int], None]
@@ -70,7 +80,11 @@ SYSTEM_KEYS: dict[str, tuple[str, ...]] = {
     "ties": ("tensegrity",),
     "mooring": ("heave",),
     "pto": ("heave", "tensegrity"),
-    **{f"pto.{k}_{g}": ("tensegrity",) for k in ("damping", "stiffness", "stroke_min", "stroke_max") for g in ("2", "5")},
+    **{
+        f"pto.{k}_{g}": ("tensegrity",)
+        for k in ("damping", "stiffness", "stroke_min", "stroke_max")
+        for g in ("2", "5")
+    },
 }
 
 
@@ -80,7 +94,9 @@ def check_overrides_apply(case: Case, keys) -> None:
         section = dotted.split(".")[0]
         allowed = SYSTEM_KEYS.get(dotted, SYSTEM_KEYS.get(section))
         if allowed is not None and case.system not in allowed:
-            raise InputError(f"{dotted} does not apply to a {case.system} case (case.system = {case.system!r}; it applies to {' and '.join(allowed)})")
+            raise InputError(
+                f"{dotted} does not apply to a {case.system} case (case.system = {case.system!r}; it applies to {' and '.join(allowed)})"
+            )
 
 
 def load_case(source: str | Path | Mapping | Case, overrides: Mapping[str, Any] | None = None) -> Case:
@@ -121,19 +137,39 @@ def run_flags(ds: xr.Dataset, case: Case, bounds=None) -> list[dict]:
     extra = []
     if not bool(ds.settled):
         if "seed" in ds.attrs:
-            extra.append(_flags.flag("not_settled", f"the mean absorbed power has not settled: standard error {float(ds.absorbed_standard_error):.4g} W over the {ds.attrs['analysis_window']:g}-s window (above 5 %); about {float(ds.run_length_for_5_percent):.0f} s needed"))
+            extra.append(
+                _flags.flag(
+                    "not_settled",
+                    f"the mean absorbed power has not settled: standard error {float(ds.absorbed_standard_error):.4g} W over the {ds.attrs['analysis_window']:g}-s window (above 5 %); about {float(ds.run_length_for_5_percent):.0f} s needed",
+                )
+            )
         else:
-            extra.append(_flags.flag("not_settled", f"the per-period mean power has not settled within {case['simulation']['duration']:g} s: the mean powers depend on the run length"))
+            extra.append(
+                _flags.flag(
+                    "not_settled",
+                    f"the per-period mean power has not settled within {case['simulation']['duration']:g} s: the mean powers depend on the run length",
+                )
+            )
     if "slack_time_a" in ds:
         times = [(t, s) for t, s in ((float(ds.slack_time_a), "A"), (float(ds.slack_time_b), "B")) if math.isfinite(t)]
         if times:
             t, side = min(times)
             extra.append(_flags.flag("slack_tie", f"tie {side} went slack at {t:.4g} s"))
     if "end_stop_contact_time" in ds and float(ds.end_stop_contact_time) > 0:
-        extra.append(_flags.flag("end_stop_contact", f"end stops in contact for {float(ds.end_stop_contact_time):.4g} s ({int(ds.end_stop_impacts)} impacts, peak {float(ds.max_end_stop_force):.4g} N)"))
+        extra.append(
+            _flags.flag(
+                "end_stop_contact",
+                f"end stops in contact for {float(ds.end_stop_contact_time):.4g} s ({int(ds.end_stop_impacts)} impacts, peak {float(ds.max_end_stop_force):.4g} N)",
+            )
+        )
     for side in ("a", "b"):
         if f"break_time_{side}" in ds and math.isfinite(float(ds[f"break_time_{side}"])):
-            extra.append(_flags.flag("tie_breaking_load", f"tie {side.upper()} exceeded its breaking load at {float(ds[f'break_time_{side}']):.4g} s ({float(ds[f'break_tension_{side}']):.4g} N)"))
+            extra.append(
+                _flags.flag(
+                    "tie_breaking_load",
+                    f"tie {side.upper()} exceeded its breaking load at {float(ds[f'break_time_{side}']):.4g} s ({float(ds[f'break_tension_{side}']):.4g} N)",
+                )
+            )
     base = bounds.flag_list()
     if case["hydro"]["hydrostatics"] == "nonlinear" and case["hydro"]["froude_krylov"] == "nonlinear":
         # the body-exact model follows the wetted surface: "outside linear theory" is the linear model's flag
@@ -166,7 +202,11 @@ def simulate(case, overrides: Mapping[str, Any] | None = None, duration: float |
     case = load_case(case, over)
     ds = run(case)
     bounds = run_bounds(ds, case)
-    ds["capture_width"] = ((), bounds.capture_width, {"units": "m", "long_name": "capture width, mean absorbed power / incident wave power per metre"})
+    ds["capture_width"] = (
+        (),
+        bounds.capture_width,
+        {"units": "m", "long_name": "capture width, mean absorbed power / incident wave power per metre"},
+    )
     return _attach_flags(ds, run_flags(ds, case, bounds))
 
 
@@ -182,7 +222,10 @@ def parse_vary(text: str) -> tuple[str, np.ndarray]:
 
 def _messages(v: dict, i: int) -> dict[str, str]:
     """Messages with the numbers of configuration ``i`` (``v``: flattened variables)."""
-    get = lambda name: float(v[name][i]) if name in v else float("nan")  # noqa: E731
+
+    def get(name):
+        return float(v[name][i]) if name in v else float("nan")
+
     p, rel = get("mean_absorbed_power"), get("relative_heave_amplitude")
     m = {
         "above_budal_bound": f"absorbed power {p:.4g} W exceeds Budal's upper bound ({get('budal_bound'):.4g} W)",
@@ -199,7 +242,15 @@ def _messages(v: dict, i: int) -> dict[str, str]:
 def flag_lists(ds: xr.Dataset) -> list[list[dict]]:
     """The ``[{"code", "message"}]`` list of every configuration (or bin) of a :func:`sweep`,
     :func:`power_matrix` or run_batch Dataset, in C order over the dims of its ``flags``."""
-    names = ("flags", "mean_absorbed_power", "relative_heave_amplitude", "budal_bound", "point_absorber_limit", "max_stroke", "failure")
+    names = (
+        "flags",
+        "mean_absorbed_power",
+        "relative_heave_amplitude",
+        "budal_bound",
+        "point_absorber_limit",
+        "max_stroke",
+        "failure",
+    )
     v = {k: ds[k].values.ravel() for k in names if k in ds and ds[k].dims == ds.flags.dims}
     out = []
     for i in range(v["flags"].size):
@@ -207,7 +258,9 @@ def flag_lists(ds: xr.Dataset) -> list[list[dict]]:
         for f in fl:
             if f["code"] == _flags.MERGED:
                 rel = float(v["relative_heave_amplitude"][i]) if "relative_heave_amplitude" in v else float("nan")
-                f["message"] = f"heave amplitude relative to the wave {rel:.3g} m exceeds the draft and the freeboard: the float leaves the water and goes under (outside linear theory)"
+                f["message"] = (
+                    f"heave amplitude relative to the wave {rel:.3g} m exceeds the draft and the freeboard: the float leaves the water and goes under (outside linear theory)"
+                )
         out.append(fl)
     return out
 
@@ -227,11 +280,15 @@ def run_chunked(cases: Sequence[Case], progress: Progress | None = None, chunk: 
             if progress:
                 progress(min(start + chunk, n), n)
     except BaseException as exc:  # Ctrl-C or SIGTERM between chunks: keep what was completed
-        if parts and (isinstance(exc, KeyboardInterrupt) or type(exc).__name__ == "Terminated"):  # cli.Terminated: SIGTERM
+        if parts and (
+            isinstance(exc, KeyboardInterrupt) or type(exc).__name__ == "Terminated"
+        ):  # cli.Terminated: SIGTERM
             done = sum(p.sizes["configuration"] for p in parts)
             part = xr.concat(parts, dim="configuration") if len(parts) > 1 else parts[0]
             part = part.assign_coords(configuration=np.arange(done))
-            part.attrs["partial"] = f"interrupted: {done} of {n} configurations completed (the first {done} in grid order); the rest were not run"
+            part.attrs["partial"] = (
+                f"interrupted: {done} of {n} configurations completed (the first {done} in grid order); the rest were not run"
+            )
             exc.partial = part
         raise
     ds = xr.concat(parts, dim="configuration") if len(parts) > 1 else parts[0]
@@ -245,9 +302,23 @@ MAX_CHUNK = 1000
 
 #: Summary variables of a sweep (from run_batch), in this order.
 SWEEP_VARIABLES = (
-    "mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power", "capture_width",
-    "incident_wave_power", "budal_bound", "point_absorber_limit", "settled", "failed", "failure", "flags",
-    "relative_heave_amplitude", "max_stroke", "mean_end_stop_loss", "slack_time_a", "slack_time_b",
+    "mean_excitation_power",
+    "mean_dissipated_power",
+    "mean_absorbed_power",
+    "mean_electrical_power",
+    "capture_width",
+    "incident_wave_power",
+    "budal_bound",
+    "point_absorber_limit",
+    "settled",
+    "failed",
+    "failure",
+    "flags",
+    "relative_heave_amplitude",
+    "max_stroke",
+    "mean_end_stop_loss",
+    "slack_time_a",
+    "slack_time_b",
 )
 
 
@@ -256,7 +327,13 @@ def dim_name(key: str) -> str:
     return key
 
 
-def sweep(case, vary, overrides: Mapping[str, Any] | None = None, duration: float | None = None, progress: Progress | None = None) -> xr.Dataset:
+def sweep(
+    case,
+    vary,
+    overrides: Mapping[str, Any] | None = None,
+    duration: float | None = None,
+    progress: Progress | None = None,
+) -> xr.Dataset:
     """Every combination of the varied keys of ``case``, integrated in batches.
 
     Parameters
@@ -296,7 +373,10 @@ def sweep(case, vary, overrides: Mapping[str, Any] | None = None, duration: floa
             raise InputError(f"varied key {k} has no values")
     check_overrides_apply(case, keys)
     combos = list(itertools.product(*[g for _, g in grid]))
-    cases = [case.with_overrides({k: (int(v) if case_is_int(k) else float(v)) for k, v in zip(keys, combo)}) for combo in combos]
+    cases = [
+        case.with_overrides({k: (int(v) if case_is_int(k) else float(v)) for k, v in zip(keys, combo)})
+        for combo in combos
+    ]
     b = run_chunked(cases, progress)
     shape = tuple(g.size for _, g in grid)
     dims = tuple(dim_name(k) for k in keys)
@@ -320,7 +400,9 @@ def sweep(case, vary, overrides: Mapping[str, Any] | None = None, duration: floa
 # ----------------------------------------------------------------- studies
 
 
-def optimize_pto(case, mode: str = "common", overrides: Mapping[str, Any] | None = None, progress: Progress | None = None):
+def optimize_pto(
+    case, mode: str = "common", overrides: Mapping[str, Any] | None = None, progress: Progress | None = None
+):
     """The PTO damping of largest mean absorbed power (:func:`wavegrity.harvest.optimal.optimize_pto`).
 
     Returns an :class:`~wavegrity.harvest.optimal.OptimalPTO`: ``optimal_damping`` [N·s/m],
@@ -332,7 +414,9 @@ def optimize_pto(case, mode: str = "common", overrides: Mapping[str, Any] | None
     return run(load_case(case, overrides), mode, progress=progress)
 
 
-def power_matrix(case, scatter, overrides: Mapping[str, Any] | None = None, progress: Progress | None = None) -> xr.Dataset:
+def power_matrix(
+    case, scatter, overrides: Mapping[str, Any] | None = None, progress: Progress | None = None
+) -> xr.Dataset:
     """Powers, capture width and flags per (H_m0, T_e) bin of a scatter diagram, and the annual energy.
 
     ``scatter``: a CSV path (or bundled example name) or the DataArray of

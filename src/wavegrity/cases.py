@@ -33,19 +33,37 @@ REQUIRED = object()
 
 SCHEMA: dict[str, dict[str, tuple]] = {
     "case": {
-        "system": (str, REQUIRED, ("heave", "float", "tensegrity"), "", "which equations of motion: heave (the heaving float, 2-53), float (the free float in surge, heave and pitch) or tensegrity (3-55)"),
+        "system": (
+            str,
+            REQUIRED,
+            ("heave", "float", "tensegrity"),
+            "",
+            "which equations of motion: heave (the heaving float, 2-53), float (the free float in surge, heave and pitch) or tensegrity (3-55)",
+        ),
         "name": (str, "", None, "", "a label"),
         "description": (str, "", None, "", "free text"),
     },
     "wave": {
-        "type": (str, "regular", ("regular", "jonswap", "pierson_moskowitz", "spectrum_file"), "", "regular (Airy) wave, or an irregular long-crested sea"),
+        "type": (
+            str,
+            "regular",
+            ("regular", "jonswap", "pierson_moskowitz", "spectrum_file"),
+            "",
+            "regular (Airy) wave, or an irregular long-crested sea",
+        ),
         "height": (float, None, _POS, "m", "regular: wave height H"),
         "period": (float, None, _POS, "s", "regular: wave period T"),
         "hm0": (float, None, _POS, "m", "irregular: significant wave height H_m0"),
         "tp": (float, None, _POS, "s", "irregular: peak period T_p (or give te)"),
         "te": (float, None, _POS, "s", "irregular: energy period T_e (instead of tp)"),
         "gamma": (float, 3.3, _POS, "-", "jonswap: peak enhancement factor (1 to 20)"),
-        "spectrum_file": (str, None, None, "", "spectrum_file: CSV of frequency [Hz], density [m^2/Hz], relative to the case file"),
+        "spectrum_file": (
+            str,
+            None,
+            None,
+            "",
+            "spectrum_file: CSV of frequency [Hz], density [m^2/Hz], relative to the case file",
+        ),
         "fmin": (float, None, _POS, "Hz", "irregular: lowest component frequency (default 0.5/T_p)"),
         "fmax": (float, None, _POS, "Hz", "irregular: highest component frequency (default 3/T_p)"),
         "n_frequencies": (int, 200, _POS, "-", "irregular: number of components (uniform grid)"),
@@ -65,7 +83,13 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "ki": (float, None, _POS, "-", "pitch added-inertia coefficient KI (default: Fig. 2-8B table)"),
         "cd": (float, 1.2, _POS, "-", "drag coefficient in heave (2-60)"),
         "cd_surge": (float, 1.2, _POS, "-", "drag coefficient in surge, on the frontal area B·d (quadratic model)"),
-        "viscous": (str, "linearised", ("linearised", "quadratic"), "", "viscous damping: linearised by (2-61), or the quadratic drag of (2-52) with N = 1"),
+        "viscous": (
+            str,
+            "linearised",
+            ("linearised", "quadratic"),
+            "",
+            "viscous damping: linearised by (2-61), or the quadratic drag of (2-52) with N = 1",
+        ),
     },
     "mechanism": {
         "base_length": (float, None, _POS, "m", "L0 = a6"),
@@ -78,7 +102,13 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "stiffness_b": (float, None, _NONNEG, "N/m", "kB"),
         "free_length_a": (float, None, _POS, "m", "LA0"),
         "free_length_b": (float, None, _POS, "m", "LB0"),
-        "breaking_tension": (float, None, _POS, "N", "breaking load of both ties: a run whose tension exceeds it is flagged (time, tension)"),
+        "breaking_tension": (
+            float,
+            None,
+            _POS,
+            "N",
+            "breaking load of both ties: a run whose tension exceeds it is flagged (time, tension)",
+        ),
         "breaking_tension_a": (float, None, _POS, "N", "breaking load of tie A"),
         "breaking_tension_b": (float, None, _POS, "N", "breaking load of tie B"),
     },
@@ -86,19 +116,79 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "damping": (float, 0.0, _NONNEG, "N*s/m", "heave: b_pz; tensegrity: each generator's damping"),
         "damping_2": (float, None, _NONNEG, "N*s/m", "tensegrity: damping of generator 1S2"),
         "damping_5": (float, None, _NONNEG, "N*s/m", "tensegrity: damping of generator 4S5"),
-        "stiffness": (float, 0.0, _NONNEG, "N/m", "heave: PTO stiffness; tensegrity: each generator's spring (relaxed at the rest pose)"),
+        "stiffness": (
+            float,
+            0.0,
+            _NONNEG,
+            "N/m",
+            "heave: PTO stiffness; tensegrity: each generator's spring (relaxed at the rest pose)",
+        ),
         "stiffness_2": (float, None, _NONNEG, "N/m", "tensegrity: spring of generator 1S2"),
         "stiffness_5": (float, None, _NONNEG, "N/m", "tensegrity: spring of generator 4S5"),
         "efficiency": (float, 0.8, _POS, "-", "mechanical-to-electrical efficiency of the generators (§4.1: 75-85 %)"),
-        "stroke_limit": (float, 2.0, _POS, "m", "generator stroke (peak-to-peak) above which a result is flagged (§4.4: < 2 m)"),
-        "stroke_min": (float, None, _ANY, "m", "end stops: shortest generator length (heave: lowest heave) relative to its rest-pose value, <= 0 (both generators)"),
-        "stroke_max": (float, None, _ANY, "m", "end stops: longest generator length (heave: highest heave) relative to its rest-pose value, >= 0 (both generators)"),
-        "stroke_min_2": (float, None, _ANY, "m", "tensegrity: end stop of generator 1S2, shortest length relative to its rest-pose length (<= 0)"),
-        "stroke_max_2": (float, None, _ANY, "m", "tensegrity: end stop of generator 1S2, longest length relative to its rest-pose length (>= 0)"),
-        "stroke_min_5": (float, None, _ANY, "m", "tensegrity: end stop of generator 4S5, shortest length relative to its rest-pose length (<= 0)"),
-        "stroke_max_5": (float, None, _ANY, "m", "tensegrity: end stop of generator 4S5, longest length relative to its rest-pose length (>= 0)"),
-        "end_stop_stiffness": (float, None, _POS, "N/m", "stiffness of the end stops (needed with any stroke_min/stroke_max)"),
-        "end_stop_damping": (float, 0.0, _NONNEG, "N*s/m", "damping of the end stops (its loss is reported apart from the absorbed power)"),
+        "stroke_limit": (
+            float,
+            2.0,
+            _POS,
+            "m",
+            "generator stroke (peak-to-peak) above which a result is flagged (§4.4: < 2 m)",
+        ),
+        "stroke_min": (
+            float,
+            None,
+            _ANY,
+            "m",
+            "end stops: shortest generator length (heave: lowest heave) relative to its rest-pose value, <= 0 (both generators)",
+        ),
+        "stroke_max": (
+            float,
+            None,
+            _ANY,
+            "m",
+            "end stops: longest generator length (heave: highest heave) relative to its rest-pose value, >= 0 (both generators)",
+        ),
+        "stroke_min_2": (
+            float,
+            None,
+            _ANY,
+            "m",
+            "tensegrity: end stop of generator 1S2, shortest length relative to its rest-pose length (<= 0)",
+        ),
+        "stroke_max_2": (
+            float,
+            None,
+            _ANY,
+            "m",
+            "tensegrity: end stop of generator 1S2, longest length relative to its rest-pose length (>= 0)",
+        ),
+        "stroke_min_5": (
+            float,
+            None,
+            _ANY,
+            "m",
+            "tensegrity: end stop of generator 4S5, shortest length relative to its rest-pose length (<= 0)",
+        ),
+        "stroke_max_5": (
+            float,
+            None,
+            _ANY,
+            "m",
+            "tensegrity: end stop of generator 4S5, longest length relative to its rest-pose length (>= 0)",
+        ),
+        "end_stop_stiffness": (
+            float,
+            None,
+            _POS,
+            "N/m",
+            "stiffness of the end stops (needed with any stroke_min/stroke_max)",
+        ),
+        "end_stop_damping": (
+            float,
+            0.0,
+            _NONNEG,
+            "N*s/m",
+            "damping of the end stops (its loss is reported apart from the absorbed power)",
+        ),
     },
     "mooring": {
         "lines": (int, 0, _NONNEG, "-", "N mooring lines (heave, 2-53)"),
@@ -122,30 +212,114 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "pitch_moment_amplitude": (float, None, _ANY, "N*m", "M_theta_o (2-65)"),
     },
     "hydro": {
-        "model": (str, "thesis", ("thesis", "capytaine", "file"), "", "hydrodynamic model: the thesis's formulas (§2.6, §3.4), a Capytaine BEM run on the float's geometry, or a Capytaine NetCDF file"),
-        "file": (str, None, None, "", "file model: a Capytaine NetCDF dataset (surge, heave, pitch), relative to the case file"),
-        "mesh_file": (str, None, None, "", "capytaine model: a mesh file Capytaine can read, instead of the box mesh, relative to the case file"),
-        "mesh_resolution": (float, None, _POS, "1/m", "capytaine model: panels per metre along each edge of the box mesh (default 10)"),
+        "model": (
+            str,
+            "thesis",
+            ("thesis", "capytaine", "file"),
+            "",
+            "hydrodynamic model: the thesis's formulas (§2.6, §3.4), a Capytaine BEM run on the float's geometry, or a Capytaine NetCDF file",
+        ),
+        "file": (
+            str,
+            None,
+            None,
+            "",
+            "file model: a Capytaine NetCDF dataset (surge, heave, pitch), relative to the case file",
+        ),
+        "mesh_file": (
+            str,
+            None,
+            None,
+            "",
+            "capytaine model: a mesh file Capytaine can read, instead of the box mesh, relative to the case file",
+        ),
+        "mesh_resolution": (
+            float,
+            None,
+            _POS,
+            "1/m",
+            "capytaine model: panels per metre along each edge of the box mesh (default 10)",
+        ),
         "omega_min": (float, 0.15, _POS, "rad/s", "capytaine model: lowest frequency of the BEM grid"),
         "omega_max": (float, 10.0, _POS, "rad/s", "capytaine model: highest frequency of the BEM grid"),
         "n_frequencies": (int, 30, _POS, "-", "capytaine model: number of frequencies of the BEM grid (uniform)"),
-        "cog_z": (float, None, _ANY, "m", "height of the centre of gravity above the still waterline (default Z/2 - d, the box's centre)"),
-        "memory": (str, None, ("cummins", "constant"), "", "radiation in the time domain: Cummins convolution (default for BEM models) or A, B held at the wave frequency (the thesis's)"),
-        "memory_tolerance": (float, 0.02, _POS, "-", "relative error allowed in the fit of the radiation impulse response"),
-        "hydrostatics": (str, "linear", ("linear", "nonlinear"), "", "hydrostatics: linear stiffness C about the rest pose, or body-exact (the pressure on the instantaneous wetted surface under the incident wave, with the weight explicit; docs/large-motions.md)"),
-        "froude_krylov": (str, "linear", ("linear", "nonlinear"), "", "Froude-Krylov force: linear (in the excitation), or the incident-wave pressure on the instantaneous wetted surface (the excitation then keeps only its diffraction part)"),
+        "cog_z": (
+            float,
+            None,
+            _ANY,
+            "m",
+            "height of the centre of gravity above the still waterline (default Z/2 - d, the box's centre)",
+        ),
+        "memory": (
+            str,
+            None,
+            ("cummins", "constant"),
+            "",
+            "radiation in the time domain: Cummins convolution (default for BEM models) or A, B held at the wave frequency (the thesis's)",
+        ),
+        "memory_tolerance": (
+            float,
+            0.02,
+            _POS,
+            "-",
+            "relative error allowed in the fit of the radiation impulse response",
+        ),
+        "hydrostatics": (
+            str,
+            "linear",
+            ("linear", "nonlinear"),
+            "",
+            "hydrostatics: linear stiffness C about the rest pose, or body-exact (the pressure on the instantaneous wetted surface under the incident wave, with the weight explicit; docs/large-motions.md)",
+        ),
+        "froude_krylov": (
+            str,
+            "linear",
+            ("linear", "nonlinear"),
+            "",
+            "Froude-Krylov force: linear (in the excitation), or the incident-wave pressure on the instantaneous wetted surface (the excitation then keeps only its diffraction part)",
+        ),
     },
     "simulation": {
         "duration": (float, 120.0, _POS, "s", "simulated time"),
-        "time_step": (float, 0.01, _POS, "s", "output step of the integrator: its largest step and the grid of the monitor (shortened so a wave period holds a whole number of steps; the step control takes substeps within it)"),
+        "time_step": (
+            float,
+            0.01,
+            _POS,
+            "s",
+            "output step of the integrator: its largest step and the grid of the monitor (shortened so a wave period holds a whole number of steps; the step control takes substeps within it)",
+        ),
         "output_interval": (float, 0.05, _POS, "s", "spacing of the stored time series (rounded to whole steps)"),
-        "start": (str, "rest", ("rest", "equilibrium"), "", "initial state: the rest pose, or the static equilibrium without waves"),
+        "start": (
+            str,
+            "rest",
+            ("rest", "equilibrium"),
+            "",
+            "initial state: the rest pose, or the static equilibrium without waves",
+        ),
         "discard": (float, None, _NONNEG, "s", "irregular: start-up discarded from the statistics (default 10 T_p)"),
         "settle_periods": (int, 3, _POS, "-", "periods whose mean powers must agree for 'settled'"),
         "settle_tolerance": (float, 0.01, _POS, "-", "relative spread allowed among those periods"),
-        "tolerance": (float, 1e-4, _POS, "-", "local error tolerance of the step control, relative to the wave-driven scales of each state (docs/integrators.md)"),
-        "energy_tolerance": (float, 1e-4, _POS, "-", "largest energy-balance residual allowed, relative to the largest energy integral; a run beyond it is refused"),
-        "power_tolerance": (float, 1e-3, _POS, "-", "largest estimated error of the mean powers (relative) of a run the step control found hard (many rejected steps), from a second run at a 10 times looser tolerance; beyond it the run is refined, then refused"),
+        "tolerance": (
+            float,
+            1e-4,
+            _POS,
+            "-",
+            "local error tolerance of the step control, relative to the wave-driven scales of each state (docs/integrators.md)",
+        ),
+        "energy_tolerance": (
+            float,
+            1e-4,
+            _POS,
+            "-",
+            "largest energy-balance residual allowed, relative to the largest energy integral; a run beyond it is refused",
+        ),
+        "power_tolerance": (
+            float,
+            1e-3,
+            _POS,
+            "-",
+            "largest estimated error of the mean powers (relative) of a run the step control found hard (many rejected steps), from a second run at a 10 times looser tolerance; beyond it the run is refined, then refused",
+        ),
     },
 }
 
@@ -172,7 +346,10 @@ class Case:
         return case_from_dict(raw, self.source)
 
     def _raw(self) -> dict:
-        return {sec: {k: v for k, v in keys.items() if v is not None and not _is_default(sec, k, v)} for sec, keys in self.data.items()}
+        return {
+            sec: {k: v for k, v in keys.items() if v is not None and not _is_default(sec, k, v)}
+            for sec, keys in self.data.items()
+        }
 
 
 def _is_default(section: str, key: str, value) -> bool:
@@ -255,7 +432,11 @@ def _check_wave(data: dict, source: str) -> None:
         if (w["tp"] is None) == (w["te"] is None):
             raise InputError(f"give exactly one of wave.tp and wave.te for a {kind} sea")
         check_gamma(w["gamma"], "wave.gamma")
-        tp = w["tp"] if w["tp"] is not None else float(peak_period_from_energy_period(w["te"], w["gamma"] if kind == "jonswap" else 1.0))
+        tp = (
+            w["tp"]
+            if w["tp"] is not None
+            else float(peak_period_from_energy_period(w["te"], w["gamma"] if kind == "jonswap" else 1.0))
+        )
         check_sea_breaking(w["hm0"], tp, w["depth"], w["g"], w["allow_breaking"])
     if kind == "spectrum_file":
         if not w["spectrum_file"]:
@@ -277,18 +458,26 @@ def _check_hydro(data: dict, source: str) -> None:
     if h["model"] == "file" and not h["file"]:
         raise InputError("missing required key hydro.file for hydro.model = 'file'")
     if h["model"] == "thesis" and h["memory"] == "cummins":
-        raise InputError("hydro.memory = 'cummins' needs a BEM model (hydro.model = 'capytaine' or 'file'); the thesis's coefficients are constant")
+        raise InputError(
+            "hydro.memory = 'cummins' needs a BEM model (hydro.model = 'capytaine' or 'file'); the thesis's coefficients are constant"
+        )
     if not h["omega_min"] < h["omega_max"]:
-        raise InputError(f"hydro.omega_min must be < hydro.omega_max, got {h['omega_min']:g} and {h['omega_max']:g} rad/s")
+        raise InputError(
+            f"hydro.omega_min must be < hydro.omega_max, got {h['omega_min']:g} and {h['omega_max']:g} rad/s"
+        )
     if h["n_frequencies"] < 2 and h["model"] == "capytaine":
         raise InputError(f"hydro.n_frequencies must be >= 2 for a BEM grid, got {h['n_frequencies']}")
 
 
 def _check_system(data: dict) -> None:
     if data["float"]["draft"] >= data["wave"]["depth"]:
-        raise InputError(f"float.draft must be < wave.depth = {data['wave']['depth']:g} m, got {data['float']['draft']:g} m")
+        raise InputError(
+            f"float.draft must be < wave.depth = {data['wave']['depth']:g} m, got {data['float']['draft']:g} m"
+        )
     if data["float"]["draft"] > data["float"]["height"]:
-        raise InputError(f"float.draft must be <= float.height = {data['float']['height']:g} m, got {data['float']['draft']:g} m")
+        raise InputError(
+            f"float.draft must be <= float.height = {data['float']['height']:g} m, got {data['float']['draft']:g} m"
+        )
     if data["pto"]["efficiency"] > 1:
         raise InputError(f"pto.efficiency must be <= 1, got {data['pto']['efficiency']:g}")
     if data["case"]["system"] != "tensegrity":
@@ -298,10 +487,14 @@ def _check_system(data: dict) -> None:
         if mech[key] is None:
             raise InputError(f"missing required key mechanism.{key} for a tensegrity case")
     if mech["base_depth"] >= data["wave"]["depth"]:
-        raise InputError(f"mechanism.base_depth must be < wave.depth = {data['wave']['depth']:g} m (the base sits above the sea floor), got {mech['base_depth']:g} m")
+        raise InputError(
+            f"mechanism.base_depth must be < wave.depth = {data['wave']['depth']:g} m (the base sits above the sea floor), got {mech['base_depth']:g} m"
+        )
     length = data["float"]["length"]
     if mech["point_offset"] is not None and not mech["point_offset"] < length:
-        raise InputError(f"mechanism.point_offset must be < float.length = {length:g} m, got {mech['point_offset']:g} m")
+        raise InputError(
+            f"mechanism.point_offset must be < float.length = {length:g} m, got {mech['point_offset']:g} m"
+        )
     for side in ("a", "b"):
         if ties[f"stiffness_{side}"] is not None and ties["stiffness"] is not None:
             raise InputError(f"ties.stiffness (both ties) and ties.stiffness_{side} are both given; keep one")
@@ -322,41 +515,61 @@ def _check_large_motions(data: dict) -> None:
         raise InputError(f"pto.{given[0]} = {pto[given[0]]:g} m: the free float has no PTO, so no end stops")
     if system == "heave" and any(pto[k] is not None for k in per):
         k = next(k for k in per if pto[k] is not None)
-        raise InputError(f"pto.{k} = {pto[k]:g} m is for the tensegrity's generators; the heaving float's end stops are pto.stroke_min and pto.stroke_max")
+        raise InputError(
+            f"pto.{k} = {pto[k]:g} m is for the tensegrity's generators; the heaving float's end stops are pto.stroke_min and pto.stroke_max"
+        )
     for side in ("2", "5"):
         for bound in ("min", "max"):
             if pto[f"stroke_{bound}_{side}"] is not None and pto[f"stroke_{bound}"] is not None:
-                raise InputError(f"pto.stroke_{bound} (both generators) and pto.stroke_{bound}_{side} are both given; keep one")
+                raise InputError(
+                    f"pto.stroke_{bound} (both generators) and pto.stroke_{bound}_{side} are both given; keep one"
+                )
     for k in given:
         v = pto[k]
         if "min" in k and v > 0:
-            raise InputError(f"pto.{k} must be <= 0 m (relative to the rest-pose length, which must lie inside the stroke), got {v:g} m")
+            raise InputError(
+                f"pto.{k} must be <= 0 m (relative to the rest-pose length, which must lie inside the stroke), got {v:g} m"
+            )
         if "max" in k and v < 0:
-            raise InputError(f"pto.{k} must be >= 0 m (relative to the rest-pose length, which must lie inside the stroke), got {v:g} m")
-    for lo_key, hi_key in (("stroke_min", "stroke_max"),) + ((("stroke_min_2", "stroke_max_2"), ("stroke_min_5", "stroke_max_5")) if system == "tensegrity" else ()):
+            raise InputError(
+                f"pto.{k} must be >= 0 m (relative to the rest-pose length, which must lie inside the stroke), got {v:g} m"
+            )
+    for lo_key, hi_key in (("stroke_min", "stroke_max"),) + (
+        (("stroke_min_2", "stroke_max_2"), ("stroke_min_5", "stroke_max_5")) if system == "tensegrity" else ()
+    ):
         lo = pto[lo_key] if pto[lo_key] is not None else (pto["stroke_min"] if lo_key != "stroke_min" else None)
         hi = pto[hi_key] if pto[hi_key] is not None else (pto["stroke_max"] if hi_key != "stroke_max" else None)
         if lo is not None and hi is not None and not lo < hi:
             raise InputError(f"pto.{lo_key} must be < pto.{hi_key}, got {lo:g} and {hi:g} m")
     if given and pto["end_stop_stiffness"] is None:
-        raise InputError(f"pto.{given[0]} = {pto[given[0]]:g} m needs pto.end_stop_stiffness [N/m] (the stiffness of the stops)")
+        raise InputError(
+            f"pto.{given[0]} = {pto[given[0]]:g} m needs pto.end_stop_stiffness [N/m] (the stiffness of the stops)"
+        )
     if not given and (pto["end_stop_stiffness"] is not None or pto["end_stop_damping"] != 0.0):
         key = "end_stop_stiffness" if pto["end_stop_stiffness"] is not None else "end_stop_damping"
-        raise InputError(f"pto.{key} = {pto[key]:g} is given without any stroke range (pto.stroke_min/stroke_max, or per generator _2/_5)")
+        raise InputError(
+            f"pto.{key} = {pto[key]:g} is given without any stroke range (pto.stroke_min/stroke_max, or per generator _2/_5)"
+        )
     bt = [k for k in ("breaking_tension", "breaking_tension_a", "breaking_tension_b") if ties[k] is not None]
     if bt and system != "tensegrity":
         raise InputError(f"ties.{bt[0]} = {ties[bt[0]]:g} N: only the tensegrity has ties")
     for side in ("a", "b"):
         if ties[f"breaking_tension_{side}"] is not None and ties["breaking_tension"] is not None:
-            raise InputError(f"ties.breaking_tension (both ties) and ties.breaking_tension_{side} are both given; keep one")
+            raise InputError(
+                f"ties.breaking_tension (both ties) and ties.breaking_tension_{side} are both given; keep one"
+            )
     if h["hydrostatics"] == "nonlinear":
         for k in ("restoring_heave", "restoring_pitch"):
             if co[k] is not None:
-                raise InputError(f"coefficients.{k} = {co[k]:g} is a linear hydrostatic stiffness; with hydro.hydrostatics = 'nonlinear' the restoring comes from the float's geometry (remove one)")
+                raise InputError(
+                    f"coefficients.{k} = {co[k]:g} is a linear hydrostatic stiffness; with hydro.hydrostatics = 'nonlinear' the restoring comes from the float's geometry (remove one)"
+                )
     if h["froude_krylov"] == "nonlinear" and h["model"] != "thesis":
         for k in ("heave_force_amplitude", "pitch_moment_amplitude"):
             if co[k] is not None:
-                raise InputError(f"coefficients.{k} = {co[k]:g} overrides the excitation, which with hydro.froude_krylov = 'nonlinear' on a BEM model is its diffraction force and the body-exact Froude-Krylov force (remove one)")
+                raise InputError(
+                    f"coefficients.{k} = {co[k]:g} overrides the excitation, which with hydro.froude_krylov = 'nonlinear' on a BEM model is its diffraction force and the body-exact Froude-Krylov force (remove one)"
+                )
 
 
 def load_case(path: str | Path, overrides: dict[str, Any] | None = None) -> Case:
@@ -395,7 +608,9 @@ def vary_values(dotted: str, values):
     if spec[0] is int:
         bad = values[values != np.round(values)]
         if bad.size:
-            raise InputError(f"--vary {dotted}: {dotted} is an integer key, but the range gives {bad[0]:g}; choose START:STOP:N with whole START, STOP and (STOP - START)/(N - 1)")
+            raise InputError(
+                f"--vary {dotted}: {dotted} is an integer key, but the range gives {bad[0]:g}; choose START:STOP:N with whole START, STOP and (STOP - START)/(N - 1)"
+            )
         return values.astype(int)
     if spec[0] is not float:
         raise InputError(f"--vary {dotted}: only numeric keys can be swept ({dotted} is a {spec[0].__name__})")

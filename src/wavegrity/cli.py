@@ -78,10 +78,19 @@ def require_finite(result: dict[str, Any]) -> None:
         from .errors import InputError
 
         worst = extreme_parameter()
-        raise InputError(f"the inputs give a non-finite {key} (floating-point overflow or underflow)" + (f"; the most extreme input is {worst}" if worst else ""))
+        raise InputError(
+            f"the inputs give a non-finite {key} (floating-point overflow or underflow)"
+            + (f"; the most extreme input is {worst}" if worst else "")
+        )
 
 
-def emit(result: dict[str, Any], as_json: bool, units: dict[str, str] | None = None, title: str | None = None, finite: bool = False) -> None:
+def emit(
+    result: dict[str, Any],
+    as_json: bool,
+    units: dict[str, str] | None = None,
+    title: str | None = None,
+    finite: bool = False,
+) -> None:
     """Print ``result`` as one JSON object or as an aligned table with units.
 
     ``finite``: refuse (InputError) a result holding NaN or infinity instead of printing it.
@@ -119,8 +128,14 @@ def pretty_unit(unit: str) -> str:
 
 def physics_options(f):
     """--rho, --g and --allow-breaking, shared by the wave commands."""
-    f = click.option("--allow-breaking", is_flag=True, help="Accept waves past the breaking limits (H/λ > 1/7, H > 0.78 h), with a warning.")(f)
-    f = click.option("--g", "g", type=float, default=GRAVITY, show_default=True, help="Gravitational acceleration [m/s²].")(f)
+    f = click.option(
+        "--allow-breaking",
+        is_flag=True,
+        help="Accept waves past the breaking limits (H/λ > 1/7, H > 0.78 h), with a warning.",
+    )(f)
+    f = click.option(
+        "--g", "g", type=float, default=GRAVITY, show_default=True, help="Gravitational acceleration [m/s²]."
+    )(f)
     f = click.option("--rho", type=float, default=RHO_SEAWATER, show_default=True, help="Water density [kg/m³].")(f)
     return f
 
@@ -204,7 +219,9 @@ WAVE_UNITS = {
 }
 
 
-def wave_summary(height: float, period: float, depth: float, rho: float, g: float, allow_breaking: bool) -> dict[str, Any]:
+def wave_summary(
+    height: float, period: float, depth: float, rho: float, g: float, allow_breaking: bool
+) -> dict[str, Any]:
     """Everything `wavegrity wave` reports, as a dict of SI values."""
     from .waves import RegularWave, deep_water_wavelength, wave_energy, wave_energy_deep, wave_power, wave_power_deep
 
@@ -248,6 +265,7 @@ def wave(height, period, depth, rho, g, allow_breaking, as_json):
 
 # ----------------------------------------------------------------- float
 
+
 def _float_units() -> dict[str, str]:
     from .hydro.coefficients import UNITS
 
@@ -271,7 +289,21 @@ def _float_units() -> dict[str, str]:
     }
 
 
-def float_summary(length, beam, height, draft, wave_height, period, depth, km=None, ki=None, pto_damping=0.0, rho=RHO_SEAWATER, g=GRAVITY, allow_breaking=False) -> dict[str, Any]:
+def float_summary(
+    length,
+    beam,
+    height,
+    draft,
+    wave_height,
+    period,
+    depth,
+    km=None,
+    ki=None,
+    pto_damping=0.0,
+    rho=RHO_SEAWATER,
+    g=GRAVITY,
+    allow_breaking=False,
+) -> dict[str, Any]:
     """Everything `wavegrity float` reports, as a dict of SI values."""
     from .dynamics import heave_steady_state
     from .hydro import RectangularFloat, float_coefficients
@@ -281,7 +313,9 @@ def float_summary(length, beam, height, draft, wave_height, period, depth, km=No
 
     body = RectangularFloat(length, beam, height, draft)
     if not body.draft < depth:
-        raise InputError(f"draft must be < depth = {depth:g} m (the float cannot stand on the sea floor), got {body.draft:g} m")
+        raise InputError(
+            f"draft must be < depth = {depth:g} m (the float cannot stand on the sea floor), got {body.draft:g} m"
+        )
     w = RegularWave(wave_height, period, depth, rho, g, allow_breaking=allow_breaking)
     c = float_coefficients(body, w, km=km, ki=ki)
     s = heave_steady_state(c, wave_height, depth, beam, pto_damping=pto_damping, rho=rho, g=g)
@@ -314,12 +348,18 @@ def float_summary(length, beam, height, draft, wave_height, period, depth, km=No
 @click.option("--wave-height", type=float, required=True, help="Wave height H [m].")
 @click.option("--period", type=float, required=True, help="Wave period T [s].")
 @click.option("--depth", type=float, required=True, help="Water depth h [m].")
-@click.option("--km", type=float, default=None, help="Heave added-mass coefficient Km [-] (default: table of Fig. 2-8A).")
-@click.option("--ki", type=float, default=None, help="Pitch added-inertia coefficient KI [-] (default: table of Fig. 2-8B).")
+@click.option(
+    "--km", type=float, default=None, help="Heave added-mass coefficient Km [-] (default: table of Fig. 2-8A)."
+)
+@click.option(
+    "--ki", type=float, default=None, help="Pitch added-inertia coefficient KI [-] (default: table of Fig. 2-8B)."
+)
 @click.option("--pto-damping", type=float, default=0.0, show_default=True, help="Linear PTO damping b_pz [N·s/m].")
 @physics_options
 @json_option
-def float_(length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking, as_json):
+def float_(
+    length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking, as_json
+):
     """Coefficients and heave steady state of a rectangular float (thesis §2.6, §4.3).
 
     Mass (2-54), added masses (2-56, 3-37, 2-57), radiation damping (2-58,
@@ -329,7 +369,14 @@ def float_(length, beam, height, draft, wave_height, period, depth, km, ki, pto_
     equal to mean_dissipated_power (mean_radiated_power + mean_viscous_power)
     + mean_absorbed_power (absorbed by b_pz); docs/conventions.md.
     """
-    emit(float_summary(length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking), as_json, _float_units(), finite=True)
+    emit(
+        float_summary(
+            length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking
+        ),
+        as_json,
+        _float_units(),
+        finite=True,
+    )
 
 
 # ----------------------------------------------------------------- demo
@@ -363,8 +410,17 @@ def demo(as_json):
 
 
 @cli.command()
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="reproduction", show_default=True, help="Output folder.")
-@click.option("--quick", is_flag=True, help="Coarser sweeps and shorter audit runs (every row and figure still written).")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default="reproduction",
+    show_default=True,
+    help="Output folder.",
+)
+@click.option(
+    "--quick", is_flag=True, help="Coarser sweeps and shorter audit runs (every row and figure still written)."
+)
 def reproduce(out_dir, quick):
     """Regenerate the whole thesis and compare it number by number.
 
@@ -438,8 +494,13 @@ def _last_resort(exc: BaseException, argv: list[str]) -> tuple[int, str]:
     worst = extreme_parameter(_argv_parameters(argv))
     hint = f"; the most extreme input is {worst}" if worst else ""
     if isinstance(exc, MemoryError):
-        return 2, f"error: not enough memory for this request ({_one_line(exc)}); reduce the run length, the number of configurations or frequencies, or raise the output interval"
-    if isinstance(exc, (OverflowError, FloatingPointError, ZeroDivisionError)) or (isinstance(exc, ValueError) and "math domain error" in str(exc)):
+        return (
+            2,
+            f"error: not enough memory for this request ({_one_line(exc)}); reduce the run length, the number of configurations or frequencies, or raise the output interval",
+        )
+    if isinstance(exc, (OverflowError, FloatingPointError, ZeroDivisionError)) or (
+        isinstance(exc, ValueError) and "math domain error" in str(exc)
+    ):
         return 2, f"error: an input is out of the computable range ({type(exc).__name__}: {_one_line(exc)}){hint}"
     if isinstance(exc, UnicodeDecodeError):
         return 2, f"error: a file is not UTF-8 text ({_one_line(exc)})"
@@ -463,9 +524,12 @@ def main(argv: list[str] | None = None) -> int:
 
     argv = list(sys.argv[1:] if argv is None else argv)
     warnings.simplefilter("default")
-    warnings.showwarning = lambda message, category, *args, **kwargs: click.echo(f"wavegrity: warning: {message}", err=True)
+    warnings.showwarning = lambda message, category, *args, **kwargs: click.echo(
+        f"wavegrity: warning: {message}", err=True
+    )
     previous = None
     if threading.current_thread() is threading.main_thread():
+
         def _terminate(signum, frame):
             raise Terminated()
 
@@ -481,7 +545,9 @@ def main(argv: list[str] | None = None) -> int:
         click.echo(f"wavegrity: error: {_one_line(exc)}", err=True)  # one line, whatever the message held
         return 2
     except (click.Abort, KeyboardInterrupt) as exc:
-        note = getattr(exc, "note", "") or getattr(exc.__context__, "note", "")  # where a partial result went (click wraps Ctrl-C in Abort)
+        note = getattr(exc, "note", "") or getattr(
+            exc.__context__, "note", ""
+        )  # where a partial result went (click wraps Ctrl-C in Abort)
         click.echo("wavegrity: aborted" + note, err=True)
         return 130
     except Terminated as exc:

@@ -27,14 +27,26 @@ CODES: dict[str, tuple[int, str]] = {
     "not_settled": (2, "the mean power has not settled: it depends on the run length"),
     "above_point_absorber_limit": (4, "absorbed power above the point-absorber limit"),
     "above_budal_bound": (8, "absorbed power above Budal's upper bound"),
-    "leaves_water": (16, "heave amplitude relative to the wave above the draft: the float leaves the water (outside linear theory)"),
-    "submerged": (32, "heave amplitude relative to the wave above the freeboard: the float goes under (outside linear theory)"),
+    "leaves_water": (
+        16,
+        "heave amplitude relative to the wave above the draft: the float leaves the water (outside linear theory)",
+    ),
+    "submerged": (
+        32,
+        "heave amplitude relative to the wave above the freeboard: the float goes under (outside linear theory)",
+    ),
     "stroke_above_limit": (64, "generator stroke above pto.stroke_limit"),
     "slack_tie": (128, "a tie went slack"),
     "end_stop_contact": (256, "a generator hit its end stop"),
     "tie_breaking_load": (512, "a tie exceeded its breaking load"),
-    "optimum_at_search_bound": (1024, "the optimum lies at a bound of the search range: the true optimum may lie outside it"),
-    "inaccurate": (2048, "refused: the integration did not meet its tolerance (step control or energy balance); its powers are not reported"),
+    "optimum_at_search_bound": (
+        1024,
+        "the optimum lies at a bound of the search range: the true optimum may lie outside it",
+    ),
+    "inaccurate": (
+        2048,
+        "refused: the integration did not meet its tolerance (step control or energy balance); its powers are not reported",
+    ),
 }
 
 #: The text-and-JSON code for leaves_water and submerged set together (one amplitude, one flag).

@@ -49,7 +49,16 @@ __all__ = [
 #: Variables each kind of wavegrity result must hold (what `plot` and the studies read).
 RESULT_VARIABLES = {
     "power_matrix": ("probability", "mean_absorbed_power", "capture_width", "annual_energy", "hm0", "te"),
-    "run": ("time", "position", "velocity", "wave_force", "power", "mean_excitation_power_per_period", "excursion_per_period", "period_index"),
+    "run": (
+        "time",
+        "position",
+        "velocity",
+        "wave_force",
+        "power",
+        "mean_excitation_power_per_period",
+        "excursion_per_period",
+        "period_index",
+    ),
     "sweep": ("mean_excitation_power", "mean_absorbed_power"),
 }
 
@@ -77,7 +86,9 @@ def _probe_directory(directory: Path, option: str) -> None:
         raise InputError(f"{option}: cannot write in {directory}: {exc.strerror or exc}") from None
 
 
-def check_output_file(path: str | Path | None, suffixes: tuple[str, ...] | None = None, option: str = "--out", figure: bool = False) -> Path | None:
+def check_output_file(
+    path: str | Path | None, suffixes: tuple[str, ...] | None = None, option: str = "--out", figure: bool = False
+) -> Path | None:
     """Check before computing that ``path`` can be written: a supported suffix, a writable directory.
 
     ``suffixes``: allowed endings (``(".nc",)``); ``figure``: the suffix must be a format matplotlib
@@ -92,7 +103,9 @@ def check_output_file(path: str | Path | None, suffixes: tuple[str, ...] | None 
         fmt = p.suffix.lstrip(".").lower() or "png"
         formats = figure_formats()
         if fmt not in formats:
-            raise InputError(f"{option}: figure format {fmt!r} of {p} is not supported (supported: {', '.join(formats)})")
+            raise InputError(
+                f"{option}: figure format {fmt!r} of {p} is not supported (supported: {', '.join(formats)})"
+            )
     elif suffixes and p.suffix.lower() not in suffixes:
         raise InputError(f"{option} must end in {' or '.join(suffixes)}, got {p}")
     if p.is_dir():
@@ -144,7 +157,9 @@ def atomic_write(path: str | Path, writer: Callable[[Path], object]) -> Path:
     except OSError as exc:
         if tmp is not None:
             _remove(tmp)
-        what = "the disk is full" if exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT) else (exc.strerror or str(exc))
+        what = (
+            "the disk is full" if exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT) else (exc.strerror or str(exc))
+        )
         kept = f"the existing {path} is unchanged" if existed else "nothing was written"
         raise InputError(f"cannot write {path}: {what}; {kept}") from None
     except BaseException:
@@ -239,7 +254,9 @@ def result_kind(ds: xr.Dataset, path: str | Path = "the dataset") -> str:
     else:
         listed = sorted(map(str, ds.variables))
         shown = ", ".join(listed[:12]) + (f" and {len(listed) - 12} more" if len(listed) > 12 else "")
-        raise InputError(f"{path} is not a wavegrity simulate, sweep or power-matrix result: it has no time dimension, no mean_excitation_power and no probability (variables: {shown or 'none'})")
+        raise InputError(
+            f"{path} is not a wavegrity simulate, sweep or power-matrix result: it has no time dimension, no mean_excitation_power and no probability (variables: {shown or 'none'})"
+        )
     missing = [v for v in RESULT_VARIABLES[kind] if v not in names]
     if kind == "run" and "system" not in ds.attrs:
         missing.append("attribute system")
@@ -267,4 +284,6 @@ def read_text(path: str | Path, what: str = "file") -> str:
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise InputError(f"{what} {path} is not UTF-8 text (byte {exc.start}: {data[exc.start:exc.start + 1]!r})") from None
+        raise InputError(
+            f"{what} {path} is not UTF-8 text (byte {exc.start}: {data[exc.start : exc.start + 1]!r})"
+        ) from None

@@ -140,7 +140,15 @@ class RunEstimate:
         return f"about {format_bytes(self.memory)} of memory ({self.samples:.3g} stored samples{per}{sea}) and {self.steps:.3g} integrator steps"
 
 
-def estimate_run(duration: float, time_step: float, output_interval: float, n_configs: int = 1, n_frequencies: int = 0, stored: bool = True, period: float | None = None) -> RunEstimate:
+def estimate_run(
+    duration: float,
+    time_step: float,
+    output_interval: float,
+    n_configs: int = 1,
+    n_frequencies: int = 0,
+    stored: bool = True,
+    period: float | None = None,
+) -> RunEstimate:
     """Estimate the memory [bytes] and steps of ``n_configs`` runs of ``duration`` [s].
 
     ``time_step`` [s] the integrator's (output) step, ``output_interval`` [s] the stored spacing,
@@ -161,7 +169,14 @@ def estimate_run(duration: float, time_step: float, output_interval: float, n_co
     if n_frequencies:
         memory += 8.0 * float(n_frequencies) * n * DOUBLES_PER_FORCING_STEP
         synthesis = float(n_frequencies) * steps_per_run * n
-    return RunEstimate(memory=memory, steps=steps_per_run * n, samples=samples, synthesis=synthesis, n_configs=int(n), n_frequencies=int(n_frequencies))
+    return RunEstimate(
+        memory=memory,
+        steps=steps_per_run * n,
+        samples=samples,
+        synthesis=synthesis,
+        n_configs=int(n),
+        n_frequencies=int(n_frequencies),
+    )
 
 
 def check_run(estimate: RunEstimate, what: str = "this run") -> RunEstimate:
@@ -173,12 +188,18 @@ def check_run(estimate: RunEstimate, what: str = "this run") -> RunEstimate:
     if estimate.n_frequencies:
         advice += ", reduce wave.n_frequencies"
     if estimate.memory > limit:
-        raise InputError(f"{what} would need {estimate.describe()}, more than the {format_bytes(limit)} this process may use; {advice}")
+        raise InputError(
+            f"{what} would need {estimate.describe()}, more than the {format_bytes(limit)} this process may use; {advice}"
+        )
     max_steps = _max_steps()
     if estimate.steps > max_steps:
-        raise InputError(f"{what} would need {estimate.describe()}, more than the {max_steps:.3g} steps allowed (WAVEGRITY_MAX_STEPS); {advice.replace(', raise simulation.output_interval', ', raise simulation.time_step')}")
+        raise InputError(
+            f"{what} would need {estimate.describe()}, more than the {max_steps:.3g} steps allowed (WAVEGRITY_MAX_STEPS); {advice.replace(', raise simulation.output_interval', ', raise simulation.time_step')}"
+        )
     if estimate.synthesis > MAX_SYNTHESIS:
-        raise InputError(f"{what} would need {estimate.synthesis:.3g} cosine evaluations to synthesise the irregular sea (wave.n_frequencies × steps × configurations), more than {MAX_SYNTHESIS:.3g}; reduce wave.n_frequencies or simulation.duration")
+        raise InputError(
+            f"{what} would need {estimate.synthesis:.3g} cosine evaluations to synthesise the irregular sea (wave.n_frequencies × steps × configurations), more than {MAX_SYNTHESIS:.3g}; reduce wave.n_frequencies or simulation.duration"
+        )
     return estimate
 
 
@@ -189,7 +210,15 @@ def check_case(case, n_configs: int = 1, what: str | None = None, stored: bool |
     irregular = wave["type"] != "regular"
     n_freq = int(wave.get("n_frequencies") or 0) if irregular else 0
     period = wave.get("period") if not irregular else None
-    est = estimate_run(sim["duration"], sim["time_step"], sim["output_interval"], n_configs, n_freq, stored=(n_configs == 1) if stored is None else stored, period=period)
+    est = estimate_run(
+        sim["duration"],
+        sim["time_step"],
+        sim["output_interval"],
+        n_configs,
+        n_freq,
+        stored=(n_configs == 1) if stored is None else stored,
+        period=period,
+    )
     return check_run(est, what or ("this sweep" if n_configs > 1 else "this run"))
 
 
@@ -198,5 +227,7 @@ def check_spectrum(n: int, what: str = "this spectrum") -> float:
     need = 8.0 * float(n) * DOUBLES_PER_FREQUENCY
     limit = memory_limit()
     if need > limit:
-        raise InputError(f"{what} of --n {n} frequencies would need about {format_bytes(need)} of memory, more than the {format_bytes(limit)} this process may use; reduce --n")
+        raise InputError(
+            f"{what} of --n {n} frequencies would need about {format_bytes(need)} of memory, more than the {format_bytes(limit)} this process may use; reduce --n"
+        )
     return need

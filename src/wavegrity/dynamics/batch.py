@@ -43,7 +43,18 @@ from ..harvest.bounds import budal_upper_bound, point_absorber_limit
 from ..waves import wave_power
 from .integrators import FAIL_STEP, PEAKS, PERIOD_STATS
 from .model import ACTIVE
-from .simulate import _accuracy_variables, _discard_periods, _fail_message, _prepare, _settled, _window_stats, energy_floor, energy_refusal, error_estimates, peak_variables, run_prepared
+from .simulate import (
+    _accuracy_variables,
+    _discard_periods,
+    _fail_message,
+    _prepare,
+    _settled,
+    _window_stats,
+    energy_floor,
+    error_estimates,
+    peak_variables,
+    run_prepared,
+)
 
 __all__ = ["FLAGS", "flag_names", "run_batch"]
 
@@ -113,7 +124,9 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
             if st:
                 res["exc"][i], res["abs"][i] = st["mean_excitation_power"], st["mean_absorbed_power"]
                 k0 = _discard_periods(c, mp, rows.size - 1)
-                res["dis"][i] = (b[i, rows[-1], 1] + b[i, rows[-1], 2] - b[i, k0, 1] - b[i, k0, 2]) / ((rows[-1] - k0) * periods[i])
+                res["dis"][i] = (b[i, rows[-1], 1] + b[i, rows[-1], 2] - b[i, k0, 1] - b[i, k0, 2]) / (
+                    (rows[-1] - k0) * periods[i]
+                )
                 res["stop"][i] = (b[i, rows[-1], 4] - b[i, k0, 4]) / ((rows[-1] - k0) * periods[i])
             res["j"][i] = mp.sea.energy_flux
         else:
@@ -127,7 +140,13 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
             res["j"][i] = wave_cache[wkey][0]
         pp = np.diff(b[i, :, 0]) / periods[i]
         sim = c["simulation"]
-        settled[i] = _settled(pp, out["period_stats"][i][:, list(ACTIVE[system])], sim["settle_periods"], sim["settle_tolerance"]) if mp.sea is None else True
+        settled[i] = (
+            _settled(
+                pp, out["period_stats"][i][:, list(ACTIVE[system])], sim["settle_periods"], sim["settle_tolerance"]
+            )
+            if mp.sea is None
+            else True
+        )
         # Validity over the analysis window: the last period (regular) or after the discard (irregular).
         ps = out["period_stats"][i]
         okp = np.flatnonzero(np.isfinite(ps[:, 0]))
@@ -136,7 +155,11 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
             window = ps[k0 : okp[-1] + 1]
             rel = float(np.max(window[:, PERIOD_STATS.index("max_relative_heave")]))
             rel_heave[i] = rel
-            stroke[i] = float(np.max(window[:, [PERIOD_STATS.index("range_stroke_2"), PERIOD_STATS.index("range_stroke_5")]])) if system == "tensegrity" else float(np.max(window[:, 1]))
+            stroke[i] = (
+                float(np.max(window[:, [PERIOD_STATS.index("range_stroke_2"), PERIOD_STATS.index("range_stroke_5")]]))
+                if system == "tensegrity"
+                else float(np.max(window[:, 1]))
+            )
             # Linear hydrostatics and Froude-Krylov forces hold while the float neither leaves the
             # water nor goes under; the body-exact model (both nonlinear) follows the wetted surface,
             # so these flags do not apply to it (its emergence and submersion times are reported).
@@ -154,11 +177,19 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
         if np.isfinite(pk[PEAKS.index("break_time_a")]) or np.isfinite(pk[PEAKS.index("break_time_b")]):
             flags[i] |= FLAGS["tie_breaking_load"]
         f = c["float"]
-        res["budal"][i] = budal_upper_bound(mp.wave.height, mp.wave.period, f["length"] * f["beam"] * f["height"], mp.wave.rho, mp.wave.g)
-        wl = wave_cache[(mp.wave.height, mp.wave.period, mp.wave.depth, mp.wave.rho, mp.wave.g)][1] if mp.sea is None else mp.wave.wavelength
+        res["budal"][i] = budal_upper_bound(
+            mp.wave.height, mp.wave.period, f["length"] * f["beam"] * f["height"], mp.wave.rho, mp.wave.g
+        )
+        wl = (
+            wave_cache[(mp.wave.height, mp.wave.period, mp.wave.depth, mp.wave.rho, mp.wave.g)][1]
+            if mp.sea is None
+            else mp.wave.wavelength
+        )
         res["pal"][i] = point_absorber_limit(res["j"][i], wl, "heave" if system == "heave" else "all")
         if failed[i]:
-            failure[i] = _fail_message(int(out["fail_code"][i]), out["fail_step"][i] * dts[i], system, float(out["tolerance"][i]))
+            failure[i] = _fail_message(
+                int(out["fail_code"][i]), out["fail_step"][i] * dts[i], system, float(out["tolerance"][i])
+            )
             flags[i] |= FLAGS["inaccurate"] if out["fail_code"][i] == FAIL_STEP else FLAGS["diverged"]
         else:
             why = out["refusal"][i]
@@ -182,32 +213,95 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
     eff = np.array([c["pto"]["efficiency"] for c in cases])
     dims = ("configuration",)
     data = {
-        "mean_excitation_power": (dims, res["exc"], {"units": "W", "long_name": "mean power of the wave excitation forces"}),
-        "mean_dissipated_power": (dims, res["dis"], {"units": "W", "long_name": "mean power dissipated by radiation and viscous damping"}),
+        "mean_excitation_power": (
+            dims,
+            res["exc"],
+            {"units": "W", "long_name": "mean power of the wave excitation forces"},
+        ),
+        "mean_dissipated_power": (
+            dims,
+            res["dis"],
+            {"units": "W", "long_name": "mean power dissipated by radiation and viscous damping"},
+        ),
         "mean_absorbed_power": (dims, res["abs"], {"units": "W", "long_name": "mean power absorbed by the PTO"}),
-        "mean_electrical_power": (dims, eff * res["abs"], {"units": "W", "long_name": "mean electrical power (PTO efficiency x absorbed)"}),
-        "incident_wave_power": (dims, res["j"], {"units": "W/m", "long_name": "incident wave power per metre of crest"}),
-        "capture_width": (dims, np.maximum(res["abs"], 0.0) / res["j"], {"units": "m", "long_name": "capture width, absorbed power / incident wave power per metre"}),
+        "mean_electrical_power": (
+            dims,
+            eff * res["abs"],
+            {"units": "W", "long_name": "mean electrical power (PTO efficiency x absorbed)"},
+        ),
+        "incident_wave_power": (
+            dims,
+            res["j"],
+            {"units": "W/m", "long_name": "incident wave power per metre of crest"},
+        ),
+        "capture_width": (
+            dims,
+            np.maximum(res["abs"], 0.0) / res["j"],
+            {"units": "m", "long_name": "capture width, absorbed power / incident wave power per metre"},
+        ),
         "budal_bound": (dims, res["budal"], {"units": "W", "long_name": "Budal's upper bound (pi/4) rho g H V / T"}),
-        "point_absorber_limit": (dims, res["pal"], {"units": "W", "long_name": "point-absorber limit J lambda/2pi (heave) or 3 J lambda/2pi (all modes)"}),
+        "point_absorber_limit": (
+            dims,
+            res["pal"],
+            {"units": "W", "long_name": "point-absorber limit J lambda/2pi (heave) or 3 J lambda/2pi (all modes)"},
+        ),
         "settled": (dims, settled, {"units": "1", "long_name": "per-period mean power settled"}),
-        "failed": (dims, failed, {"units": "1", "long_name": "the run diverged, or was refused for not meeting its tolerance (see failure)"}),
+        "failed": (
+            dims,
+            failed,
+            {"units": "1", "long_name": "the run diverged, or was refused for not meeting its tolerance (see failure)"},
+        ),
         "failure": (dims, failure.astype(str), {"long_name": "cause of the failure (empty: none)"}),
         "flags": (dims, flags, _flag_attrs()),
-        "relative_heave_amplitude": (dims, rel_heave, {"units": "m", "long_name": "max |z - eta| over the analysis window (sampled at the time step)"}),
-        "max_stroke": (dims, stroke, {"units": "m", "long_name": "largest peak-to-peak generator stroke (heave: PTO stroke) in a wave period of the analysis window"}),
-        "mean_end_stop_loss": (dims, res["stop"], {"units": "W", "long_name": "mean power lost in the end stops over the analysis window (not part of the absorbed power)"}),
+        "relative_heave_amplitude": (
+            dims,
+            rel_heave,
+            {"units": "m", "long_name": "max |z - eta| over the analysis window (sampled at the time step)"},
+        ),
+        "max_stroke": (
+            dims,
+            stroke,
+            {
+                "units": "m",
+                "long_name": "largest peak-to-peak generator stroke (heave: PTO stroke) in a wave period of the analysis window",
+            },
+        ),
+        "mean_end_stop_loss": (
+            dims,
+            res["stop"],
+            {
+                "units": "W",
+                "long_name": "mean power lost in the end stops over the analysis window (not part of the absorbed power)",
+            },
+        ),
     }
     if system == "tensegrity":
-        data["slack_time_a"] = (dims, out["slack"][:, 0], {"units": "s", "long_name": "first time tie A went slack (NaN: never)"})
-        data["slack_time_b"] = (dims, out["slack"][:, 1], {"units": "s", "long_name": "first time tie B went slack (NaN: never)"})
+        data["slack_time_a"] = (
+            dims,
+            out["slack"][:, 0],
+            {"units": "s", "long_name": "first time tie A went slack (NaN: never)"},
+        )
+        data["slack_time_b"] = (
+            dims,
+            out["slack"][:, 1],
+            {"units": "s", "long_name": "first time tie B went slack (NaN: never)"},
+        )
     data.update(peak_variables(out, system, dims, (n,)))
-    data.update(_accuracy_variables(cases[0], out, periods, None, None, np.arange(n), dims, (n,), [energy_floor(c) for c in cases]))
+    data.update(
+        _accuracy_variables(
+            cases[0], out, periods, None, None, np.arange(n), dims, (n,), [energy_floor(c) for c in cases]
+        )
+    )
     for i, (c, p) in enumerate(zip(cases, prepared)):  # irregular: the error bounds over the analysis window
         if p[0].sea is not None:
             ok = np.flatnonzero(np.isfinite(out["boundary_errors"][i][:, 0]))
             if ok.size > 1:
-                e = error_estimates(out["boundary_errors"][i], periods[i], min(_discard_periods(c, p[0], ok.size - 1), int(ok[-1]) - 1), int(ok[-1]))
+                e = error_estimates(
+                    out["boundary_errors"][i],
+                    periods[i],
+                    min(_discard_periods(c, p[0], ok.size - 1), int(ok[-1]) - 1),
+                    int(ok[-1]),
+                )
                 data["excitation_power_error"][1][i], data["absorbed_power_error"][1][i] = e
     return xr.Dataset(data, coords={"configuration": np.arange(n)}, attrs={"system": system})
 

@@ -11,7 +11,13 @@ import numpy as np
 
 from ..cli import cli, emit, json_option
 
-set_option = click.option("--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE", help="Override a case key (repeatable), e.g. --set ties.stiffness=500.")
+set_option = click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="SECTION.KEY=VALUE",
+    help="Override a case key (repeatable), e.g. --set ties.stiffness=500.",
+)
 
 
 def _load(case_path, overrides, duration):
@@ -36,7 +42,13 @@ def _yes_no(value) -> str:
 
 
 #: Units of the powers, the same names in every command (docs/conventions.md).
-POWER_UNITS = {"mean_excitation_power": "W", "mean_dissipated_power": "W", "mean_absorbed_power": "W", "mean_electrical_power": "W", "capture_width": "m"}
+POWER_UNITS = {
+    "mean_excitation_power": "W",
+    "mean_dissipated_power": "W",
+    "mean_absorbed_power": "W",
+    "mean_electrical_power": "W",
+    "capture_width": "m",
+}
 
 
 def _finite_or_none(x):
@@ -48,7 +60,13 @@ def _finite_or_none(x):
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
 @click.option("--duration", type=float, default=None, help="Simulated time [s] (overrides simulation.duration).")
 @set_option
-@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None, help="Write the full result to this NetCDF file.")
+@click.option(
+    "--out",
+    "out_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Write the full result to this NetCDF file.",
+)
 @json_option
 def simulate(case_path, duration, overrides, out_path, as_json):
     """Time-domain simulation of a case (heave: 2-53; tensegrity: 3-55).
@@ -98,7 +116,11 @@ def simulate(case_path, duration, overrides, out_path, as_json):
         click.echo(f"wavegrity: warning: {w.message}", err=True)
     bounds = run_bounds(ds, case)
     flags = run_flags(ds, case, bounds)
-    ds["capture_width"] = ((), bounds.capture_width, {"units": "m", "long_name": "capture width, mean absorbed power / incident wave power per metre"})
+    ds["capture_width"] = (
+        (),
+        bounds.capture_width,
+        {"units": "m", "long_name": "capture width, mean absorbed power / incident wave power per metre"},
+    )
     _attach_flags(ds, flags)
     if out_path:
         write_netcdf(ds, out_path)
@@ -124,20 +146,46 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     if "mean_generator_power_2" in ds:
         eff = case["pto"]["efficiency"]
         result["generators"] = {
-            name: {"mean_absorbed_power": float(ds[f"mean_generator_power_{g}"]), "mean_electrical_power": eff * float(ds[f"mean_generator_power_{g}"]), "stroke": float(ds[f"stroke_{g}"])}
+            name: {
+                "mean_absorbed_power": float(ds[f"mean_generator_power_{g}"]),
+                "mean_electrical_power": eff * float(ds[f"mean_generator_power_{g}"]),
+                "stroke": float(ds[f"stroke_{g}"]),
+            }
             for name, g in (("1S2", "2"), ("4S5", "5"))
         }
     result.update(_large_motion_result(ds))
     pe = float(ds.power_error)
     result["accuracy"] = {  # docs/integrators.md, "Accuracy under control"
-        "tolerance": float(ds.tolerance), "accepted_steps": int(ds.accepted_steps), "rejected_steps": int(ds.rejected_steps), "min_step": float(ds.min_step),
-        "energy_balance_residual": float(ds.energy_balance_residual), "power_error": pe if np.isfinite(pe) else None,
-        "excitation_power_error": float(ds.excitation_power_error), "absorbed_power_error": float(ds.absorbed_power_error),
+        "tolerance": float(ds.tolerance),
+        "accepted_steps": int(ds.accepted_steps),
+        "rejected_steps": int(ds.rejected_steps),
+        "min_step": float(ds.min_step),
+        "energy_balance_residual": float(ds.energy_balance_residual),
+        "power_error": pe if np.isfinite(pe) else None,
+        "excitation_power_error": float(ds.excitation_power_error),
+        "absorbed_power_error": float(ds.absorbed_power_error),
         "units": {"min_step": "s", "excitation_power_error": "W", "absorbed_power_error": "W"},
     }
     if "seed" in ds.attrs:
-        result.update(seed=int(ds.attrs["seed"]), absorbed_standard_error=float(ds.absorbed_standard_error), run_length_for_5_percent=float(ds.run_length_for_5_percent), repeat_period=float(ds.attrs["repeat_period"]), analysis_window=float(ds.attrs["analysis_window"]))
-    units = {**POWER_UNITS, "absorbed_standard_error": "W", "run_length_for_5_percent": "s", "repeat_period": "s", "analysis_window": "s", "wave_power": "W/m", "slack": "s", "energy_balance_error": "J", "time_step": "s", "mean_excitation_power_per_period": "W"}
+        result.update(
+            seed=int(ds.attrs["seed"]),
+            absorbed_standard_error=float(ds.absorbed_standard_error),
+            run_length_for_5_percent=float(ds.run_length_for_5_percent),
+            repeat_period=float(ds.attrs["repeat_period"]),
+            analysis_window=float(ds.attrs["analysis_window"]),
+        )
+    units = {
+        **POWER_UNITS,
+        "absorbed_standard_error": "W",
+        "run_length_for_5_percent": "s",
+        "repeat_period": "s",
+        "analysis_window": "s",
+        "wave_power": "W/m",
+        "slack": "s",
+        "energy_balance_error": "J",
+        "time_step": "s",
+        "mean_excitation_power_per_period": "W",
+    }
     if as_json:
         emit(result, True, {**units, "emergence_time": "s", "full_emergence_time": "s", "full_submersion_time": "s"})
         return
@@ -145,14 +193,22 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     result["mean_excitation_power_per_period"] = f"{len(pp)} periods, the last {float(pp[-1]):.6g} W"
     result["settled"] = _yes_no(result["settled"])
     result["slack"] = _fmt(slack, "s")
-    result["bounds"] = ", ".join(f"{k} {v:.4g} {'W/m' if 'per_metre' in k else 'W'}" for k, v in result["bounds"].items())
+    result["bounds"] = ", ".join(
+        f"{k} {v:.4g} {'W/m' if 'per_metre' in k else 'W'}" for k, v in result["bounds"].items()
+    )
     result["flags"] = "; ".join(f"{f['message']} [{f['code']}]" for f in flags) or "none"
     if "generators" in result:
-        result["generators"] = "; ".join(f"{k}: {v['mean_absorbed_power']:.4g} W, stroke {v['stroke']:.3g} m" for k, v in result["generators"].items())
+        result["generators"] = "; ".join(
+            f"{k}: {v['mean_absorbed_power']:.4g} W, stroke {v['stroke']:.3g} m"
+            for k, v in result["generators"].items()
+        )
     _large_motion_text(result)
     a = result["accuracy"]
-    result["accuracy"] = (f"tolerance {a['tolerance']:g}, {a['accepted_steps']} steps ({a['rejected_steps']} rejected, shortest {a['min_step']:.3g} s), "
-                          f"energy balance to {a['energy_balance_residual']:.2g}" + (f", estimated power error {a['power_error']:.2g}" if a["power_error"] is not None else ""))
+    result["accuracy"] = (
+        f"tolerance {a['tolerance']:g}, {a['accepted_steps']} steps ({a['rejected_steps']} rejected, shortest {a['min_step']:.3g} s), "
+        f"energy balance to {a['energy_balance_residual']:.2g}"
+        + (f", estimated power error {a['power_error']:.2g}" if a["power_error"] is not None else "")
+    )
     text_units = {k: v for k, v in units.items() if k not in ("slack", "mean_excitation_power_per_period")}
     emit(result, False, text_units)
 
@@ -163,19 +219,33 @@ def _large_motion_result(ds) -> dict:
     out = {
         "hydrostatics": ds.attrs.get("hydrostatics", "linear"),
         "froude_krylov": ds.attrs.get("froude_krylov", "linear"),
-        "submerged_volume": {"min": _finite_or_none(np.nanmin(vol.values)), "max": _finite_or_none(np.nanmax(vol.values)), "total": float(vol.attrs.get("total_volume", np.nan)), "units": "m^3"},
+        "submerged_volume": {
+            "min": _finite_or_none(np.nanmin(vol.values)),
+            "max": _finite_or_none(np.nanmax(vol.values)),
+            "total": float(vol.attrs.get("total_volume", np.nan)),
+            "units": "m^3",
+        },
         "emergence_time": _finite_or_none(ds.emergence_time),
         "full_emergence_time": _finite_or_none(ds.full_emergence_time),
         "full_submersion_time": _finite_or_none(ds.full_submersion_time),
-        "end_stops": {"contact_time": float(ds.end_stop_contact_time), "impacts": int(ds.end_stop_impacts), "max_force": float(ds.max_end_stop_force),
-                      "loss": float(ds.end_stop_loss.values[np.isfinite(ds.end_stop_loss.values)][-1]), "mean_loss": _finite_or_none(ds.mean_end_stop_loss),
-                      "units": {"contact_time": "s", "max_force": "N", "loss": "J", "mean_loss": "W"}},
+        "end_stops": {
+            "contact_time": float(ds.end_stop_contact_time),
+            "impacts": int(ds.end_stop_impacts),
+            "max_force": float(ds.max_end_stop_force),
+            "loss": float(ds.end_stop_loss.values[np.isfinite(ds.end_stop_loss.values)][-1]),
+            "mean_loss": _finite_or_none(ds.mean_end_stop_loss),
+            "units": {"contact_time": "s", "max_force": "N", "loss": "J", "mean_loss": "W"},
+        },
     }
     if "tension_a" in ds:
         out["ties"] = {
-            side.upper(): {"max_tension": float(ds[f"max_tension_{side}"]), "breaking_tension": _finite_or_none(ds[f"breaking_tension_{side}"]),
-                           "break_time": _finite_or_none(ds[f"break_time_{side}"]), "break_tension": _finite_or_none(ds[f"break_tension_{side}"]),
-                           "units": {"max_tension": "N", "breaking_tension": "N", "break_time": "s", "break_tension": "N"}}
+            side.upper(): {
+                "max_tension": float(ds[f"max_tension_{side}"]),
+                "breaking_tension": _finite_or_none(ds[f"breaking_tension_{side}"]),
+                "break_time": _finite_or_none(ds[f"break_time_{side}"]),
+                "break_tension": _finite_or_none(ds[f"break_tension_{side}"]),
+                "units": {"max_tension": "N", "breaking_tension": "N", "break_time": "s", "break_tension": "N"},
+            }
             for side in ("a", "b")
         }
     return out
@@ -184,26 +254,46 @@ def _large_motion_result(ds) -> dict:
 def _large_motion_text(result: dict) -> None:
     """`simulate`'s large-motion entries as one line each for the table."""
     v = result["submerged_volume"]
-    fmt = lambda x, u: "never" if x is None else f"{x:.4g} {u}"  # noqa: E731
+
+    def fmt(x, u):
+        return "never" if x is None else f"{x:.4g} {u}"
+
     result["submerged_volume"] = f"{fmt(v['min'], 'm³')} to {fmt(v['max'], 'm³')} of {v['total']:.4g} m³"
     for key in ("emergence_time", "full_emergence_time", "full_submersion_time"):
         result[key] = fmt(result[key], "s")
     e = result["end_stops"]
-    result["end_stops"] = f"{e['contact_time']:.4g} s in contact, {e['impacts']} impacts, peak {e['max_force']:.4g} N, lost {e['loss']:.4g} J" + (f" ({e['mean_loss']:.4g} W)" if e["mean_loss"] is not None else "")
+    result["end_stops"] = (
+        f"{e['contact_time']:.4g} s in contact, {e['impacts']} impacts, peak {e['max_force']:.4g} N, lost {e['loss']:.4g} J"
+        + (f" ({e['mean_loss']:.4g} W)" if e["mean_loss"] is not None else "")
+    )
     if "ties" in result:
         result["ties"] = "; ".join(
-            f"{k}: max {t['max_tension']:.4g} N" + (f", breaking load {t['breaking_tension']:.4g} N" if t["breaking_tension"] is not None else "")
-            + (f", exceeded at {t['break_time']:.4g} s ({t['break_tension']:.4g} N)" if t["break_time"] is not None else "")
+            f"{k}: max {t['max_tension']:.4g} N"
+            + (f", breaking load {t['breaking_tension']:.4g} N" if t["breaking_tension"] is not None else "")
+            + (
+                f", exceeded at {t['break_time']:.4g} s ({t['break_tension']:.4g} N)"
+                if t["break_time"] is not None
+                else ""
+            )
             for k, t in result["ties"].items()
         )
 
 
 @cli.command()
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
-@click.option("--vary", "varies", multiple=True, required=True, metavar="SECTION.KEY=START:STOP:N", help="A swept key, N values from START to STOP inclusive (repeatable).")
+@click.option(
+    "--vary",
+    "varies",
+    multiple=True,
+    required=True,
+    metavar="SECTION.KEY=START:STOP:N",
+    help="A swept key, N values from START to STOP inclusive (repeatable).",
+)
 @click.option("--duration", type=float, default=None, help="Simulated time [s].")
 @set_option
-@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None, help="Write the sweep to this NetCDF file.")
+@click.option(
+    "--out", "out_path", type=click.Path(dir_okay=False), default=None, help="Write the sweep to this NetCDF file."
+)
 @json_option
 def sweep(case_path, varies, duration, overrides, out_path, as_json):
     """Run every combination of the --vary keys as one batch.
@@ -251,41 +341,108 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
     params = {k: [float(v) for v in g] for k, g in grid}
     flags = flag_lists(ds)
     result = {"parameters": params}
-    for k in ("mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power", "capture_width"):
+    for k in (
+        "mean_excitation_power",
+        "mean_dissipated_power",
+        "mean_absorbed_power",
+        "mean_electrical_power",
+        "capture_width",
+    ):
         result[k] = [_finite_or_none(x) for x in ds[k].values.ravel()]
     result["settled"] = [bool(x) for x in ds.settled.values.ravel()]
     result["flags"] = flags
-    peaks = [k for k in ("max_tension_a", "max_tension_b", "break_time_a", "break_time_b", "max_end_stop_force", "end_stop_contact_time", "emergence_time") if k in ds]
+    peaks = [
+        k
+        for k in (
+            "max_tension_a",
+            "max_tension_b",
+            "break_time_a",
+            "break_time_b",
+            "max_end_stop_force",
+            "end_stop_contact_time",
+            "emergence_time",
+        )
+        if k in ds
+    ]
     for k in peaks:
         result[k] = [_finite_or_none(x) for x in ds[k].values.ravel()]
     n_unsettled = int((~ds.settled.values).sum())
     if n_unsettled:
-        click.echo(f"wavegrity: warning: {n_unsettled} of {total} configurations have not settled (flag not_settled): their mean powers depend on the run length", err=True)
+        click.echo(
+            f"wavegrity: warning: {n_unsettled} of {total} configurations have not settled (flag not_settled): their mean powers depend on the run length",
+            err=True,
+        )
     if ds.failed.values.any():
-        click.echo(f"wavegrity: warning: {int(ds.failed.values.sum())} of {total} configurations diverged (flag diverged; their powers are not usable)", err=True)
+        click.echo(
+            f"wavegrity: warning: {int(ds.failed.values.sum())} of {total} configurations diverged (flag diverged; their powers are not usable)",
+            err=True,
+        )
     if as_json:
-        emit(result, True, {**POWER_UNITS, "max_tension_a": "N", "max_tension_b": "N", "break_time_a": "s", "break_time_b": "s", "max_end_stop_force": "N", "end_stop_contact_time": "s", "emergence_time": "s"})
+        emit(
+            result,
+            True,
+            {
+                **POWER_UNITS,
+                "max_tension_a": "N",
+                "max_tension_b": "N",
+                "break_time_a": "s",
+                "break_time_b": "s",
+                "max_end_stop_force": "N",
+                "end_stop_contact_time": "s",
+                "emergence_time": "s",
+            },
+        )
         return
     keys = list(params)
     extra = [k for k in ("max_tension_a", "max_tension_b") if k in result]
     if any(x for x in result.get("end_stop_contact_time", [])):
         extra.append("end_stop_contact_time")
-    heads = {"max_tension_a": "T_A max [N]", "max_tension_b": "T_B max [N]", "end_stop_contact_time": "stop contact [s]"}
-    cols = [("mean_excitation_power", "P_exc [W]"), ("mean_absorbed_power", "P_abs [W]"), ("capture_width", "width [m]")]
-    click.echo("  " + "  ".join(f"{k:>20}" for k in keys) + "".join(f"  {h:>11}" for _, h in cols) + "  settled" + "".join(f"  {heads[k]:>16}" for k in extra) + "  flags")
+    heads = {
+        "max_tension_a": "T_A max [N]",
+        "max_tension_b": "T_B max [N]",
+        "end_stop_contact_time": "stop contact [s]",
+    }
+    cols = [
+        ("mean_excitation_power", "P_exc [W]"),
+        ("mean_absorbed_power", "P_abs [W]"),
+        ("capture_width", "width [m]"),
+    ]
+    click.echo(
+        "  "
+        + "  ".join(f"{k:>20}" for k in keys)
+        + "".join(f"  {h:>11}" for _, h in cols)
+        + "  settled"
+        + "".join(f"  {heads[k]:>16}" for k in extra)
+        + "  flags"
+    )
     for idx in range(total):
         where = np.unravel_index(idx, tuple(len(v) for v in params.values()))
         vals = "".join(f"  {result[k][idx]:>11.5g}" if result[k][idx] is not None else f"  {'-':>11}" for k, _ in cols)
         ext = "".join(f"  {result[k][idx]:>16.6g}" if result[k][idx] is not None else f"  {'-':>16}" for k in extra)
         codes = ", ".join(f["code"] for f in flags[idx]) or "none"
-        click.echo("  " + "  ".join(f"{params[k][i]:>20.6g}" for k, i in zip(keys, where)) + vals + f"  {_yes_no(result['settled'][idx]):>7}" + ext + f"  {codes}")
+        click.echo(
+            "  "
+            + "  ".join(f"{params[k][i]:>20.6g}" for k, i in zip(keys, where))
+            + vals
+            + f"  {_yes_no(result['settled'][idx]):>7}"
+            + ext
+            + f"  {codes}"
+        )
     click.echo("  flags: see docs/conventions.md; --json gives each configuration's messages")
 
 
 @cli.command()
 @click.argument("path", metavar="RUN.nc|SWEEP.nc", type=click.Path(dir_okay=False))
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="figures", show_default=True, help="Output folder.")
-@click.option("--t-max", type=float, default=12.0, show_default=True, help="Time window of the run figures [s], as the thesis shows 12 s; 0 for the whole run.")
+@click.option(
+    "--out", "out_dir", type=click.Path(file_okay=False), default="figures", show_default=True, help="Output folder."
+)
+@click.option(
+    "--t-max",
+    type=float,
+    default=12.0,
+    show_default=True,
+    help="Time window of the run figures [s], as the thesis shows 12 s; 0 for the whole run.",
+)
 def plot(path, out_dir, t_max):
     """Figures 4-3 to 4-8 from a run (and its settling; for an irregular sea also its spectrum and elevation),
     power against the swept keys of a sweep (Figure 4-9 style), or the matrices of a power matrix; PNG and SVG."""
@@ -299,7 +456,9 @@ def plot(path, out_dir, t_max):
     ds = read_netcdf(path)
     kind = result_kind(ds, path)  # one line naming what is missing, for a file from elsewhere
     if kind == "run" and t_max and ds.time.size > 1 and t_max < float(ds.time.values[1]):
-        raise InputError(f"--t-max = {t_max:g} s leaves less than two samples of the run (spacing {float(ds.time.values[1] - ds.time.values[0]):g} s)")
+        raise InputError(
+            f"--t-max = {t_max:g} s leaves less than two samples of the run (spacing {float(ds.time.values[1] - ds.time.values[0]):g} s)"
+        )
     check_output_dir(out_dir)
     written = []
     if kind == "power_matrix":
@@ -310,7 +469,15 @@ def plot(path, out_dir, t_max):
         if "eta" in ds:
             from ..plots.seas import elevation_figure, spectrum_figure
 
-            written += save_figure(spectrum_figure(ds.frequency.values, ds.spectrum.values, f"{ds.attrs.get('wave_type')} spectrum, seed {ds.attrs.get('seed')}"), out_dir, "spectrum")
+            written += save_figure(
+                spectrum_figure(
+                    ds.frequency.values,
+                    ds.spectrum.values,
+                    f"{ds.attrs.get('wave_type')} spectrum, seed {ds.attrs.get('seed')}",
+                ),
+                out_dir,
+                "spectrum",
+            )
             written += save_figure(elevation_figure(ds.time.values, ds.eta.values), out_dir, "elevation")
         for name, fig in run_figures(ds, t_max or None).items():
             written += save_figure(fig, out_dir, name)
@@ -336,11 +503,21 @@ def _periods(text: str) -> list[float]:
 
 #: Units of the `hydro` command's per-period values (Capytaine's dofs; pitch about +y).
 HYDRO_UNITS = {
-    "period": "s", "omega": "rad/s",
-    "added_mass_surge": "kg", "added_mass_heave": "kg", "added_inertia_pitch": "kg*m^2", "added_mass_surge_pitch": "kg*m",
-    "radiation_damping_surge": "N*s/m", "radiation_damping_heave": "N*s/m", "radiation_damping_pitch": "N*m*s/rad",
-    "excitation_surge": "N/m", "excitation_heave": "N/m", "excitation_pitch": "N*m/m",
-    "excitation_phase_surge": "rad", "excitation_phase_heave": "rad", "excitation_phase_pitch": "rad",
+    "period": "s",
+    "omega": "rad/s",
+    "added_mass_surge": "kg",
+    "added_mass_heave": "kg",
+    "added_inertia_pitch": "kg*m^2",
+    "added_mass_surge_pitch": "kg*m",
+    "radiation_damping_surge": "N*s/m",
+    "radiation_damping_heave": "N*s/m",
+    "radiation_damping_pitch": "N*m*s/rad",
+    "excitation_surge": "N/m",
+    "excitation_heave": "N/m",
+    "excitation_pitch": "N*m/m",
+    "excitation_phase_surge": "rad",
+    "excitation_phase_heave": "rad",
+    "excitation_phase_pitch": "rad",
 }
 
 
@@ -354,12 +531,25 @@ def hydro_table(case, periods: list[float] | None) -> tuple[dict, object]:
     om = ds.omega.values if omega is None else omega  # in the order asked
     co = coefficients_at(ds, om)
     a, b, x = co["added_mass"], co["radiation_damping"], co["excitation_force"]
-    out = {"model": ds.attrs.get("model", case["hydro"]["model"]), "period": (2 * np.pi / om).tolist(), "omega": om.tolist()}
+    out = {
+        "model": ds.attrs.get("model", case["hydro"]["model"]),
+        "period": (2 * np.pi / om).tolist(),
+        "omega": om.tolist(),
+    }
     out.update(
-        added_mass_surge=a[:, 0, 0], added_mass_heave=a[:, 1, 1], added_inertia_pitch=a[:, 2, 2], added_mass_surge_pitch=a[:, 0, 2],
-        radiation_damping_surge=b[:, 0, 0], radiation_damping_heave=b[:, 1, 1], radiation_damping_pitch=b[:, 2, 2],
-        excitation_surge=np.abs(x[:, 0]), excitation_heave=np.abs(x[:, 1]), excitation_pitch=np.abs(x[:, 2]),
-        excitation_phase_surge=np.angle(x[:, 0]), excitation_phase_heave=np.angle(x[:, 1]), excitation_phase_pitch=np.angle(x[:, 2]),
+        added_mass_surge=a[:, 0, 0],
+        added_mass_heave=a[:, 1, 1],
+        added_inertia_pitch=a[:, 2, 2],
+        added_mass_surge_pitch=a[:, 0, 2],
+        radiation_damping_surge=b[:, 0, 0],
+        radiation_damping_heave=b[:, 1, 1],
+        radiation_damping_pitch=b[:, 2, 2],
+        excitation_surge=np.abs(x[:, 0]),
+        excitation_heave=np.abs(x[:, 1]),
+        excitation_pitch=np.abs(x[:, 2]),
+        excitation_phase_surge=np.angle(x[:, 0]),
+        excitation_phase_heave=np.angle(x[:, 1]),
+        excitation_phase_pitch=np.angle(x[:, 2]),
     )
     return out, ds
 
@@ -368,7 +558,13 @@ def hydro_table(case, periods: list[float] | None) -> tuple[dict, object]:
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
 @click.option("--periods", default=None, help="Comma-separated wave periods [s] (default: the model's frequency grid).")
 @set_option
-@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None, help="Write the hydrodynamic dataset (Capytaine's layout) to this NetCDF file.")
+@click.option(
+    "--out",
+    "out_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Write the hydrodynamic dataset (Capytaine's layout) to this NetCDF file.",
+)
 @json_option
 def hydro(case_path, periods, overrides, out_path, as_json):
     """Hydrodynamic coefficients of a case's float per period.
@@ -392,8 +588,22 @@ def hydro(case_path, periods, overrides, out_path, as_json):
     if as_json:
         emit(table, True, HYDRO_UNITS)
         return
-    click.echo(f"model: {table['model']} (Capytaine's convention: pitch about +y, e^(-i omega t); per metre of wave amplitude)")
-    cols = ["period", "added_mass_surge", "added_mass_heave", "added_inertia_pitch", "added_mass_surge_pitch", "radiation_damping_surge", "radiation_damping_heave", "radiation_damping_pitch", "excitation_surge", "excitation_heave", "excitation_pitch"]
+    click.echo(
+        f"model: {table['model']} (Capytaine's convention: pitch about +y, e^(-i omega t); per metre of wave amplitude)"
+    )
+    cols = [
+        "period",
+        "added_mass_surge",
+        "added_mass_heave",
+        "added_inertia_pitch",
+        "added_mass_surge_pitch",
+        "radiation_damping_surge",
+        "radiation_damping_heave",
+        "radiation_damping_pitch",
+        "excitation_surge",
+        "excitation_heave",
+        "excitation_pitch",
+    ]
     for col in cols:
         vals = table[col]
         click.echo(f"  {col:<24} " + "  ".join(f"{float(v):10.4g}" for v in vals) + f"  {HYDRO_UNITS[col]}")
@@ -402,8 +612,14 @@ def hydro(case_path, periods, overrides, out_path, as_json):
 @cli.command()
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
 @click.option("--periods", default=None, help="Comma-separated wave periods [s] (default: the case's wave period).")
-@click.option("--optimal", is_flag=True, help="Also the optimal linear PTO at the case's wave (resistive, and the complex-conjugate reference).")
-@click.option("--per-generator", is_flag=True, help="With --optimal: one damping per generator instead of a common one.")
+@click.option(
+    "--optimal",
+    is_flag=True,
+    help="Also the optimal linear PTO at the case's wave (resistive, and the complex-conjugate reference).",
+)
+@click.option(
+    "--per-generator", is_flag=True, help="With --optimal: one damping per generator instead of a common one."
+)
 @set_option
 @json_option
 def rao(case_path, periods, optimal, per_generator, overrides, as_json):
@@ -428,8 +644,20 @@ def rao(case_path, periods, optimal, per_generator, overrides, as_json):
         out[f"phase_{dof}"] = np.angle(r.rao.sel(dof=dof).values)
     out["mean_absorbed_power"] = r.mean_absorbed_power.values
     out["mean_excitation_power"] = r.mean_excitation_power.values
-    units = {"period": "s", "mean_absorbed_power": "W", "mean_excitation_power": "W", "rao_surge": "m/m", "rao_heave": "m/m", "rao_pitch": "rad/m",
-             "phase_surge": "rad", "phase_heave": "rad", "phase_pitch": "rad", "complex_conjugate_power": "W", "budal_bound": "W", "point_absorber_limit": "W"}
+    units = {
+        "period": "s",
+        "mean_absorbed_power": "W",
+        "mean_excitation_power": "W",
+        "rao_surge": "m/m",
+        "rao_heave": "m/m",
+        "rao_pitch": "rad/m",
+        "phase_surge": "rad",
+        "phase_heave": "rad",
+        "phase_pitch": "rad",
+        "complex_conjugate_power": "W",
+        "budal_bound": "W",
+        "point_absorber_limit": "W",
+    }
     if optimal:
         opt = optimal_linear_pto(case, "per_generator" if per_generator else "common")
         w = case["wave"]
@@ -437,11 +665,17 @@ def rao(case_path, periods, optimal, per_generator, overrides, as_json):
         f = case["float"]
         j = float(wave_power(wave.height, wave.period, wave.depth, wave.rho, wave.g))
         out["optimal"] = opt.as_dict()
-        out["budal_bound"] = budal_upper_bound(wave.height, wave.period, f["length"] * f["beam"] * f["height"], wave.rho, wave.g)
-        out["point_absorber_limit"] = point_absorber_limit(j, wave.wavelength, "heave" if case.system == "heave" else "all")
+        out["budal_bound"] = budal_upper_bound(
+            wave.height, wave.period, f["length"] * f["beam"] * f["height"], wave.rho, wave.g
+        )
+        out["point_absorber_limit"] = point_absorber_limit(
+            j, wave.wavelength, "heave" if case.system == "heave" else "all"
+        )
         flags = []
         if opt.mean_absorbed_power > out["budal_bound"]:
-            flags.append(f"optimal absorbed power {opt.mean_absorbed_power:.4g} W exceeds Budal's upper bound ({out['budal_bound']:.4g} W)")
+            flags.append(
+                f"optimal absorbed power {opt.mean_absorbed_power:.4g} W exceeds Budal's upper bound ({out['budal_bound']:.4g} W)"
+            )
         if opt.at_bound:
             flags.append("the optimum lies at the search bound of the damping")
         out["flags"] = flags

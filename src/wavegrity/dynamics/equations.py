@@ -68,7 +68,19 @@ import numpy as np
 from ..hydro import nonlinear
 from . import tensegrity
 
-__all__ = ["SYSTEMS", "PARAMS", "N_PARAMS", "N_ENERGY", "n_state", "rhs", "forcing", "stored_energy", "conservative_forces", "series", "SERIES"]
+__all__ = [
+    "SYSTEMS",
+    "PARAMS",
+    "N_PARAMS",
+    "N_ENERGY",
+    "n_state",
+    "rhs",
+    "forcing",
+    "stored_energy",
+    "conservative_forces",
+    "series",
+    "SERIES",
+]
 
 #: System codes of the compiled kernel.
 SYSTEMS = {"heave": 0, "float": 1, "tensegrity": 2}
@@ -77,6 +89,7 @@ HEAVE, FREE, TENSEGRITY = 0, 1, 2
 #: The large-motion block: model switches (0/1), the box in body coordinates (ξ along the platform
 #: from the reference point, ζ normal to it), its centre of gravity, the body mass for the weight
 #: (only with nonlinear hydrostatics), ρ, g, the faces' sub-segments, the heave end stops.
+# fmt: off
 HYDRO_PARAMS = (
     "hydrostatics_nonlinear", "froude_krylov_nonlinear",   # 0: linear, 1: body-exact
     "box_length", "box_beam", "box_height", "box_draft",  # L, B, Z, d [m]
@@ -86,21 +99,25 @@ HYDRO_PARAMS = (
     "subdivisions_length", "subdivisions_height",         # sub-segments of the bottom/top and of the ends
     "stroke_min_heave", "stroke_max_heave",                # heaving float's end stops, z − z_r [m] (used when end_stop_stiffness > 0)
 )
+# fmt: on
 
-_MAT = lambda name: tuple(f"{name}_{i}{j}" for i in range(3) for j in range(3))  # noqa: E731
+
+def _MAT(name):
+    return tuple(f"{name}_{i}{j}" for i in range(3) for j in range(3))
+
 
 #: The parameter vector of one configuration (SI). Matrices row-major, [equation, coordinate].
 PARAMS = (
-    _MAT("inverse_mass")    # (M + A)⁻¹, zero rows/columns for locked dofs [1/kg, 1/(kg·m), 1/(kg·m²)]
-    + _MAT("mass")          # M + A [kg, kg·m, kg·m²], for the kinetic energy
-    + _MAT("damping")       # B [N·s/m, N·s, N·m·s]
-    + _MAT("stiffness")     # C [N/m, N, N·m]
-    + ("rest_x", "rest_z", "rest_theta")           # q_r [m, m, rad]
-    + ("drag_x", "drag_z", "drag_theta")           # b̂ [N·s²/m², N·s²/m², N·m·s²]
-    + ("ramp",)                                    # start-up ramp duration [s] (0: none)
-    + ("pto_heave", "pto_stiffness_heave")         # heaving float PTO [N·s/m, N/m]
-    + tensegrity.MECH_PARAMS                       # X-frame, ties and generators
-    + HYDRO_PARAMS                                 # large motions (docs/large-motions.md)
+    _MAT("inverse_mass")  # (M + A)⁻¹, zero rows/columns for locked dofs [1/kg, 1/(kg·m), 1/(kg·m²)]
+    + _MAT("mass")  # M + A [kg, kg·m, kg·m²], for the kinetic energy
+    + _MAT("damping")  # B [N·s/m, N·s, N·m·s]
+    + _MAT("stiffness")  # C [N/m, N, N·m]
+    + ("rest_x", "rest_z", "rest_theta")  # q_r [m, m, rad]
+    + ("drag_x", "drag_z", "drag_theta")  # b̂ [N·s²/m², N·s²/m², N·m·s²]
+    + ("ramp",)  # start-up ramp duration [s] (0: none)
+    + ("pto_heave", "pto_stiffness_heave")  # heaving float PTO [N·s/m, N/m]
+    + tensegrity.MECH_PARAMS  # X-frame, ties and generators
+    + HYDRO_PARAMS  # large motions (docs/large-motions.md)
 )
 N_PARAMS = len(PARAMS)
 IDX = {name: i for i, name in enumerate(PARAMS)}
@@ -112,7 +129,9 @@ HPTO, HPTOK = 43, 44
 MECH = 45
 assert PARAMS[MECH] == tensegrity.MECH_PARAMS[0]
 HYD = MECH + len(tensegrity.MECH_PARAMS)
-(HSNL, FKNL, BOXL, BOXB, BOXH, BOXD, BOXC, COGX, COGZ, BMASS, RHO, GRAV, NSUBL, NSUBH, HSLO, HSHI) = range(HYD, HYD + len(HYDRO_PARAMS))
+(HSNL, FKNL, BOXL, BOXB, BOXH, BOXD, BOXC, COGX, COGZ, BMASS, RHO, GRAV, NSUBL, NSUBH, HSLO, HSHI) = range(
+    HYD, HYD + len(HYDRO_PARAMS)
+)
 assert PARAMS[HYD] == HYDRO_PARAMS[0] and N_PARAMS == HSHI + 1
 #: Energy integrals at the end of the state: work, dissipated, radiated, absorbed, end stops.
 N_ENERGY = 5
@@ -126,7 +145,9 @@ W_WAVE = 26  # the large-motion part of the wave forces (3): F_W = F_hs + F_FK �
 W_CONS = 29  # the large-motion conservative forces (3): F⁰ + weight
 W_BOX = 46  # wavegrity.hydro.nonlinear.box_forces's block (12, and 24 of scratch): F⁰ (3), F_hs under η (3), F_FK (3), V⁰, V, crossings
 W_HS, W_FK = W_BOX + 3, W_BOX + 6
-W_VOL = W_BOX + 10  # the submerged volume of the model's buoyancy [m³]: under η (Froude–Krylov body-exact), else in still water
+W_VOL = (
+    W_BOX + 10
+)  # the submerged volume of the model's buoyancy [m³]: under η (Froude–Krylov body-exact), else in still water
 assert tensegrity.W_COS == 44 and W_BOX + 36 == N_WORK
 #: Columns of a forcing component: ω, (a, b) for x, z, θ, (a, b) of the elevation η at the float,
 #: the wavenumber k [rad/m] and e^{−2kh} (depth h).
@@ -242,12 +263,50 @@ def large_motion(system, y, p, f, work, volume):
     if fk or volume:
         n_comp = (f.shape[0] - N_FORCE) // 4
         if work.shape[0] >= N_WORK + nonlinear.scratch_size(n_comp):
-            nonlinear.box_forces(xw, zw, c, s, xc - half, xc + half, zb, zt, p[BOXB], p[RHO], p[GRAV], f, int(p[NSUBL]), int(p[NSUBH]), fk, volume, work, N_WORK)
+            nonlinear.box_forces(
+                xw,
+                zw,
+                c,
+                s,
+                xc - half,
+                xc + half,
+                zb,
+                zt,
+                p[BOXB],
+                p[RHO],
+                p[GRAV],
+                f,
+                int(p[NSUBL]),
+                int(p[NSUBH]),
+                fk,
+                volume,
+                work,
+                N_WORK,
+            )
             for i in range(nonlinear.N_OUT):
                 work[W_BOX + i] = work[N_WORK + i]
         else:
             sc = np.empty(nonlinear.scratch_size(n_comp))
-            nonlinear.box_forces(xw, zw, c, s, xc - half, xc + half, zb, zt, p[BOXB], p[RHO], p[GRAV], f, int(p[NSUBL]), int(p[NSUBH]), fk, volume, sc, 0)
+            nonlinear.box_forces(
+                xw,
+                zw,
+                c,
+                s,
+                xc - half,
+                xc + half,
+                zb,
+                zt,
+                p[BOXB],
+                p[RHO],
+                p[GRAV],
+                f,
+                int(p[NSUBL]),
+                int(p[NSUBH]),
+                fk,
+                volume,
+                sc,
+                0,
+            )
             for i in range(nonlinear.N_OUT):
                 work[W_BOX + i] = sc[i]
     for i in range(3):
@@ -286,7 +345,9 @@ def still_energy(system, y, p, work) -> float:
     half = 0.5 * p[BOXL]
     xw = y[0] - p[QR]
     zw = y[1] - p[QR + 1]
-    nonlinear.still_water(xw, zw, c, s, xc - half, xc + half, -p[BOXD], p[BOXH] - p[BOXD], p[BOXB], p[RHO], p[GRAV], work, W_STILL)
+    nonlinear.still_water(
+        xw, zw, c, s, xc - half, xc + half, -p[BOXD], p[BOXH] - p[BOXD], p[BOXB], p[RHO], p[GRAV], work, W_STILL
+    )
     return work[W_STILL + 3] + p[BMASS] * p[GRAV] * (zw + p[COGX] * s + p[COGZ] * c)
 
 
@@ -393,14 +454,28 @@ def conservative_forces(system: int, q, p) -> np.ndarray:
     y[:3] = q
     work = np.zeros(N_WORK)
     mechanism_forces(system, y, p, work)
-    c = p[STIFF:STIFF + 9].reshape(3, 3)
-    out = work[0:3] - c @ (np.asarray(q, float) - p[QR:QR + 3])
+    c = p[STIFF : STIFF + 9].reshape(3, 3)
+    out = work[0:3] - c @ (np.asarray(q, float) - p[QR : QR + 3])
     if p[HSNL] != 0.0:  # F⁰ + weight, as large_motion forms them
         th = float(q[2])
         cs, sn = math.cos(th), math.sin(th)
         st = np.zeros(5)
         half = 0.5 * p[BOXL]
-        nonlinear.still_water(float(q[0] - p[QR]), float(q[1] - p[QR + 1]), cs, sn, p[BOXC] - half, p[BOXC] + half, -p[BOXD], p[BOXH] - p[BOXD], p[BOXB], p[RHO], p[GRAV], st, 0)
+        nonlinear.still_water(
+            float(q[0] - p[QR]),
+            float(q[1] - p[QR + 1]),
+            cs,
+            sn,
+            p[BOXC] - half,
+            p[BOXC] + half,
+            -p[BOXD],
+            p[BOXH] - p[BOXD],
+            p[BOXB],
+            p[RHO],
+            p[GRAV],
+            st,
+            0,
+        )
         mg = p[BMASS] * p[GRAV]
         out = out + np.array([st[0], st[1] - mg, st[2] - mg * (p[COGX] * cs - p[COGZ] * sn)])
     return out
@@ -419,7 +494,20 @@ def potential_energy(system: int, q, p) -> float:
 
 
 #: Columns of :func:`series`.
-SERIES = ("wave_force_x", "wave_force_z", "wave_moment", "submerged_volume", "stored_energy", "tension_a", "tension_b", "end_stop_force_1", "end_stop_force_2", "hydro_restoring_x", "hydro_restoring_z", "hydro_restoring_theta")
+SERIES = (
+    "wave_force_x",
+    "wave_force_z",
+    "wave_moment",
+    "submerged_volume",
+    "stored_energy",
+    "tension_a",
+    "tension_b",
+    "end_stop_force_1",
+    "end_stop_force_2",
+    "hydro_restoring_x",
+    "hydro_restoring_z",
+    "hydro_restoring_theta",
+)
 
 
 def series(system: int, times, traj, p, harm) -> np.ndarray:
@@ -442,7 +530,7 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
     sc = np.zeros(nonlinear.scratch_size(n_comp))
     nl = bool(p[HSNL] != 0.0 or p[FKNL] != 0.0)
     code = np.int64(system)
-    stiff = p[STIFF:STIFF + 9].reshape(3, 3)
+    stiff = p[STIFF : STIFF + 9].reshape(3, 3)
     modes = np.zeros((0, 6))
     half = 0.5 * p[BOXL]
     for i, t in enumerate(times):
@@ -452,7 +540,7 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
         dydt = np.empty(y.size)
         forcing(float(t), p, harm, f, True)
         rhs(code, y, p, f, modes, np.int64(0), dydt, work, True)
-        out[i, 0:3] = f[0:3] + (work[W_WAVE:W_WAVE + 3] if nl else 0.0)
+        out[i, 0:3] = f[0:3] + (work[W_WAVE : W_WAVE + 3] if nl else 0.0)
         if system == TENSEGRITY:
             out[i, 5] = work[14]
             out[i, 6] = work[15]
@@ -460,9 +548,27 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
         else:
             out[i, 8] = 0.0
         out[i, 7] = work[17]
-        out[i, 9:12] = -stiff @ (y[0:3] - p[QR:QR + 3]) + (work[W_CONS:W_CONS + 3] if p[HSNL] != 0.0 else 0.0)
-        nonlinear.box_forces(y[0] - p[QR], y[1] - p[QR + 1], math.cos(y[2]), math.sin(y[2]), p[BOXC] - half, p[BOXC] + half, -p[BOXD], p[BOXH] - p[BOXD],
-                             p[BOXB], p[RHO], p[GRAV], f, int(p[NSUBL]), int(p[NSUBH]), False, True, sc, 0)
+        out[i, 9:12] = -stiff @ (y[0:3] - p[QR : QR + 3]) + (work[W_CONS : W_CONS + 3] if p[HSNL] != 0.0 else 0.0)
+        nonlinear.box_forces(
+            y[0] - p[QR],
+            y[1] - p[QR + 1],
+            math.cos(y[2]),
+            math.sin(y[2]),
+            p[BOXC] - half,
+            p[BOXC] + half,
+            -p[BOXD],
+            p[BOXH] - p[BOXD],
+            p[BOXB],
+            p[RHO],
+            p[GRAV],
+            f,
+            int(p[NSUBL]),
+            int(p[NSUBH]),
+            False,
+            True,
+            sc,
+            0,
+        )
         out[i, 3] = sc[10]
         out[i, 4] = stored_energy(code, y, p, work)
     return out

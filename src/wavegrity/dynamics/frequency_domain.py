@@ -104,7 +104,10 @@ def linear_system(case: Case, omega=None) -> LinearSystem:
     for j in range(3):
         dq = np.zeros(3)
         dq[j] = h
-        k[:, j] = -(eq.conservative_forces(code, y0[:3] + dq, params.vector) - eq.conservative_forces(code, y0[:3] - dq, params.vector)) / (2 * h)
+        k[:, j] = -(
+            eq.conservative_forces(code, y0[:3] + dq, params.vector)
+            - eq.conservative_forces(code, y0[:3] - dq, params.vector)
+        ) / (2 * h)
     if case.system == "heave":
         k[1, 1] += n["pto_stiffness_heave"]
         rows = np.array([[0.0, 1.0, 0.0]])
@@ -123,8 +126,19 @@ def linear_system(case: Case, omega=None) -> LinearSystem:
         pto = np.zeros(0)
     sub = np.ix_(idx, idx)
     return LinearSystem(
-        case.system, om, mm.mass[sub], a_w[:, idx][:, :, idx], b_w[:, idx][:, :, idx], visc[sub], drag[idx], k[sub],
-        x_w[:, idx], rows[:, idx], pto, 0.5 * params.wave.height, DOFS[case.system],
+        case.system,
+        om,
+        mm.mass[sub],
+        a_w[:, idx][:, :, idx],
+        b_w[:, idx][:, :, idx],
+        visc[sub],
+        drag[idx],
+        k[sub],
+        x_w[:, idx],
+        rows[:, idx],
+        pto,
+        0.5 * params.wave.height,
+        DOFS[case.system],
     )
 
 
@@ -136,11 +150,17 @@ def _solve(ls: LinearSystem, pto: np.ndarray, amplitude: float):
     for i, w in enumerate(ls.omega):
         bd = np.zeros(a)
         for _ in range(100):
-            z = -w**2 * (ls.mass + ls.added_mass[i]) - 1j * w * (ls.damping[i] + ls.viscous + bp + np.diag(bd)) + ls.stiffness
+            z = (
+                -(w**2) * (ls.mass + ls.added_mass[i])
+                - 1j * w * (ls.damping[i] + ls.viscous + bp + np.diag(bd))
+                + ls.stiffness
+            )
             try:
                 sol = np.linalg.solve(z, amplitude * ls.excitation[i])
             except np.linalg.LinAlgError:
-                raise InputError(f"the linear system is singular at omega = {w:.4g} rad/s (undamped resonance or a free dof without stiffness and mass)") from None
+                raise InputError(
+                    f"the linear system is singular at omega = {w:.4g} rad/s (undamped resonance or a free dof without stiffness and mass)"
+                ) from None
             new = 8.0 / (3.0 * math.pi) * w * np.abs(sol) * ls.drag  # (2-61) per dof
             if np.all(np.abs(new - bd) <= 1e-10 * np.maximum(new, 1.0)):
                 break
@@ -171,12 +191,38 @@ def response(case: Case, omega=None) -> xr.Dataset:
     dims = ("omega", "dof")
     return xr.Dataset(
         {
-            "rao": (dims, xi / ls.amplitude, {"units": "m/m (surge, heave), rad/m (pitch)", "long_name": "response amplitude operator, Re(rao A exp(-i omega t))"}),
-            "motion": (dims, xi, {"units": "m (surge, heave), rad (pitch)", "long_name": "complex motion amplitude at the case's wave amplitude"}),
-            "mean_absorbed_power": (("omega",), p_abs, {"units": "W", "long_name": "mean power absorbed by the PTO at the case's wave amplitude"}),
-            "mean_excitation_power": (("omega",), p_exc, {"units": "W", "long_name": "mean power of the excitation forces"}),
+            "rao": (
+                dims,
+                xi / ls.amplitude,
+                {
+                    "units": "m/m (surge, heave), rad/m (pitch)",
+                    "long_name": "response amplitude operator, Re(rao A exp(-i omega t))",
+                },
+            ),
+            "motion": (
+                dims,
+                xi,
+                {
+                    "units": "m (surge, heave), rad (pitch)",
+                    "long_name": "complex motion amplitude at the case's wave amplitude",
+                },
+            ),
+            "mean_absorbed_power": (
+                ("omega",),
+                p_abs,
+                {"units": "W", "long_name": "mean power absorbed by the PTO at the case's wave amplitude"},
+            ),
+            "mean_excitation_power": (
+                ("omega",),
+                p_exc,
+                {"units": "W", "long_name": "mean power of the excitation forces"},
+            ),
         },
-        coords={"omega": ("omega", ls.omega, {"units": "rad/s"}), "period": ("omega", 2 * np.pi / ls.omega, {"units": "s"}), "dof": list(ls.dofs)},
+        coords={
+            "omega": ("omega", ls.omega, {"units": "rad/s"}),
+            "period": ("omega", 2 * np.pi / ls.omega, {"units": "s"}),
+            "dof": list(ls.dofs),
+        },
         attrs={"system": ls.system, "hydro_model": case["hydro"]["model"], "wave_amplitude": ls.amplitude},
     )
 
@@ -192,8 +238,13 @@ class LinearOptimum:
     at_bound: bool
 
     def as_dict(self) -> dict:
-        return {"mode": self.mode, "damping": list(self.damping), "mean_absorbed_power": self.mean_absorbed_power,
-                "complex_conjugate_power": self.complex_conjugate_power, "optimum_at_search_bound": self.at_bound}
+        return {
+            "mode": self.mode,
+            "damping": list(self.damping),
+            "mean_absorbed_power": self.mean_absorbed_power,
+            "complex_conjugate_power": self.complex_conjugate_power,
+            "optimum_at_search_bound": self.at_bound,
+        }
 
 
 def complex_conjugate_power(ls: LinearSystem, amplitude: float | None = None) -> np.ndarray:
@@ -228,16 +279,26 @@ def optimal_linear_pto(case: Case, mode: str = "common", bounds=(1.0, 1.0e7)) ->
 
     if case.system == "heave" and not np.any(ls.drag):
         w = ls.omega[0]
-        z = -w**2 * (ls.mass + ls.added_mass[0]) - 1j * w * (ls.damping[0] + ls.viscous) + ls.stiffness
+        z = -(w**2) * (ls.mass + ls.added_mass[0]) - 1j * w * (ls.damping[0] + ls.viscous) + ls.stiffness
         c = np.array([abs(z[0, 0]) / w])  # |Z| with Z = B + i(ω(m + a) − K/ω)
         return LinearOptimum(mode, (float(c[0]),), power(c), pcc, False)
     if mode == "common" or ls.generator_rows.shape[0] == 1:
-        res = minimize_scalar(lambda s: -power(np.full(ls.pto.size, math.exp(s))), bounds=(lo, hi), method="bounded", options={"xatol": 1e-6})
+        res = minimize_scalar(
+            lambda s: -power(np.full(ls.pto.size, math.exp(s))),
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": 1e-6},
+        )
         c = np.full(ls.pto.size, math.exp(res.x))
     else:
         grid = np.linspace(lo, hi, 13)
         best = max(((a, b) for a in grid for b in grid), key=lambda s: power(np.exp(s)))
-        res = minimize(lambda s: -power(np.exp(np.clip(s, lo, hi))), np.array(best), method="Nelder-Mead", options={"xatol": 1e-6, "fatol": 1e-9})
+        res = minimize(
+            lambda s: -power(np.exp(np.clip(s, lo, hi))),
+            np.array(best),
+            method="Nelder-Mead",
+            options={"xatol": 1e-6, "fatol": 1e-9},
+        )
         c = np.exp(np.clip(res.x, lo, hi))
     at_bound = bool(np.any(np.log(c) <= lo + 1e-3) or np.any(np.log(c) >= hi - 1e-3))
     return LinearOptimum(mode, tuple(map(float, c)), power(c), pcc, at_bound)

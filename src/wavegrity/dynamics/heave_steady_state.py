@@ -171,7 +171,11 @@ def heave_steady_state(
         upper = min(bounds)
         from scipy.optimize import brentq  # deferred: scipy.optimize costs ~0.3 s of every CLI start
 
-        amplitude = upper if residual(upper) <= 0 else brentq(residual, 0.0, upper, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=500)
+        amplitude = (
+            upper
+            if residual(upper) <= 0
+            else brentq(residual, 0.0, upper, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=500)
+        )
 
     b_visc = c * amplitude if viscous_damping is None else float(viscous_damping)
     b_total = coeffs.radiation_damping_heave + b_visc + pto_damping

@@ -48,7 +48,19 @@ from ..hydro import nonlinear
 from . import equations as eq
 from .equations import N_ENERGY, N_FORCE, N_HARM, N_WORK
 
-__all__ = ["integrate_batch", "reference_solution", "plain_rhs", "cache_stats", "FAIL_NONFINITE", "FAIL_LIMITS", "FAIL_STEP", "STEP_STATS", "N_PERIOD_STATS", "PERIOD_STATS", "PEAKS"]
+__all__ = [
+    "integrate_batch",
+    "reference_solution",
+    "plain_rhs",
+    "cache_stats",
+    "FAIL_NONFINITE",
+    "FAIL_LIMITS",
+    "FAIL_STEP",
+    "STEP_STATS",
+    "N_PERIOD_STATS",
+    "PERIOD_STATS",
+    "PEAKS",
+]
 
 FAIL_NONFINITE = 1
 FAIL_LIMITS = 2
@@ -71,7 +83,12 @@ MIN_STEP_FRACTION = 1e-7
 #: wavegrity.hydro.nonlinear, see :data:`KERNEL_SOURCES`).
 KERNEL_MODULES = ("integrators", "equations", "tensegrity", "nonlinear")
 #: Their source files, relative to this package.
-KERNEL_SOURCES = {"integrators": "integrators.py", "equations": "equations.py", "tensegrity": "tensegrity.py", "nonlinear": "../hydro/nonlinear.py"}
+KERNEL_SOURCES = {
+    "integrators": "integrators.py",
+    "equations": "equations.py",
+    "tensegrity": "tensegrity.py",
+    "nonlinear": "../hydro/nonlinear.py",
+}
 
 
 def _cache_dirs() -> list[Path]:
@@ -118,20 +135,55 @@ invalidate_stale_cache()
 #: generator strokes (heave: the PTO's), max |z − η|, max tie tensions, max end-stop
 #: force, time in end-stop contact, and (large-motion models only, else NaN) the smallest
 #: and largest submerged volume.
-PERIOD_STATS = ("range_x", "range_z", "range_theta", "range_stroke_2", "range_stroke_5", "max_relative_heave", "max_tension_a", "max_tension_b", "max_end_stop_force", "end_stop_contact_time", "min_submerged_volume", "max_submerged_volume")
+PERIOD_STATS = (
+    "range_x",
+    "range_z",
+    "range_theta",
+    "range_stroke_2",
+    "range_stroke_5",
+    "max_relative_heave",
+    "max_tension_a",
+    "max_tension_b",
+    "max_end_stop_force",
+    "end_stop_contact_time",
+    "min_submerged_volume",
+    "max_submerged_volume",
+)
 N_PERIOD_STATS = len(PERIOD_STATS)
 #: Whole-run peaks: max tensions, first time each tie exceeded its breaking load, max end-stop
 #: force, contact time, number of impacts, first time the float left the water (its bottom at the
 #: reference point above the wave), the tensions at the break times, and (large-motion models)
 #: the extreme submerged volumes and the first times of full emergence (V = 0) and submersion (V = L B Z).
-PEAKS = ("max_tension_a", "max_tension_b", "break_time_a", "break_time_b", "max_end_stop_force", "end_stop_contact_time", "end_stop_impacts", "emergence_time",
-         "break_tension_a", "break_tension_b", "min_submerged_volume", "max_submerged_volume", "full_emergence_time", "full_submersion_time")
+PEAKS = (
+    "max_tension_a",
+    "max_tension_b",
+    "break_time_a",
+    "break_time_b",
+    "max_end_stop_force",
+    "end_stop_contact_time",
+    "end_stop_impacts",
+    "emergence_time",
+    "break_tension_a",
+    "break_tension_b",
+    "min_submerged_volume",
+    "max_submerged_volume",
+    "full_emergence_time",
+    "full_submersion_time",
+)
 N_PEAKS = len(PEAKS)
 #: Per-configuration statistics of the step control.
 STEP_STATS = ("accepted_steps", "rejected_steps", "min_step", "max_error_norm", "max_energy_residual", "energy_scale")
 N_STEP_STATS = len(STEP_STATS)
 #: PEAKS that start as NaN (times and tensions at events that may never happen).
-_NAN_PEAKS = ("break_time_a", "break_time_b", "emergence_time", "break_tension_a", "break_tension_b", "full_emergence_time", "full_submersion_time")
+_NAN_PEAKS = (
+    "break_time_a",
+    "break_time_b",
+    "emergence_time",
+    "break_tension_a",
+    "break_tension_b",
+    "full_emergence_time",
+    "full_submersion_time",
+)
 
 
 @numba.njit(cache=True)
@@ -249,11 +301,35 @@ def _step_factor(err):
     """The step-size controller's factor for an error norm ``err`` (order 4 of the estimate)."""
     if err <= 0.0:
         return MAX_GROWTH
-    return min(MAX_GROWTH, max(MIN_SHRINK, SAFETY * err ** -0.25))
+    return min(MAX_GROWTH, max(MIN_SHRINK, SAFETY * err**-0.25))
 
 
 @numba.njit(parallel=True, cache=True)
-def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, h0s, n_steps_all, stride, spps, atols, rtols, traj, boundaries, boundary_errors, pstats, slack, peaks, step_stats, fail_step, fail_code):
+def _integrate(
+    system,
+    y0,
+    params,
+    harm,
+    modes,
+    n_modes,
+    drafts,
+    dts,
+    h0s,
+    n_steps_all,
+    stride,
+    spps,
+    atols,
+    rtols,
+    traj,
+    boundaries,
+    boundary_errors,
+    pstats,
+    slack,
+    peaks,
+    step_stats,
+    fail_step,
+    fail_code,
+):
     n_batch = y0.shape[0]
     n_state = y0.shape[1]
     ne = n_state - N_ENERGY
@@ -341,7 +417,9 @@ def _integrate(system, y0, params, harm, modes, n_modes, drafts, dts, h0s, n_ste
                 hs = rem if last else h
                 eq.forcing(tt + 0.5 * hs, p, hb, fm, nl)
                 eq.forcing(t_end if last else tt + hs, p, hb, fb, nl)
-                err = _rk_step(system, hs, y, ynew, p, fm, fb, mb, n_modes, k1, k2, k3, k4, k5, tmp, work, atol, rtol, err_e)
+                err = _rk_step(
+                    system, hs, y, ynew, p, fm, fb, mb, n_modes, k1, k2, k3, k4, k5, tmp, work, atol, rtol, err_e
+                )
                 n_sub += 1
                 if err <= 1.0:
                     for i in range(n_state):
@@ -425,7 +503,22 @@ def _batch_array(a, n_batch, name, dtype=float):
     return arr.copy()
 
 
-def integrate_batch(system: str, y0, params, harmonics, modes, dt, n_steps, stride: int, steps_per_period, store: bool = True, draft=np.inf, atol=None, rtol=1e-6, first_step=None):
+def integrate_batch(
+    system: str,
+    y0,
+    params,
+    harmonics,
+    modes,
+    dt,
+    n_steps,
+    stride: int,
+    steps_per_period,
+    store: bool = True,
+    draft=np.inf,
+    atol=None,
+    rtol=1e-6,
+    first_step=None,
+):
     """Integrate a batch of configurations by error-controlled RK4 (see the module docstring).
 
     Parameters
@@ -501,7 +594,11 @@ def integrate_batch(system: str, y0, params, harmonics, modes, dt, n_steps, stri
         raise ValueError("dt must be > 0 and n_steps, steps_per_period, stride >= 1")
     n_state = y0.shape[1]
     rtols = np.ascontiguousarray(np.broadcast_to(np.asarray(rtol, float), (n_batch, n_state))).copy()
-    atols = rtols.copy() if atol is None else np.ascontiguousarray(np.broadcast_to(np.asarray(atol, float), (n_batch, n_state))).copy()
+    atols = (
+        rtols.copy()
+        if atol is None
+        else np.ascontiguousarray(np.broadcast_to(np.asarray(atol, float), (n_batch, n_state))).copy()
+    )
     if not (np.all(np.isfinite(atols)) and np.all(atols > 0) and np.all(np.isfinite(rtols)) and np.all(rtols >= 0)):
         raise ValueError("atol must be finite and > 0, rtol finite and >= 0")
     h0s = dts.copy() if first_step is None else np.minimum(_batch_array(first_step, n_batch, "first_step"), dts)
@@ -521,12 +618,46 @@ def integrate_batch(system: str, y0, params, harmonics, modes, dt, n_steps, stri
     fail_code = np.zeros(n_batch, dtype=np.int64)
     boundary_errors = np.full((n_batch, n_periods + 1, N_ENERGY), np.nan)
     step_stats = np.zeros((n_batch, N_STEP_STATS))
-    _integrate(np.int64(eq.SYSTEMS[system]), y0, params, harmonics, modes, np.int64(n_modes), drafts, dts, h0s, steps, np.int64(stride), spps, atols, rtols, traj, boundaries, boundary_errors, pstats, slack, peaks, step_stats, fail_step, fail_code)
+    _integrate(
+        np.int64(eq.SYSTEMS[system]),
+        y0,
+        params,
+        harmonics,
+        modes,
+        np.int64(n_modes),
+        drafts,
+        dts,
+        h0s,
+        steps,
+        np.int64(stride),
+        spps,
+        atols,
+        rtols,
+        traj,
+        boundaries,
+        boundary_errors,
+        pstats,
+        slack,
+        peaks,
+        step_stats,
+        fail_step,
+        fail_code,
+    )
     step_stats[~np.isfinite(step_stats[:, 2]), 2] = np.nan
     for name in ("min_submerged_volume", "max_submerged_volume"):
         col = peaks[:, PEAKS.index(name)]
         col[~np.isfinite(col)] = np.nan
-    return {"traj": traj, "boundaries": boundaries, "boundary_errors": boundary_errors, "period_stats": pstats, "peaks": peaks, "slack": slack, "step_stats": step_stats, "fail_step": fail_step, "fail_code": fail_code}
+    return {
+        "traj": traj,
+        "boundaries": boundaries,
+        "boundary_errors": boundary_errors,
+        "period_stats": pstats,
+        "peaks": peaks,
+        "slack": slack,
+        "step_stats": step_stats,
+        "fail_step": fail_step,
+        "fail_code": fail_code,
+    }
 
 
 def plain_rhs(system: str, params, harmonics, modes):
@@ -549,11 +680,31 @@ def plain_rhs(system: str, params, harmonics, modes):
     return fun
 
 
-def reference_solution(system: str, y0, params, harmonics, modes, duration: float, t_eval=None, rtol: float = 1e-10, atol: float = 1e-12, method: str = "DOP853"):
+def reference_solution(
+    system: str,
+    y0,
+    params,
+    harmonics,
+    modes,
+    duration: float,
+    t_eval=None,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    method: str = "DOP853",
+):
     """One configuration by :func:`scipy.integrate.solve_ivp` at tight tolerance (the accuracy reference)."""
     from scipy.integrate import solve_ivp
 
-    sol = solve_ivp(plain_rhs(system, params, harmonics, modes), (0.0, duration), np.asarray(y0, float), method=method, rtol=rtol, atol=atol, t_eval=t_eval, dense_output=t_eval is None)
+    sol = solve_ivp(
+        plain_rhs(system, params, harmonics, modes),
+        (0.0, duration),
+        np.asarray(y0, float),
+        method=method,
+        rtol=rtol,
+        atol=atol,
+        t_eval=t_eval,
+        dense_output=t_eval is None,
+    )
     if not sol.success:  # pragma: no cover
         raise RuntimeError(f"solve_ivp failed: {sol.message}")
     return sol

@@ -47,10 +47,19 @@ from ..hydro.rectangular_float import drag_damping_coefficient, linearised_visco
 from ..mechanism import XFrame, reverse_position
 from ..waves import RegularWave
 from . import equations as eq
-from . import tensegrity
 from .heave_steady_state import heave_steady_state
 
-__all__ = ["ModelParameters", "IrregularSea", "sea_state", "system_parameters", "initial_state", "static_equilibrium", "DOFS", "case_hydro_dataset", "LOCKED"]
+__all__ = [
+    "ModelParameters",
+    "IrregularSea",
+    "sea_state",
+    "system_parameters",
+    "initial_state",
+    "static_equilibrium",
+    "DOFS",
+    "case_hydro_dataset",
+    "LOCKED",
+]
 
 #: Names of the degrees of freedom of each system (as reported in results).
 DOFS = {"heave": ("heave",), "float": ("surge", "heave", "pitch"), "tensegrity": ("surge", "heave", "pitch")}
@@ -114,7 +123,9 @@ def sea_state(case: Case):
 
     w = case["wave"]
     if w["type"] == "regular":
-        return RegularWave(w["height"], w["period"], w["depth"], w["rho"], w["g"], allow_breaking=w["allow_breaking"]), None
+        return RegularWave(
+            w["height"], w["period"], w["depth"], w["rho"], w["g"], allow_breaking=w["allow_breaking"]
+        ), None
     if w["type"] == "spectrum_file":
         f, dens = spectra.read_spectrum_csv(w["spectrum_file"])
         tp = spectra.peak_period(f, dens)
@@ -136,7 +147,11 @@ def sea_state(case: Case):
         # Whole multiples of Δf, so that the synthesised series repeats exactly after 1/Δf.
         df_grid = (hi - lo) / max(w["n_frequencies"] - 1, 1)
         f = (round(lo / df_grid) + np.arange(w["n_frequencies"])) * df_grid
-        dens = spectra.jonswap(f, w["hm0"], tp, gamma) if w["type"] == "jonswap" else spectra.pierson_moskowitz(f, w["hm0"], tp)
+        dens = (
+            spectra.jonswap(f, w["hm0"], tp, gamma)
+            if w["type"] == "jonswap"
+            else spectra.pierson_moskowitz(f, w["hm0"], tp)
+        )
         df = None
     comps = components_from_spectrum(f, dens, w["seed"], df=df)
     m0 = float(np.sum(dens) * comps.df)
@@ -147,7 +162,9 @@ def sea_state(case: Case):
     wave = RegularWave(hm0 / math.sqrt(2.0), tp, w["depth"], w["rho"], w["g"], allow_breaking=True)
     from ..waves.dispersion import group_velocity
 
-    flux = float(w["rho"] * w["g"] * np.sum(dens * group_velocity(comps.omega, w["depth"], w["g"])) * comps.df)  # J = ρ g Σ S c_g Δf
+    flux = float(
+        w["rho"] * w["g"] * np.sum(dens * group_velocity(comps.omega, w["depth"], w["g"])) * comps.df
+    )  # J = ρ g Σ S c_g Δf
     return wave, IrregularSea(f, dens, comps, hm0, tp, te, flux)
 
 
@@ -161,7 +178,9 @@ def _compute_hydro(case: Case, pto_damping: float):
     coeffs.update(over)
     quadratic = f["viscous"] == "quadratic"
     coeffs.setdefault("drag_heave", fc.drag_coefficient_heave if quadratic else 0.0)  # (2-60)
-    coeffs.setdefault("drag_surge", drag_damping_coefficient(f["beam"] * f["draft"], f["cd_surge"], w["rho"]) if quadratic else 0.0)
+    coeffs.setdefault(
+        "drag_surge", drag_damping_coefficient(f["beam"] * f["draft"], f["cd_surge"], w["rho"]) if quadratic else 0.0
+    )
     if quadratic:
         # The drag is in the equations themselves (2-52, N = 1): no linearised term on top.
         coeffs.setdefault("viscous_damping_heave", 0.0)
@@ -170,13 +189,23 @@ def _compute_hydro(case: Case, pto_damping: float):
         # (2-61) needs the heave amplitude: take the frequency-domain steady state of the float
         # in heave alone (2-67 with 2-61), with the coefficients as overridden.
         fc2 = type(fc)(**{k: coeffs[k] for k in fc.as_dict()})
-        steady = heave_steady_state(fc2, wave.height, wave.depth, body.beam, pto_damping=pto_damping, n_lines=case["mooring"]["lines"], mooring_stiffness=case["mooring"]["stiffness"], rho=wave.rho, g=wave.g)
-        coeffs["viscous_damping_heave"] = float(linearised_viscous_damping(fc.drag_coefficient_heave, wave.angular_frequency, steady.amplitude))
+        steady = heave_steady_state(
+            fc2,
+            wave.height,
+            wave.depth,
+            body.beam,
+            pto_damping=pto_damping,
+            n_lines=case["mooring"]["lines"],
+            mooring_stiffness=case["mooring"]["stiffness"],
+            rho=wave.rho,
+            g=wave.g,
+        )
+        coeffs["viscous_damping_heave"] = float(
+            linearised_viscous_damping(fc.drag_coefficient_heave, wave.angular_frequency, steady.amplitude)
+        )
     if "viscous_damping_surge" not in coeffs:
         coeffs["viscous_damping_surge"] = coeffs["viscous_damping_heave"]  # as Table 4-2 sets b_vx = b_vz
     return wave, body, coeffs, tuple(sorted(over)), sea
-
-
 
 
 # ---------------------------------------------------------------- hydrodynamic datasets
@@ -187,9 +216,26 @@ _FITS: dict = {}
 
 def _geometry_key(case: Case) -> tuple:
     f, w, h = case["float"], case["wave"], case["hydro"]
-    return (f["length"], f["beam"], f["height"], f["draft"], w["depth"], w["rho"], w["g"], _center_x(case), h["cog_z"],
-            h["model"], h["file"], h["mesh_file"], h["mesh_resolution"], h["omega_min"], h["omega_max"], h["n_frequencies"],
-            case["coefficients"]["pitch_inertia"], case["coefficients"]["mass"])
+    return (
+        f["length"],
+        f["beam"],
+        f["height"],
+        f["draft"],
+        w["depth"],
+        w["rho"],
+        w["g"],
+        _center_x(case),
+        h["cog_z"],
+        h["model"],
+        h["file"],
+        h["mesh_file"],
+        h["mesh_resolution"],
+        h["omega_min"],
+        h["omega_max"],
+        h["n_frequencies"],
+        case["coefficients"]["pitch_inertia"],
+        case["coefficients"]["mass"],
+    )
 
 
 def _center_x(case: Case) -> float:
@@ -249,9 +295,20 @@ def case_hydro_dataset(case: Case, omega=None):
             m = mass if mass is not None else w["rho"] * f["length"] * f["beam"] * f["draft"]
             ig = iy if iy is not None else None
             ds = bem.bem_dataset(
-                f["length"], f["beam"], f["height"], f["draft"], frequency_grid(case) if om_req is None else np.array(om_req), w["depth"], rho=w["rho"], g=w["g"],
-                center_x=_center_x(case), cog_z=h["cog_z"], mass=m, pitch_inertia_cog=ig,
-                **({"resolution": h["mesh_resolution"]} if h["mesh_resolution"] is not None else {}), mesh_file=h["mesh_file"],
+                f["length"],
+                f["beam"],
+                f["height"],
+                f["draft"],
+                frequency_grid(case) if om_req is None else np.array(om_req),
+                w["depth"],
+                rho=w["rho"],
+                g=w["g"],
+                center_x=_center_x(case),
+                cog_z=h["cog_z"],
+                mass=m,
+                pitch_inertia_cog=ig,
+                **({"resolution": h["mesh_resolution"]} if h["mesh_resolution"] is not None else {}),
+                mesh_file=h["mesh_file"],
             )
         else:
             from ..hydro.dataset import read_hydro_file
@@ -260,10 +317,21 @@ def case_hydro_dataset(case: Case, omega=None):
             for name, val in (("rho", w["rho"]), ("g", w["g"])):
                 have = float(ds.coords[name]) if name in ds.coords else float(ds.attrs.get(name, val))
                 if not math.isclose(have, val, rel_tol=1e-6):
-                    raise InputError(f"hydro.file {h['file']} was computed with {name} = {have:g}, the case has wave.{name} = {val:g}")
-            depth = float(ds.coords["water_depth"]) if "water_depth" in ds.coords else float(ds.attrs.get("water_depth", np.inf))
-            if not (math.isclose(depth, w["depth"], rel_tol=1e-6) or (np.isinf(depth) and w["depth"] > 0.5 * 9.8 * 20**2 / (2 * np.pi))):
-                raise InputError(f"hydro.file {h['file']} was computed for water_depth = {depth:g} m, the case has wave.depth = {w['depth']:g} m")
+                    raise InputError(
+                        f"hydro.file {h['file']} was computed with {name} = {have:g}, the case has wave.{name} = {val:g}"
+                    )
+            depth = (
+                float(ds.coords["water_depth"])
+                if "water_depth" in ds.coords
+                else float(ds.attrs.get("water_depth", np.inf))
+            )
+            if not (
+                math.isclose(depth, w["depth"], rel_tol=1e-6)
+                or (np.isinf(depth) and w["depth"] > 0.5 * 9.8 * 20**2 / (2 * np.pi))
+            ):
+                raise InputError(
+                    f"hydro.file {h['file']} was computed for water_depth = {depth:g} m, the case has wave.depth = {w['depth']:g} m"
+                )
         if len(_DATASETS) > 64:
             _DATASETS.clear()
         _DATASETS[key] = ds
@@ -274,7 +342,9 @@ def _memory(case: Case) -> bool:
     h = case["hydro"]
     if h["model"] == "thesis":
         if h["memory"] == "cummins":
-            raise InputError("hydro.memory = 'cummins' needs a BEM model (hydro.model = 'capytaine' or 'file'); the thesis's coefficients are constant")
+            raise InputError(
+                "hydro.memory = 'cummins' needs a BEM model (hydro.model = 'capytaine' or 'file'); the thesis's coefficients are constant"
+            )
         return False
     return (h["memory"] or "cummins") == "cummins"
 
@@ -298,16 +368,21 @@ def _radiation_modes(case: Case, ds, active: tuple) -> tuple[np.ndarray, dict]:
         peak = np.max(np.abs(bs), axis=0)
         diag = np.sqrt(np.outer(np.diag(peak), np.diag(peak)))
         pairs = [(i, j) for i in range(idx.size) for j in range(idx.size) if peak[i, j] >= 1e-3 * diag[i, j]]
-        fit = fit_radiation_modes(om, bs, a[sub], ainf[np.ix_(idx, idx)], tol=case["hydro"]["memory_tolerance"], pairs=pairs)
+        fit = fit_radiation_modes(
+            om, bs, a[sub], ainf[np.ix_(idx, idx)], tol=case["hydro"]["memory_tolerance"], pairs=pairs
+        )
         arr = fit.as_arrays().copy()
         if arr.size:
             arr[:, 4] = idx[arr[:, 4].astype(int)]
             arr[:, 5] = idx[arr[:, 5].astype(int)]
         fitted = fit.order > 0
-        info = {"radiation_modes": int(arr.shape[0]), "radiation_pairs": ", ".join(f"{'xzt'[idx[i]]}{'xzt'[idx[j]]}" for i, j in zip(*np.nonzero(fitted))),
-                "radiation_fit_error": float(np.max(fit.fit_error[fitted])) if fitted.any() else 0.0,
-                "radiation_impedance_error": float(np.max(fit.impedance_error[fitted])) if fitted.any() else 0.0,
-                "radiation_passivity_margin": float(fit.passivity_margin(om))}
+        info = {
+            "radiation_modes": int(arr.shape[0]),
+            "radiation_pairs": ", ".join(f"{'xzt'[idx[i]]}{'xzt'[idx[j]]}" for i, j in zip(*np.nonzero(fitted))),
+            "radiation_fit_error": float(np.max(fit.fit_error[fitted])) if fitted.any() else 0.0,
+            "radiation_impedance_error": float(np.max(fit.impedance_error[fitted])) if fitted.any() else 0.0,
+            "radiation_passivity_margin": float(fit.passivity_margin(om)),
+        }
         if len(_FITS) > 64:
             _FITS.clear()
         _FITS[key] = (arr.reshape(-1, 6), info)
@@ -319,9 +394,13 @@ def _radiation_modes(case: Case, ds, active: tuple) -> tuple[np.ndarray, dict]:
 
 #: [coefficients] names → (matrix, row, column) in model coordinates.
 _ENTRIES = {
-    "added_mass_surge": ("a", 0, 0), "added_mass_heave": ("a", 1, 1), "added_inertia_pitch": ("a", 2, 2),
-    "radiation_damping_heave": ("b", 1, 1), "radiation_damping_pitch": ("b", 2, 2),
-    "restoring_heave": ("c", 1, 1), "restoring_pitch": ("c", 2, 2),
+    "added_mass_surge": ("a", 0, 0),
+    "added_mass_heave": ("a", 1, 1),
+    "added_inertia_pitch": ("a", 2, 2),
+    "radiation_damping_heave": ("b", 1, 1),
+    "radiation_damping_pitch": ("b", 2, 2),
+    "restoring_heave": ("c", 1, 1),
+    "restoring_pitch": ("c", 2, 2),
     "pitch_inertia": ("m", 2, 2),
 }
 
@@ -336,33 +415,56 @@ def _bem_coefficients(case: Case, pto_damping: float):
     mm = model_matrices(ds, wave.angular_frequency)
     amp = 0.5 * wave.height
     c = {
-        "mass": float(mm.mass[1, 1]), "pitch_inertia": float(mm.mass[2, 2]), "waterplane_area": f["length"] * f["beam"],
-        "added_mass_surge": float(mm.added_mass[0, 0]), "added_mass_heave": float(mm.added_mass[1, 1]), "added_inertia_pitch": float(mm.added_mass[2, 2]),
+        "mass": float(mm.mass[1, 1]),
+        "pitch_inertia": float(mm.mass[2, 2]),
+        "waterplane_area": f["length"] * f["beam"],
+        "added_mass_surge": float(mm.added_mass[0, 0]),
+        "added_mass_heave": float(mm.added_mass[1, 1]),
+        "added_inertia_pitch": float(mm.added_mass[2, 2]),
         "added_mass_surge_pitch": float(mm.added_mass[0, 2]),
-        "radiation_damping_surge": float(mm.damping[0, 0]), "radiation_damping_heave": float(mm.damping[1, 1]), "radiation_damping_pitch": float(mm.damping[2, 2]),
+        "radiation_damping_surge": float(mm.damping[0, 0]),
+        "radiation_damping_heave": float(mm.damping[1, 1]),
+        "radiation_damping_pitch": float(mm.damping[2, 2]),
         "radiation_damping_surge_pitch": float(mm.damping[0, 2]),
-        "restoring_heave": float(mm.stiffness[1, 1]), "restoring_pitch": float(mm.stiffness[2, 2]),
-        "surge_force_amplitude": float(abs(mm.excitation[0]) * amp), "heave_force_amplitude": float(abs(mm.excitation[1]) * amp),
+        "restoring_heave": float(mm.stiffness[1, 1]),
+        "restoring_pitch": float(mm.stiffness[2, 2]),
+        "surge_force_amplitude": float(abs(mm.excitation[0]) * amp),
+        "heave_force_amplitude": float(abs(mm.excitation[1]) * amp),
         "pitch_moment_amplitude": float(abs(mm.excitation[2]) * amp),
         "drag_coefficient_heave": drag_damping_coefficient(f["length"] * f["beam"], f["cd"], w["rho"]),
-        "omega": wave.angular_frequency, "wavelength": wave.wavelength,
+        "omega": wave.angular_frequency,
+        "wavelength": wave.wavelength,
     }
     over = {k: v for k, v in case["coefficients"].items() if v is not None}
     c.update(over)
     quadratic = f["viscous"] == "quadratic"
     c.setdefault("drag_heave", c["drag_coefficient_heave"] if quadratic else 0.0)
-    c.setdefault("drag_surge", drag_damping_coefficient(f["beam"] * f["draft"], f["cd_surge"], w["rho"]) if quadratic else 0.0)
+    c.setdefault(
+        "drag_surge", drag_damping_coefficient(f["beam"] * f["draft"], f["cd_surge"], w["rho"]) if quadratic else 0.0
+    )
     if quadratic:
         c.setdefault("viscous_damping_heave", 0.0)
         c.setdefault("viscous_damping_surge", 0.0)
     if "viscous_damping_heave" not in c:
         # (2-61) at the heave amplitude of the float in heave alone on these coefficients (fixed point).
         m = case["mooring"]
-        k = c["restoring_heave"] + m["lines"] * m["stiffness"] + (case["pto"]["stiffness"] if case.system == "heave" else 0.0)
+        k = (
+            c["restoring_heave"]
+            + m["lines"] * m["stiffness"]
+            + (case["pto"]["stiffness"] if case.system == "heave" else 0.0)
+        )
         om = wave.angular_frequency
         bv = 0.0
         for _ in range(200):
-            z = abs(mm.excitation[1]) * amp / abs(-om**2 * (c["mass"] + c["added_mass_heave"]) - 1j * om * (c["radiation_damping_heave"] + bv + pto_damping) + k)
+            z = (
+                abs(mm.excitation[1])
+                * amp
+                / abs(
+                    -(om**2) * (c["mass"] + c["added_mass_heave"])
+                    - 1j * om * (c["radiation_damping_heave"] + bv + pto_damping)
+                    + k
+                )
+            )
             new = float(linearised_viscous_damping(c["drag_coefficient_heave"], om, z))
             if abs(new - bv) <= 1e-12 * max(new, 1.0):
                 break
@@ -375,7 +477,11 @@ def _bem_coefficients(case: Case, pto_damping: float):
 def _hydro(case: Case):
     """(wave, body, coefficient dict, overridden names, sea, dataset-or-None, matrices-or-None), memoised."""
     pto_damping = case["pto"]["damping"] if case.system == "heave" else 0.0
-    key = tuple(tuple(sorted(case[s].items())) for s in ("wave", "float", "coefficients", "mooring", "hydro")) + (pto_damping, case.system, _center_x(case))
+    key = tuple(tuple(sorted(case[s].items())) for s in ("wave", "float", "coefficients", "mooring", "hydro")) + (
+        pto_damping,
+        case.system,
+        _center_x(case),
+    )
     cached = _HYDRO_CACHE.get(key)
     if cached is None:
         if len(_HYDRO_CACHE) > 4096:
@@ -401,12 +507,16 @@ def _thesis_matrices(c: dict, wave) -> ModelMatrices:
     b = np.diag([0.0, c["radiation_damping_heave"], c["radiation_damping_pitch"]])
     k = np.diag([0.0, c["restoring_heave"], c["restoring_pitch"]])
     amp = 0.5 * wave.height
-    x = np.array([0.0, c["heave_force_amplitude"] / amp, 1j * c["pitch_moment_amplitude"] / amp])  # F_z cos ωt, M_θ sin ωt
+    x = np.array(
+        [0.0, c["heave_force_amplitude"] / amp, 1j * c["pitch_moment_amplitude"] / amp]
+    )  # F_z cos ωt, M_θ sin ωt
     return ModelMatrices(wave.angular_frequency, m, a, a, b, k, x)
 
 
 def _apply_overrides(mm: ModelMatrices, c: dict, over: tuple, wave) -> ModelMatrices:
-    m, a, b, k, x = (np.array(v, dtype=v.dtype) for v in (mm.mass, mm.added_mass, mm.damping, mm.stiffness, mm.excitation))
+    m, a, b, k, x = (
+        np.array(v, dtype=v.dtype) for v in (mm.mass, mm.added_mass, mm.damping, mm.stiffness, mm.excitation)
+    )
     mats = {"m": m, "a": a, "b": b, "c": k}
     for name in over:
         if name in _ENTRIES:
@@ -450,7 +560,9 @@ def _diffraction(case: Case, ds, om, x_model) -> np.ndarray:
     om = np.atleast_1d(np.asarray(om, float))
     if ds is None:
         fl, w = case["float"], case["wave"]
-        fk = linear_froude_krylov(_wavenumbers(case, om), w["depth"], fl["length"], fl["beam"], fl["draft"], _center_x(case), w["rho"], w["g"])
+        fk = linear_froude_krylov(
+            _wavenumbers(case, om), w["depth"], fl["length"], fl["beam"], fl["draft"], _center_x(case), w["rho"], w["g"]
+        )
         return np.asarray(x_model, complex).reshape(om.size, 3) - fk
     from ..hydro.dataset import _interp_omega
 
@@ -458,10 +570,18 @@ def _diffraction(case: Case, ds, om, x_model) -> np.ndarray:
     if "diffraction_force" in ds:
         d = np.stack([_interp_omega(ds, "diffraction_force", float(x), model)[0] for x in om])
     elif "Froude_Krylov_force" in ds:
-        d = np.stack([_interp_omega(ds, "excitation_force", float(x), model)[0] - _interp_omega(ds, "Froude_Krylov_force", float(x), model)[0] for x in om])
+        d = np.stack(
+            [
+                _interp_omega(ds, "excitation_force", float(x), model)[0]
+                - _interp_omega(ds, "Froude_Krylov_force", float(x), model)[0]
+                for x in om
+            ]
+        )
     else:
-        raise InputError("hydro.froude_krylov = 'nonlinear' needs the dataset's diffraction_force (or Froude_Krylov_force); "
-                         f"the {model} dataset has neither")
+        raise InputError(
+            "hydro.froude_krylov = 'nonlinear' needs the dataset's diffraction_force (or Froude_Krylov_force); "
+            f"the {model} dataset has neither"
+        )
     return d * THESIS_SIGN
 
 
@@ -482,12 +602,27 @@ def _excitation_components(case: Case, ds, mm: ModelMatrices, wave, sea, nonline
         if ds is None:  # the thesis's formulas at every component's frequency (2-63, 2-65)
             w, fl = case["wave"], case["float"]
             body = RectangularFloat(fl["length"], fl["beam"], fl["height"], fl["draft"])
-            tds = thesis_dataset(fl["length"], fl["beam"], fl["height"], fl["draft"], om, w["depth"], fl["km"] if fl["km"] is not None else body.km(), fl["ki"] if fl["ki"] is not None else body.ki(), w["rho"], w["g"])
+            tds = thesis_dataset(
+                fl["length"],
+                fl["beam"],
+                fl["height"],
+                fl["draft"],
+                om,
+                w["depth"],
+                fl["km"] if fl["km"] is not None else body.km(),
+                fl["ki"] if fl["ki"] is not None else body.ki(),
+                w["rho"],
+                w["g"],
+            )
             x = tds.excitation_force.values[:, 0, :] * THESIS_SIGN
         else:
             x = coefficients_at(ds, om)["excitation_force"] * THESIS_SIGN
     if nonlinear_fk:
-        x = _diffraction(case, ds, om, x) if (ds is None or sea is not None) else _diffraction(case, _with_frequency(case, ds, float(om[0])), om, x)
+        x = (
+            _diffraction(case, ds, om, x)
+            if (ds is None or sea is not None)
+            else _diffraction(case, _with_frequency(case, ds, float(om[0])), om, x)
+        )
     k = _wavenumbers(case, om)
     f = x * cpx[:, None]
     rows = np.empty((om.size, eq.N_HARM))
@@ -511,10 +646,18 @@ def _large_motion_block(case: Case, mm: ModelMatrices, harmonics: np.ndarray) ->
     return {
         "hydrostatics_nonlinear": 1.0 if h["hydrostatics"] == "nonlinear" else 0.0,
         "froude_krylov_nonlinear": 1.0 if h["froude_krylov"] == "nonlinear" else 0.0,
-        "box_length": fl["length"], "box_beam": fl["beam"], "box_height": fl["height"], "box_draft": fl["draft"],
-        "box_center_x": cx, "cog_x": cx, "cog_z": h["cog_z"] if h["cog_z"] is not None else 0.5 * fl["height"] - fl["draft"],
-        "body_mass": float(mm.mass[1, 1]), "rho": w["rho"], "g": w["g"],
-        "subdivisions_length": subdivisions(fl["length"], k_max), "subdivisions_height": subdivisions(fl["height"], k_max),
+        "box_length": fl["length"],
+        "box_beam": fl["beam"],
+        "box_height": fl["height"],
+        "box_draft": fl["draft"],
+        "box_center_x": cx,
+        "cog_x": cx,
+        "cog_z": h["cog_z"] if h["cog_z"] is not None else 0.5 * fl["height"] - fl["draft"],
+        "body_mass": float(mm.mass[1, 1]),
+        "rho": w["rho"],
+        "g": w["g"],
+        "subdivisions_length": subdivisions(fl["length"], k_max),
+        "subdivisions_height": subdivisions(fl["height"], k_max),
         "stroke_min_heave": pto["stroke_min"] if pto["stroke_min"] is not None else -np.inf,
         "stroke_max_heave": pto["stroke_max"] if pto["stroke_max"] is not None else np.inf,
     }
@@ -529,8 +672,10 @@ def _end_stops(case: Case, neutral_2: float, neutral_5: float) -> dict:
         return neutral + v if v is not None else default
 
     return {
-        "stroke_min_2": lim("stroke_min_2", "stroke_min", -np.inf, neutral_2), "stroke_max_2": lim("stroke_max_2", "stroke_max", np.inf, neutral_2),
-        "stroke_min_5": lim("stroke_min_5", "stroke_min", -np.inf, neutral_5), "stroke_max_5": lim("stroke_max_5", "stroke_max", np.inf, neutral_5),
+        "stroke_min_2": lim("stroke_min_2", "stroke_min", -np.inf, neutral_2),
+        "stroke_max_2": lim("stroke_max_2", "stroke_max", np.inf, neutral_2),
+        "stroke_min_5": lim("stroke_min_5", "stroke_min", -np.inf, neutral_5),
+        "stroke_max_5": lim("stroke_max_5", "stroke_max", np.inf, neutral_5),
     }
 
 
@@ -564,15 +709,17 @@ def system_parameters(case: Case) -> ModelParameters:
     try:
         minv[np.ix_(idx, idx)] = np.linalg.inv(mass[np.ix_(idx, idx)])
     except np.linalg.LinAlgError:
-        raise InputError("the mass matrix M + A is singular; check [coefficients] mass, added masses and pitch_inertia") from None
+        raise InputError(
+            "the mass matrix M + A is singular; check [coefficients] mass, added masses and pitch_inertia"
+        ) from None
     if system == "heave":  # the thesis's heave equation (2-53) divides by m + a_wz: keep it exact
         minv[1, 1] = 1.0 / mass[1, 1]
     v = np.zeros(eq.N_PARAMS)
-    v[eq.MINV:eq.MINV + 9] = minv.ravel()
-    v[eq.MASS:eq.MASS + 9] = mass.ravel()
-    v[eq.DAMP:eq.DAMP + 9] = b.ravel()
-    v[eq.STIFF:eq.STIFF + 9] = k.ravel()
-    v[eq.DRAG:eq.DRAG + 3] = (c["drag_surge"], c["drag_heave"], 0.0)
+    v[eq.MINV : eq.MINV + 9] = minv.ravel()
+    v[eq.MASS : eq.MASS + 9] = mass.ravel()
+    v[eq.DAMP : eq.DAMP + 9] = b.ravel()
+    v[eq.STIFF : eq.STIFF + 9] = k.ravel()
+    v[eq.DRAG : eq.DRAG + 3] = (c["drag_surge"], c["drag_heave"], 0.0)
     v[eq.RAMP] = case["wave"]["ramp"]
     pto = case["pto"]
     harmonics = _excitation_components(case, ds, mm, wave, sea, case["hydro"]["froude_krylov"] == "nonlinear")
@@ -588,18 +735,36 @@ def system_parameters(case: Case) -> ModelParameters:
         length = case["float"]["length"]
         lp = mech["point_offset"] if mech["point_offset"] is not None else 0.5 * length
         neutral_2, neutral_5 = _rest_generator_lengths(length, mech["base_length"], lp, mech["base_depth"])
-        pick = lambda key, both: pto[key] if pto[key] is not None else pto[both]  # noqa: E731
-        ti = lambda key: ties[key] if ties[key] is not None else ties["stiffness"]  # noqa: E731
-        tb = lambda key: ties[key] if ties[key] is not None else (ties["breaking_tension"] if ties["breaking_tension"] is not None else np.inf)  # noqa: E731
-        v[eq.QR:eq.QR + 3] = (0.5 * mech["base_length"], mech["base_depth"], 0.0)
+
+        def pick(key, both):
+            return pto[key] if pto[key] is not None else pto[both]
+
+        def ti(key):
+            return ties[key] if ties[key] is not None else ties["stiffness"]
+
+        def tb(key):
+            if ties[key] is not None:
+                return ties[key]
+            return ties["breaking_tension"] if ties["breaking_tension"] is not None else np.inf
+
+        v[eq.QR : eq.QR + 3] = (0.5 * mech["base_length"], mech["base_depth"], 0.0)
         vals = {
-            "platform_length": length, "base_length": mech["base_length"], "point_offset": lp,
-            "k_a": ti("stiffness_a"), "k_b": ti("stiffness_b"), "free_length_a": ties["free_length_a"], "free_length_b": ties["free_length_b"],
-            "pto_2": pick("damping_2", "damping"), "pto_5": pick("damping_5", "damping"),
-            "pto_stiffness_2": pick("stiffness_2", "stiffness"), "pto_stiffness_5": pick("stiffness_5", "stiffness"),
-            "neutral_2": neutral_2, "neutral_5": neutral_5,
+            "platform_length": length,
+            "base_length": mech["base_length"],
+            "point_offset": lp,
+            "k_a": ti("stiffness_a"),
+            "k_b": ti("stiffness_b"),
+            "free_length_a": ties["free_length_a"],
+            "free_length_b": ties["free_length_b"],
+            "pto_2": pick("damping_2", "damping"),
+            "pto_5": pick("damping_5", "damping"),
+            "pto_stiffness_2": pick("stiffness_2", "stiffness"),
+            "pto_stiffness_5": pick("stiffness_5", "stiffness"),
+            "neutral_2": neutral_2,
+            "neutral_5": neutral_5,
             **_end_stops(case, neutral_2, neutral_5),
-            "breaking_tension_a": tb("breaking_tension_a"), "breaking_tension_b": tb("breaking_tension_b"),
+            "breaking_tension_a": tb("breaking_tension_a"),
+            "breaking_tension_b": tb("breaking_tension_b"),
         }
         for name, val in vals.items():
             v[eq.IDX[name]] = val
@@ -607,9 +772,27 @@ def system_parameters(case: Case) -> ModelParameters:
     info = {}
     if memory:
         modes, info = _radiation_modes(case, ds, active)
-    return ModelParameters(system, v, harmonics, modes, wave, c, overridden, sea, case["hydro"]["model"], memory, mm, info, case["float"]["draft"])
+    return ModelParameters(
+        system,
+        v,
+        harmonics,
+        modes,
+        wave,
+        c,
+        overridden,
+        sea,
+        case["hydro"]["model"],
+        memory,
+        mm,
+        info,
+        case["float"]["draft"],
+    )
+
+
 @lru_cache(maxsize=4096)
-def _rest_generator_lengths(length: float, base_length: float, point_offset: float, base_depth: float) -> tuple[float, float]:
+def _rest_generator_lengths(
+    length: float, base_length: float, point_offset: float, base_depth: float
+) -> tuple[float, float]:
     """(1S2, 4S5) [m] at the rest pose p = (L0/2, hm), θ = 0, which validates the mechanism and its assembly there.
 
     Memoised: a sweep over ties, PTO or sea reuses it.
@@ -622,11 +805,9 @@ def _rest_generator_lengths(length: float, base_length: float, point_offset: flo
     return float(rest.s2), float(rest.s5)
 
 
-
-
 def rest_pose(params: ModelParameters) -> np.ndarray:
     """q at rest: heave and free float at the origin; tensegrity p = (L0/2, hm), θ = 0 (docs/conventions.md)."""
-    return params.vector[eq.QR:eq.QR + 3].copy()
+    return params.vector[eq.QR : eq.QR + 3].copy()
 
 
 def static_equilibrium(params: ModelParameters) -> np.ndarray:

@@ -37,10 +37,19 @@ from ..mechanism import XFrame, reverse_position, reverse_velocity
 from ..waves import wave_power
 from . import equations as eq
 from . import tensegrity
-from .integrators import FAIL_LIMITS, FAIL_STEP, MAX_SUBSTEPS, MIN_STEP_FRACTION, PEAKS, PERIOD_STATS, STEP_STATS, integrate_batch
+from .integrators import FAIL_LIMITS, FAIL_STEP, MAX_SUBSTEPS, MIN_STEP_FRACTION, PEAKS, STEP_STATS, integrate_batch
 from .model import ACTIVE, DOFS, ModelParameters, initial_state, system_parameters
 
-__all__ = ["SimulationError", "NotSettledWarning", "simulate", "sweep", "time_grid", "check_stability", "stable_time_step", "parse_vary"]
+__all__ = [
+    "SimulationError",
+    "NotSettledWarning",
+    "simulate",
+    "sweep",
+    "time_grid",
+    "check_stability",
+    "stable_time_step",
+    "parse_vary",
+]
 
 #: RK4 is stable for ω·dt up to about 2.8 on the imaginary axis; we keep a margin.
 MAX_OMEGA_DT = 2.0
@@ -166,10 +175,18 @@ def _settled(per_period: np.ndarray, ranges: np.ndarray, n: int, tol: float) -> 
 
 def _fail_message(code: int, t: float, system: str, tol: float | None = None) -> str:
     if code == FAIL_STEP:
-        return (f"refused: the step control could not meet simulation.tolerance = {tol:g} at t = {t:.4g} s (the step fell below "
-                f"{MIN_STEP_FRACTION:g} of simulation.time_step, or one output step needed more than {MAX_SUBSTEPS} substeps): the equations are too stiff there")
-    what = "a non-finite state (NaN or Inf)" if code != FAIL_LIMITS else (
-        "motion beyond physical limits (|heave| > 1 km)" if system == "heave" else "motion beyond physical limits (|pitch| > 90°, platform at or below the base, or surge beyond 10 base lengths)"
+        return (
+            f"refused: the step control could not meet simulation.tolerance = {tol:g} at t = {t:.4g} s (the step fell below "
+            f"{MIN_STEP_FRACTION:g} of simulation.time_step, or one output step needed more than {MAX_SUBSTEPS} substeps): the equations are too stiff there"
+        )
+    what = (
+        "a non-finite state (NaN or Inf)"
+        if code != FAIL_LIMITS
+        else (
+            "motion beyond physical limits (|heave| > 1 km)"
+            if system == "heave"
+            else "motion beyond physical limits (|pitch| > 90°, platform at or below the base, or surge beyond 10 base lengths)"
+        )
     )
     return f"the run diverged: {what} at t = {t:.4g} s"
 
@@ -186,11 +203,25 @@ def _prepare(case: Case):
     sim = case["simulation"]
     dt, spp, n_steps = time_grid(params.wave.period, sim["time_step"], sim["duration"])
     if n_steps < spp:
-        raise InputError(f"simulation.duration = {sim['duration']:g} s is shorter than one wave period ({params.wave.period:g} s): no mean power to compute (4-2)")
+        raise InputError(
+            f"simulation.duration = {sim['duration']:g} s is shorter than one wave period ({params.wave.period:g} s): no mean power to compute (4-2)"
+        )
     y0 = initial_state(params, sim["start"])
     h0 = dt  # an unstable first step has a large error estimate: the step control shortens it
     length = max(case["float"]["length"], case["float"]["beam"])
-    return Prepared(params, y0, dt, spp, n_steps, h0, _tolerance(case), length, float(sim["energy_tolerance"]), energy_floor(case), float(sim["power_tolerance"]))
+    return Prepared(
+        params,
+        y0,
+        dt,
+        spp,
+        n_steps,
+        h0,
+        _tolerance(case),
+        length,
+        float(sim["energy_tolerance"]),
+        energy_floor(case),
+        float(sim["power_tolerance"]),
+    )
 
 
 class Prepared(NamedTuple):
@@ -225,7 +256,9 @@ def _tolerance(case: Case) -> float:
     return float(tol)
 
 
-def error_scales(params: ModelParameters, n_modes: int, tol: float, length: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+def error_scales(
+    params: ModelParameters, n_modes: int, tol: float, length: float, dt: float
+) -> tuple[np.ndarray, np.ndarray]:
     """(atol, rtol) of every state component for the step control, from the tolerance ``tol``.
 
     The absolute parts put ``tol`` on the scales of the motion the wave drives: positions
@@ -248,7 +281,13 @@ def error_scales(params: ModelParameters, n_modes: int, tol: float, length: floa
         lam = max(math.hypot(m[0], m[1]), 1e-12)
         atol[6 + 2 * k : 8 + 2 * k] = tol * omega * q[int(m[5])] / lam
     rtol[6 : n - eq.N_ENERGY] = tol
-    flux = params.sea.energy_flux if params.sea is not None else float(wave_power(params.wave.height, params.wave.period, params.wave.depth, params.wave.rho, params.wave.g))
+    flux = (
+        params.sea.energy_flux
+        if params.sea is not None
+        else float(
+            wave_power(params.wave.height, params.wave.period, params.wave.depth, params.wave.rho, params.wave.g)
+        )
+    )
     atol[n - eq.N_ENERGY :] = tol * max(flux, 1e-9) * length * dt
     rtol[n - eq.N_ENERGY :] = 0.0  # an integral that only grows: a relative tolerance would let its error grow with it
     return atol, rtol
@@ -277,7 +316,7 @@ def _run_kernel(prepared: list, store: bool = False, stride: int = 1) -> dict:
     for b, p in enumerate(prepared):
         m = p[0].modes.shape[0]
         y0[b, : 6 + 2 * m] = p[1][: 6 + 2 * m]
-        y0[b, -eq.N_ENERGY:] = p[1][-eq.N_ENERGY:]
+        y0[b, -eq.N_ENERGY :] = p[1][-eq.N_ENERGY :]
     params = np.stack([p[0].vector for p in prepared])
     dts = np.array([p[2] for p in prepared])
     spps = np.array([p[3] for p in prepared])
@@ -287,7 +326,22 @@ def _run_kernel(prepared: list, store: bool = False, stride: int = 1) -> dict:
     scales = [error_scales(p[0], n_modes, p[6], p[7], p[2]) for p in prepared]
     atol = np.stack([a for a, _ in scales])
     rtol = np.stack([r for _, r in scales])
-    out = integrate_batch(system, y0, params, harm, modes, dts, steps, stride, spps, store=store, draft=drafts, atol=atol, rtol=rtol, first_step=h0)
+    out = integrate_batch(
+        system,
+        y0,
+        params,
+        harm,
+        modes,
+        dts,
+        steps,
+        stride,
+        spps,
+        store=store,
+        draft=drafts,
+        atol=atol,
+        rtol=rtol,
+        first_step=h0,
+    )
     out["n_modes"] = n_modes
     out["tolerance"] = np.array([p[6] for p in prepared])
     return out
@@ -327,7 +381,11 @@ def run_prepared(prepared: list, store: bool = False, stride: int = 1) -> dict:
     looser = {}  # configuration -> its mean powers at a tolerance REFINEMENT_FACTOR times looser
     risky = [i for i in range(n) if at_risk(i)]
     if risky:
-        comp = _run_kernel([current[i]._replace(tolerance=min(current[i].tolerance * REFINEMENT_FACTOR, 1e-2)) for i in risky], False, 1)
+        comp = _run_kernel(
+            [current[i]._replace(tolerance=min(current[i].tolerance * REFINEMENT_FACTOR, 1e-2)) for i in risky],
+            False,
+            1,
+        )
         for k, i in enumerate(risky):
             if comp["fail_step"][k] < 0:
                 looser[i] = _window_powers(comp["boundaries"][k], prepared[i].params.wave.period, irregular[i])
@@ -345,10 +403,12 @@ def run_prepared(prepared: list, store: bool = False, stride: int = 1) -> dict:
                 est = float(np.max(np.abs(np.subtract(now, looser[i])))) / (REFINEMENT_FACTOR - 1.0) / scale
                 out["power_error"][i] = est
                 if not est <= p.power_tolerance:
-                    why = (f"refused: the mean power changes by {est * (REFINEMENT_FACTOR - 1):.2g} of itself between simulation.tolerance "
-                           f"{p.tolerance * REFINEMENT_FACTOR:g} and {p.tolerance:g}, an estimated error of {est:.2g} above simulation.power_tolerance = "
-                           f"{p.power_tolerance:g}: the motion is sensitive to the integration error here (stiff ties, end stops or impacts); "
-                           "lower simulation.tolerance, or raise simulation.power_tolerance to accept the result")
+                    why = (
+                        f"refused: the mean power changes by {est * (REFINEMENT_FACTOR - 1):.2g} of itself between simulation.tolerance "
+                        f"{p.tolerance * REFINEMENT_FACTOR:g} and {p.tolerance:g}, an estimated error of {est:.2g} above simulation.power_tolerance = "
+                        f"{p.power_tolerance:g}: the motion is sensitive to the integration error here (stiff ties, end stops or impacts); "
+                        "lower simulation.tolerance, or raise simulation.power_tolerance to accept the result"
+                    )
                     looser[i] = now
             refusal[i] = why
             if why and attempt < REFINEMENTS and p.tolerance / REFINEMENT_FACTOR >= 1e-12:
@@ -406,8 +466,10 @@ def energy_refusal(step_stats: np.ndarray, energy_tolerance: float, tol: float, 
     residual is an error of the integration that the step control's local estimate missed."""
     r = energy_residual(step_stats, floor)
     if math.isfinite(r) and r > energy_tolerance:
-        return (f"refused: the energy balance closes only to {r:.2g} of the largest energy (simulation.energy_tolerance = {energy_tolerance:g}); "
-                f"lower simulation.tolerance (now {tol:g}) or simulation.time_step")
+        return (
+            f"refused: the energy balance closes only to {r:.2g} of the largest energy (simulation.energy_tolerance = {energy_tolerance:g}); "
+            f"lower simulation.tolerance (now {tol:g}) or simulation.time_step"
+        )
     return ""
 
 
@@ -426,7 +488,9 @@ def _discard_periods(case: Case, params: ModelParameters, n_periods: int) -> int
     d = 10.0 * params.wave.period if d is None else d
     k = math.ceil(d / params.wave.period - 1e-9)
     if k >= n_periods:
-        raise InputError(f"simulation.discard = {d:g} s leaves no full period of the {n_periods * params.wave.period:g}-s run for the statistics")
+        raise InputError(
+            f"simulation.discard = {d:g} s leaves no full period of the {n_periods * params.wave.period:g}-s run for the statistics"
+        )
     return k
 
 
@@ -443,7 +507,15 @@ def _window_stats(boundaries: np.ndarray, period: float, k0: int) -> dict:
     se = std / math.sqrt(n) if n > 1 else float("nan")
     needed = (std / (0.05 * abs(absorbed))) ** 2 * period if absorbed and n > 1 else float("nan")
     dissipated = (boundaries[last, 1] + boundaries[last, 2] - boundaries[k0, 1] - boundaries[k0, 2]) / span
-    return {"mean_excitation_power": float(work), "mean_dissipated_power": float(dissipated), "mean_absorbed_power": float(absorbed), "absorbed_std_per_period": std, "absorbed_standard_error": se, "window": span, "run_length_for_5_percent": float(needed)}
+    return {
+        "mean_excitation_power": float(work),
+        "mean_dissipated_power": float(dissipated),
+        "mean_absorbed_power": float(absorbed),
+        "absorbed_std_per_period": std,
+        "absorbed_standard_error": se,
+        "window": span,
+        "run_length_for_5_percent": float(needed),
+    }
 
 
 def simulate(case: Case) -> xr.Dataset:
@@ -466,7 +538,9 @@ def simulate(case: Case) -> xr.Dataset:
         t_fail = fail * dt
         keep = fail // stride + 1
         partial = ds.isel(time=slice(0, keep))
-        partial.attrs["failure"] = _fail_message(int(out["fail_code"][0]), t_fail, params.system, float(out["tolerance"][0]))
+        partial.attrs["failure"] = _fail_message(
+            int(out["fail_code"][0]), t_fail, params.system, float(out["tolerance"][0])
+        )
         raise SimulationError(partial.attrs["failure"], partial)
     why = out["refusal"][0]
     if why:
@@ -483,9 +557,13 @@ def simulate(case: Case) -> xr.Dataset:
         se, p = float(ds["absorbed_standard_error"]), float(ds["mean_absorbed_power"])
         need = float(ds["run_length_for_5_percent"])
         warnings.warn(
-            f"the mean absorbed power of this irregular sea has not settled: its standard error is "
-            + (f"{se / abs(p):.0%} of it (above 5 %) over the {ds.attrs['analysis_window']:g}-s analysis window; "
-               f"a window of about {need:.0f} s would bring it to 5 %" if p and math.isfinite(se) and math.isfinite(need) else "undetermined (too few wave periods in the analysis window)"),
+            "the mean absorbed power of this irregular sea has not settled: its standard error is "
+            + (
+                f"{se / abs(p):.0%} of it (above 5 %) over the {ds.attrs['analysis_window']:g}-s analysis window; "
+                f"a window of about {need:.0f} s would bring it to 5 %"
+                if p and math.isfinite(se) and math.isfinite(need)
+                else "undetermined (too few wave periods in the analysis window)"
+            ),
             NotSettledWarning,
             stacklevel=2,
         )
@@ -511,7 +589,9 @@ def excitation_series(params: ModelParameters, time: np.ndarray) -> tuple[np.nda
     return f * r[:, None], eta
 
 
-def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, spp: int, n_steps: int, stride: int) -> xr.Dataset:
+def _single_dataset(
+    case: Case, params: ModelParameters, out: dict, dt: float, spp: int, n_steps: int, stride: int
+) -> xr.Dataset:
     system = params.system
     dofs = DOFS[system]
     n_dof = len(dofs)
@@ -543,45 +623,142 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
     if large:  # the wave forces as the work integral counts them: F_D + F_FK + (F_hs − F⁰)
         forces = ser[:, 0:3][:, active]
         power = np.sum(forces * v, axis=1)
-    e = traj[:, -eq.N_ENERGY:]
+    e = traj[:, -eq.N_ENERGY :]
     balance = e[:, 0] - e[:, 1] - e[:, 2] - e[:, 3] - e[:, 4] - (stored - stored[0])
     dof_units = ["m"] * n_dof if system == "heave" else ["m", "m", "rad"]
     data = {
-        "position": (("time", "dof"), q, _attrs("m or rad", "generalized coordinates q (surge xm, heave zm [m]; pitch θ [rad])" if system == "tensegrity" else "heave displacement z", dof_units=" ".join(dof_units))),
+        "position": (
+            ("time", "dof"),
+            q,
+            _attrs(
+                "m or rad",
+                "generalized coordinates q (surge xm, heave zm [m]; pitch θ [rad])"
+                if system == "tensegrity"
+                else "heave displacement z",
+                dof_units=" ".join(dof_units),
+            ),
+        ),
         "velocity": (("time", "dof"), v, _attrs("m/s or rad/s", "generalized velocities")),
-        "wave_force": (("time", "dof"), forces, _attrs("N or N*m", "wave-induced force and moment Q(t) (2-62, 2-64)" if not large else "wave forces: diffraction + body-exact Froude-Krylov + the wave's part of the body-exact hydrostatics (docs/large-motions.md)")),
+        "wave_force": (
+            ("time", "dof"),
+            forces,
+            _attrs(
+                "N or N*m",
+                "wave-induced force and moment Q(t) (2-62, 2-64)"
+                if not large
+                else "wave forces: diffraction + body-exact Froude-Krylov + the wave's part of the body-exact hydrostatics (docs/large-motions.md)",
+            ),
+        ),
         "power": (("time",), power, _attrs("W", "instantaneous power of the wave forces P(t) = Q·q̇ (4-1)")),
         "work": (("time",), e[:, 0], _attrs("J", "work done by the wave forces since t = 0")),
-        "dissipated": (("time",), e[:, 1], _attrs("J", "energy dissipated by the constant linear damping (viscous, and radiation without memory) and the quadratic drag since t = 0")),
-        "radiated": (("time",), e[:, 2], _attrs("J", "energy given to the radiated waves through the radiation memory (Cummins) since t = 0")),
+        "dissipated": (
+            ("time",),
+            e[:, 1],
+            _attrs(
+                "J",
+                "energy dissipated by the constant linear damping (viscous, and radiation without memory) and the quadratic drag since t = 0",
+            ),
+        ),
+        "radiated": (
+            ("time",),
+            e[:, 2],
+            _attrs("J", "energy given to the radiated waves through the radiation memory (Cummins) since t = 0"),
+        ),
         "absorbed": (("time",), e[:, 3], _attrs("J", "energy absorbed by the PTO since t = 0")),
         "end_stop_loss": (("time",), e[:, 4], _attrs("J", "energy lost in generator end stops since t = 0")),
         "stored_energy": (("time",), stored, _attrs("J", "kinetic + potential energy (3-37, 3-47)")),
-        "energy_balance_error": (("time",), balance, _attrs("J", "work − dissipated − radiated − absorbed − end-stop loss − Δ stored energy")),
-        "mean_excitation_power_per_period": (("period_index",), per_period, _attrs("W", "mean power of the wave forces over each wave period from t = 0 (4-2)")),
-        "mean_dissipated_power_per_period": (("period_index",), dissipated_pp, _attrs("W", "mean dissipated power over each wave period")),
-        "mean_radiated_power_per_period": (("period_index",), radiated_pp, _attrs("W", "mean power radiated through the radiation memory over each wave period")),
-        "mean_absorbed_power_per_period": (("period_index",), absorbed_pp, _attrs("W", "mean PTO power over each wave period")),
-        "excursion_per_period": (("period_index", "dof"), ranges, _attrs("m or rad", "peak-to-peak excursion of each coordinate within each wave period")),
-        "mean_excitation_power": ((), mean_power, _attrs("W", "mean power of the wave forces over the last full wave period (4-2)")),
-        "mean_dissipated_power": ((), _last_finite(dissipated_pp + radiated_pp), _attrs("W", "mean power dissipated by radiation and viscous damping over the last full wave period")),
-        "settled": ((), settled, _attrs("1", f"last {sim['settle_periods']} periods: mean power and excursions within {sim['settle_tolerance']:.0%}")),
-        "wave_power": ((), float(wave_power(params.wave.height, period, params.wave.depth, params.wave.rho, params.wave.g)), _attrs("W/m", "incident wave power per metre of crest (2-47)")),
+        "energy_balance_error": (
+            ("time",),
+            balance,
+            _attrs("J", "work − dissipated − radiated − absorbed − end-stop loss − Δ stored energy"),
+        ),
+        "mean_excitation_power_per_period": (
+            ("period_index",),
+            per_period,
+            _attrs("W", "mean power of the wave forces over each wave period from t = 0 (4-2)"),
+        ),
+        "mean_dissipated_power_per_period": (
+            ("period_index",),
+            dissipated_pp,
+            _attrs("W", "mean dissipated power over each wave period"),
+        ),
+        "mean_radiated_power_per_period": (
+            ("period_index",),
+            radiated_pp,
+            _attrs("W", "mean power radiated through the radiation memory over each wave period"),
+        ),
+        "mean_absorbed_power_per_period": (
+            ("period_index",),
+            absorbed_pp,
+            _attrs("W", "mean PTO power over each wave period"),
+        ),
+        "excursion_per_period": (
+            ("period_index", "dof"),
+            ranges,
+            _attrs("m or rad", "peak-to-peak excursion of each coordinate within each wave period"),
+        ),
+        "mean_excitation_power": (
+            (),
+            mean_power,
+            _attrs("W", "mean power of the wave forces over the last full wave period (4-2)"),
+        ),
+        "mean_dissipated_power": (
+            (),
+            _last_finite(dissipated_pp + radiated_pp),
+            _attrs("W", "mean power dissipated by radiation and viscous damping over the last full wave period"),
+        ),
+        "settled": (
+            (),
+            settled,
+            _attrs(
+                "1",
+                f"last {sim['settle_periods']} periods: mean power and excursions within {sim['settle_tolerance']:.0%}",
+            ),
+        ),
+        "wave_power": (
+            (),
+            float(wave_power(params.wave.height, period, params.wave.depth, params.wave.rho, params.wave.g)),
+            _attrs("W/m", "incident wave power per metre of crest (2-47)"),
+        ),
     }
     slack = out["slack"][0]
     # Motion relative to the wave at the float (for the linear-theory validity check).
     heave_disp = traj[:, 1] - n["rest_z"]
-    data["relative_heave"] = (("time",), heave_disp - eta, _attrs("m", "heave displacement relative to the wave elevation at the float, z − η"))
+    data["relative_heave"] = (
+        ("time",),
+        heave_disp - eta,
+        _attrs("m", "heave displacement relative to the wave elevation at the float, z − η"),
+    )
     last = time >= time[valid][-1] - period - 1e-9 if valid.any() else np.zeros(time.shape, bool)
     absorbed_last = float(absorbed_pp[np.isfinite(absorbed_pp)][-1]) if np.isfinite(absorbed_pp).any() else float("nan")
     eff = case["pto"]["efficiency"]
-    data["mean_absorbed_power"] = ((), absorbed_last, _attrs("W", "mean power absorbed by the PTO over the last full wave period"))
-    data["mean_electrical_power"] = ((), eff * absorbed_last, _attrs("W", f"mean electrical power over the last full wave period, efficiency {eff:g}"))
-    data["relative_heave_amplitude"] = ((), float(np.nanmax(np.abs(data["relative_heave"][1][last]))) if last.any() else float("nan"), _attrs("m", "max |z − η| over the last full wave period"))
+    data["mean_absorbed_power"] = (
+        (),
+        absorbed_last,
+        _attrs("W", "mean power absorbed by the PTO over the last full wave period"),
+    )
+    data["mean_electrical_power"] = (
+        (),
+        eff * absorbed_last,
+        _attrs("W", f"mean electrical power over the last full wave period, efficiency {eff:g}"),
+    )
+    data["relative_heave_amplitude"] = (
+        (),
+        float(np.nanmax(np.abs(data["relative_heave"][1][last]))) if last.any() else float("nan"),
+        _attrs("m", "max |z − η| over the last full wave period"),
+    )
     data.update(_large_motion_variables(params, out, ser, b, period, large))
     if system == "heave":
-        data["generator_power"] = (("time",), n["pto_heave"] * v[:, 0] ** 2, _attrs("W", "instantaneous mechanical power of the PTO b_pz ż²"))
-        data["stroke"] = ((), float(np.ptp(q[last, 0])) if last.any() else float("nan"), _attrs("m", "peak-to-peak PTO stroke over the last full wave period"))
+        data["generator_power"] = (
+            ("time",),
+            n["pto_heave"] * v[:, 0] ** 2,
+            _attrs("W", "instantaneous mechanical power of the PTO b_pz ż²"),
+        )
+        data["stroke"] = (
+            (),
+            float(np.ptp(q[last, 0])) if last.any() else float("nan"),
+            _attrs("m", "peak-to-peak PTO stroke over the last full wave period"),
+        )
     if system == "tensegrity":
         frame = XFrame(n["platform_length"], n["base_length"], n["point_offset"])
         idx = np.flatnonzero(valid)
@@ -591,22 +768,53 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
             jr = reverse_velocity(frame, st, v[idx, 0], v[idx, 1], v[idx, 2])
             for key, val in (("s2", st.s2), ("s5", st.s5), ("v2", jr.v2), ("v5", jr.v5), ("la", st.la), ("lb", st.lb)):
                 joints[key][idx] = val
-        names = {"s2": ("m", "generator 1S2"), "s5": ("m", "generator 4S5"), "v2": ("m/s", "generator rate 1v2"), "v5": ("m/s", "generator rate 4v5"), "la": ("m", "tie length LA"), "lb": ("m", "tie length LB")}
+        names = {
+            "s2": ("m", "generator 1S2"),
+            "s5": ("m", "generator 4S5"),
+            "v2": ("m/s", "generator rate 1v2"),
+            "v5": ("m/s", "generator rate 4v5"),
+            "la": ("m", "tie length LA"),
+            "lb": ("m", "tie length LB"),
+        }
         for key, (u, ln) in names.items():
             data[key] = (("time",), joints[key], _attrs(u, ln))
         for g, c_key in (("2", "pto_2"), ("5", "pto_5")):
             rate = joints[f"v{g}"]
-            data[f"generator_power_{g}"] = (("time",), n[c_key] * rate**2, _attrs("W", f"instantaneous mechanical power of generator {'1S2' if g == '2' else '4S5'}, c ṡ²"))
-            data[f"stroke_{g}"] = ((), float(np.ptp(joints[f"s{g}"][last])) if last.any() else float("nan"), _attrs("m", f"peak-to-peak stroke of generator {'1S2' if g == '2' else '4S5'} over the last full wave period"))
-            mean_g = float(np.trapezoid(n[c_key] * rate[last] ** 2, time[last]) / period) if last.sum() > 1 else float("nan")
-            data[f"mean_generator_power_{g}"] = ((), mean_g, _attrs("W", f"mean mechanical power of generator {'1S2' if g == '2' else '4S5'} over the last full wave period (trapezoid of the sampled series)"))
+            data[f"generator_power_{g}"] = (
+                ("time",),
+                n[c_key] * rate**2,
+                _attrs("W", f"instantaneous mechanical power of generator {'1S2' if g == '2' else '4S5'}, c ṡ²"),
+            )
+            data[f"stroke_{g}"] = (
+                (),
+                float(np.ptp(joints[f"s{g}"][last])) if last.any() else float("nan"),
+                _attrs(
+                    "m",
+                    f"peak-to-peak stroke of generator {'1S2' if g == '2' else '4S5'} over the last full wave period",
+                ),
+            )
+            mean_g = (
+                float(np.trapezoid(n[c_key] * rate[last] ** 2, time[last]) / period) if last.sum() > 1 else float("nan")
+            )
+            data[f"mean_generator_power_{g}"] = (
+                (),
+                mean_g,
+                _attrs(
+                    "W",
+                    f"mean mechanical power of generator {'1S2' if g == '2' else '4S5'} over the last full wave period (trapezoid of the sampled series)",
+                ),
+            )
         data["slack_time_a"] = ((), float(slack[0]), _attrs("s", "first time tie A went slack (NaN: never)"))
         data["slack_time_b"] = ((), float(slack[1]), _attrs("s", "first time tie B went slack (NaN: never)"))
     coords = {
         "time": ("time", time, _attrs("s", "time")),
         "dof": ("dof", list(dofs)),
         "dof3": ("dof3", ["x", "z", "theta"]),
-        "period_index": ("period_index", np.arange(per_period.size), _attrs("1", "index of the wave period from t = 0")),
+        "period_index": (
+            "period_index",
+            np.arange(per_period.size),
+            _attrs("1", "index of the wave period from t = 0"),
+        ),
     }
     attrs = {
         "system": system,
@@ -616,18 +824,26 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
         "steps_per_period": spp,
         "integrator": "classical RK4 with an embedded third-order error estimate and step control (wavegrity.dynamics.integrators)",
         "hydro_model": params.hydro_model,
-        "radiation": "Cummins convolution through fitted modes" if params.memory else "constant coefficients at the wave frequency",
+        "radiation": "Cummins convolution through fitted modes"
+        if params.memory
+        else "constant coefficients at the wave frequency",
         "wave_period": period,
         "overridden_coefficients": ", ".join(params.overridden) or "none",
         "hydrostatics": "body-exact" if n["hydrostatics_nonlinear"] else "linear",
-        "froude_krylov": "body-exact (the excitation keeps its diffraction part)" if n["froude_krylov_nonlinear"] else "linear",
+        "froude_krylov": "body-exact (the excitation keeps its diffraction part)"
+        if n["froude_krylov_nonlinear"]
+        else "linear",
     }
     if system == "tensegrity":
         coords["generator"] = ("generator", ["1S2", "4S5"])
     if n["end_stop_stiffness"] > 0:
         attrs["end_stop_stiffness"] = n["end_stop_stiffness"]
         attrs["end_stop_damping"] = n["end_stop_damping"]
-        lims = ("stroke_min_2", "stroke_max_2", "stroke_min_5", "stroke_max_5") if system == "tensegrity" else ("stroke_min_heave", "stroke_max_heave")
+        lims = (
+            ("stroke_min_2", "stroke_max_2", "stroke_min_5", "stroke_max_5")
+            if system == "tensegrity"
+            else ("stroke_min_heave", "stroke_max_heave")
+        )
         for key in lims:
             attrs[f"end_stop_{key}"] = n[key]
     for key, val in params.coefficients.items():
@@ -639,29 +855,89 @@ def _single_dataset(case: Case, params: ModelParameters, out: dict, dt: float, s
         k0 = _discard_periods(case, params, per_period.size)
         stats = _window_stats(b, period, k0)
         data["eta"] = (("time",), eta, _attrs("m", "surface elevation at the float η(t)"))
-        data["mean_excitation_power"] = ((), stats["mean_excitation_power"], _attrs("W", "mean power of the wave forces over the analysis window"))
-        data["mean_dissipated_power"] = ((), stats["mean_dissipated_power"], _attrs("W", "mean power dissipated by radiation and viscous damping over the analysis window"))
-        data["mean_absorbed_power"] = ((), stats["mean_absorbed_power"], _attrs("W", "mean absorbed power over the analysis window"))
-        data["mean_electrical_power"] = ((), case["pto"]["efficiency"] * stats["mean_absorbed_power"], _attrs("W", "mean electrical power over the analysis window"))
-        data["absorbed_standard_error"] = ((), stats["absorbed_standard_error"], _attrs("W", "standard error of the mean absorbed power (batch means over wave periods of T_p)"))
-        data["absorbed_std_per_period"] = ((), stats["absorbed_std_per_period"], _attrs("W", "standard deviation of the per-period mean absorbed power"))
-        data["run_length_for_5_percent"] = ((), stats["run_length_for_5_percent"], _attrs("s", "analysis window needed for a 5 % standard error of the mean absorbed power"))
-        conv = bool(np.isfinite(stats["absorbed_standard_error"]) and stats["absorbed_standard_error"] <= 0.05 * abs(stats["mean_absorbed_power"]))
+        data["mean_excitation_power"] = (
+            (),
+            stats["mean_excitation_power"],
+            _attrs("W", "mean power of the wave forces over the analysis window"),
+        )
+        data["mean_dissipated_power"] = (
+            (),
+            stats["mean_dissipated_power"],
+            _attrs("W", "mean power dissipated by radiation and viscous damping over the analysis window"),
+        )
+        data["mean_absorbed_power"] = (
+            (),
+            stats["mean_absorbed_power"],
+            _attrs("W", "mean absorbed power over the analysis window"),
+        )
+        data["mean_electrical_power"] = (
+            (),
+            case["pto"]["efficiency"] * stats["mean_absorbed_power"],
+            _attrs("W", "mean electrical power over the analysis window"),
+        )
+        data["absorbed_standard_error"] = (
+            (),
+            stats["absorbed_standard_error"],
+            _attrs("W", "standard error of the mean absorbed power (batch means over wave periods of T_p)"),
+        )
+        data["absorbed_std_per_period"] = (
+            (),
+            stats["absorbed_std_per_period"],
+            _attrs("W", "standard deviation of the per-period mean absorbed power"),
+        )
+        data["run_length_for_5_percent"] = (
+            (),
+            stats["run_length_for_5_percent"],
+            _attrs("s", "analysis window needed for a 5 % standard error of the mean absorbed power"),
+        )
+        conv = bool(
+            np.isfinite(stats["absorbed_standard_error"])
+            and stats["absorbed_standard_error"] <= 0.05 * abs(stats["mean_absorbed_power"])
+        )
         data["settled"] = ((), conv, _attrs("1", "irregular sea: standard error of the mean absorbed power <= 5 %"))
-        data["wave_power"] = ((), sea.energy_flux, _attrs("W/m", "energy flux of the irregular sea per metre of crest, ρ g Σ S c_g Δf"))
+        data["wave_power"] = (
+            (),
+            sea.energy_flux,
+            _attrs("W/m", "energy flux of the irregular sea per metre of crest, ρ g Σ S c_g Δf"),
+        )
         data["spectrum"] = (("frequency",), sea.density, _attrs("m^2/Hz", "wave spectral density S(f)"))
         coords["frequency"] = ("frequency", sea.frequency, _attrs("Hz", "component frequency"))
         attrs.update(
-            wave_type=case["wave"]["type"], seed=sea.components.seed, hm0=sea.hm0, tp=sea.tp, te=sea.te, df=sea.components.df,
-            repeat_period=sea.components.repeat_period, n_components=int(sea.frequency.size), discard=k0 * period,
+            wave_type=case["wave"]["type"],
+            seed=sea.components.seed,
+            hm0=sea.hm0,
+            tp=sea.tp,
+            te=sea.te,
+            df=sea.components.df,
+            repeat_period=sea.components.repeat_period,
+            n_components=int(sea.frequency.size),
+            discard=k0 * period,
             analysis_window=stats["window"],
             note="frequency-dependent coefficients (radiation damping, linearised viscous damping) evaluated at T_p and H = H_m0/√2",
         )
-    data.update(_accuracy_variables(case, out, period, per_period.size, _discard_periods(case, params, per_period.size) if params.sea is not None else None))
+    data.update(
+        _accuracy_variables(
+            case,
+            out,
+            period,
+            per_period.size,
+            _discard_periods(case, params, per_period.size) if params.sea is not None else None,
+        )
+    )
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-def _accuracy_variables(case: Case, out: dict, period: float, n_periods: int, k0: int | None, b: int = 0, dims: tuple = (), dims_shape: tuple = (), floors=None) -> dict:
+def _accuracy_variables(
+    case: Case,
+    out: dict,
+    period: float,
+    n_periods: int,
+    k0: int | None,
+    b: int = 0,
+    dims: tuple = (),
+    dims_shape: tuple = (),
+    floors=None,
+) -> dict:
     """The achieved accuracy of configuration(s) ``b``: error bounds of the mean powers [W] (over the
     last period, or periods k0.. of an irregular run), the energy-balance residual, the step statistics."""
     rows = np.atleast_1d(b)
@@ -674,20 +950,60 @@ def _accuracy_variables(case: Case, out: dict, period: float, n_periods: int, k0
         ok = np.flatnonzero(np.isfinite(be[:, 0]))
         if ok.size > 1:
             last = int(ok[-1])
-            exc[i], ab[i] = error_estimates(be, period if np.ndim(period) == 0 else float(np.atleast_1d(period)[i]), (last - 1) if k0 is None else min(k0, last - 1), last)
+            exc[i], ab[i] = error_estimates(
+                be,
+                period if np.ndim(period) == 0 else float(np.atleast_1d(period)[i]),
+                (last - 1) if k0 is None else min(k0, last - 1),
+                last,
+            )
         res[i] = energy_residual(st[i], energy_floor(case) if floors is None else floors[i])
     shape = dims_shape if dims else ()
     f = (lambda a: a.reshape(shape)) if dims else (lambda a: float(a[0]))
     tol = case["simulation"]["tolerance"]
     return {
-        "excitation_power_error": (dims, f(exc), _attrs("W", "bound on the integration error of the mean excitation power (sum of the step control's local error estimates over its window)")),
-        "absorbed_power_error": (dims, f(ab), _attrs("W", "bound on the integration error of the mean absorbed power (sum of the step control's local error estimates over its window)")),
-        "energy_balance_residual": (dims, f(res), _attrs("1", "largest |work − dissipated − radiated − absorbed − end-stop loss − Δ stored| at a period boundary, relative to the largest of those energies")),
+        "excitation_power_error": (
+            dims,
+            f(exc),
+            _attrs(
+                "W",
+                "bound on the integration error of the mean excitation power (sum of the step control's local error estimates over its window)",
+            ),
+        ),
+        "absorbed_power_error": (
+            dims,
+            f(ab),
+            _attrs(
+                "W",
+                "bound on the integration error of the mean absorbed power (sum of the step control's local error estimates over its window)",
+            ),
+        ),
+        "energy_balance_residual": (
+            dims,
+            f(res),
+            _attrs(
+                "1",
+                "largest |work − dissipated − radiated − absorbed − end-stop loss − Δ stored| at a period boundary, relative to the largest of those energies",
+            ),
+        ),
         "accepted_steps": (dims, f(st[:, 0]), _attrs("1", "steps the step control accepted")),
         "rejected_steps": (dims, f(st[:, 1]), _attrs("1", "steps the step control rejected and retook shorter")),
         "min_step": (dims, f(st[:, 2]), _attrs("s", "smallest accepted step")),
-        "power_error": (dims, f(out["power_error"][rows]), _attrs("1", "estimated relative error of the mean powers from a run at a 10 times looser tolerance (NaN: not checked, the step control rejected almost no step)")),
-        "tolerance": (dims, f(out["tolerance"][rows]), _attrs("1", f"the step control's tolerance the result was computed with (simulation.tolerance = {tol:g}, divided by {REFINEMENT_FACTOR:g} per refinement of a run whose energy balance or power error missed its tolerance)")),
+        "power_error": (
+            dims,
+            f(out["power_error"][rows]),
+            _attrs(
+                "1",
+                "estimated relative error of the mean powers from a run at a 10 times looser tolerance (NaN: not checked, the step control rejected almost no step)",
+            ),
+        ),
+        "tolerance": (
+            dims,
+            f(out["tolerance"][rows]),
+            _attrs(
+                "1",
+                f"the step control's tolerance the result was computed with (simulation.tolerance = {tol:g}, divided by {REFINEMENT_FACTOR:g} per refinement of a run whose energy balance or power error missed its tolerance)",
+            ),
+        ),
     }
 
 
@@ -707,13 +1023,26 @@ PEAK_VARIABLES = {
     "max_end_stop_force": ("N", "peak end-stop force over the run"),
     "end_stop_contact_time": ("s", "total time in contact with an end stop"),
     "end_stop_impacts": ("1", "number of contacts with an end stop"),
-    "emergence_time": ("s", "first time the float's bottom at its reference point rose above the wave surface (NaN: never)"),
+    "emergence_time": (
+        "s",
+        "first time the float's bottom at its reference point rose above the wave surface (NaN: never)",
+    ),
     "full_emergence_time": ("s", "first time the submerged volume reached 0 (body-exact models; NaN: never or linear)"),
-    "full_submersion_time": ("s", "first time the float was entirely under the wave surface (body-exact models; NaN: never or linear)"),
+    "full_submersion_time": (
+        "s",
+        "first time the float was entirely under the wave surface (body-exact models; NaN: never or linear)",
+    ),
     "min_submerged_volume": ("m^3", "smallest submerged volume over the run (body-exact models; NaN for linear ones)"),
     "max_submerged_volume": ("m^3", "largest submerged volume over the run (body-exact models; NaN for linear ones)"),
 }
-_TENSEGRITY_ONLY = ("max_tension_a", "max_tension_b", "break_time_a", "break_time_b", "break_tension_a", "break_tension_b")
+_TENSEGRITY_ONLY = (
+    "max_tension_a",
+    "max_tension_b",
+    "break_time_a",
+    "break_time_b",
+    "break_tension_a",
+    "break_tension_b",
+)
 
 
 def peak_variables(out: dict, system: str, dims: tuple, shape: tuple) -> dict:
@@ -730,34 +1059,120 @@ def _peak(out: dict, name: str, b: int = 0) -> float:
     return float(out["peaks"][b, PEAKS.index(name)])
 
 
-def _large_motion_variables(params: ModelParameters, out: dict, ser: np.ndarray, b: np.ndarray, period: float, large: bool) -> dict:
+def _large_motion_variables(
+    params: ModelParameters, out: dict, ser: np.ndarray, b: np.ndarray, period: float, large: bool
+) -> dict:
     """Dataset variables of the submerged volume, tie tensions and limits, end stops (docs/large-motions.md)."""
     n = params.named()
     system = params.system
     vol_total = n["box_length"] * n["box_beam"] * n["box_height"]
     d = {
-        "submerged_volume": (("time",), ser[:, eq.SERIES.index("submerged_volume")], _attrs("m^3", "volume of the float below the incident wave surface (body-exact geometry, for every model)", total_volume=vol_total)),
-        "hydrostatic_restoring": (("time", "dof3"), ser[:, 9:12], _attrs("N or N*m", "restoring force of the hydrostatics and weight in (x, z, theta): linear -C(q - q_r), or still-water buoyancy + weight (body-exact)")),
-        "emergence_time": ((), _peak(out, "emergence_time"), _attrs("s", "first time the float's bottom at its reference point rose above the wave surface (NaN: never)")),
-        "full_emergence_time": ((), _peak(out, "full_emergence_time"), _attrs("s", "first time the submerged volume reached 0 (body-exact models only; NaN: never or linear)")),
-        "full_submersion_time": ((), _peak(out, "full_submersion_time"), _attrs("s", "first time the float was entirely under the wave surface (body-exact models only; NaN: never or linear)")),
-        "min_submerged_volume": ((), _peak(out, "min_submerged_volume"), _attrs("m^3", "smallest submerged volume over the run (body-exact models; NaN for linear ones, see submerged_volume)")),
-        "max_submerged_volume": ((), _peak(out, "max_submerged_volume"), _attrs("m^3", "largest submerged volume over the run (body-exact models; NaN for linear ones)")),
-        "end_stop_force": (("time", "generator") if system == "tensegrity" else ("time",), ser[:, 7:9] if system == "tensegrity" else ser[:, 7], _attrs("N", "end-stop force along each generator (1S2, 4S5)" if system == "tensegrity" else "end-stop force on the heave stroke (0: none or not in contact)")),
+        "submerged_volume": (
+            ("time",),
+            ser[:, eq.SERIES.index("submerged_volume")],
+            _attrs(
+                "m^3",
+                "volume of the float below the incident wave surface (body-exact geometry, for every model)",
+                total_volume=vol_total,
+            ),
+        ),
+        "hydrostatic_restoring": (
+            ("time", "dof3"),
+            ser[:, 9:12],
+            _attrs(
+                "N or N*m",
+                "restoring force of the hydrostatics and weight in (x, z, theta): linear -C(q - q_r), or still-water buoyancy + weight (body-exact)",
+            ),
+        ),
+        "emergence_time": (
+            (),
+            _peak(out, "emergence_time"),
+            _attrs(
+                "s", "first time the float's bottom at its reference point rose above the wave surface (NaN: never)"
+            ),
+        ),
+        "full_emergence_time": (
+            (),
+            _peak(out, "full_emergence_time"),
+            _attrs("s", "first time the submerged volume reached 0 (body-exact models only; NaN: never or linear)"),
+        ),
+        "full_submersion_time": (
+            (),
+            _peak(out, "full_submersion_time"),
+            _attrs(
+                "s",
+                "first time the float was entirely under the wave surface (body-exact models only; NaN: never or linear)",
+            ),
+        ),
+        "min_submerged_volume": (
+            (),
+            _peak(out, "min_submerged_volume"),
+            _attrs(
+                "m^3",
+                "smallest submerged volume over the run (body-exact models; NaN for linear ones, see submerged_volume)",
+            ),
+        ),
+        "max_submerged_volume": (
+            (),
+            _peak(out, "max_submerged_volume"),
+            _attrs("m^3", "largest submerged volume over the run (body-exact models; NaN for linear ones)"),
+        ),
+        "end_stop_force": (
+            ("time", "generator") if system == "tensegrity" else ("time",),
+            ser[:, 7:9] if system == "tensegrity" else ser[:, 7],
+            _attrs(
+                "N",
+                "end-stop force along each generator (1S2, 4S5)"
+                if system == "tensegrity"
+                else "end-stop force on the heave stroke (0: none or not in contact)",
+            ),
+        ),
         "max_end_stop_force": ((), _peak(out, "max_end_stop_force"), _attrs("N", "peak end-stop force over the run")),
-        "end_stop_contact_time": ((), _peak(out, "end_stop_contact_time"), _attrs("s", "total time in contact with an end stop (sampled at the time step)")),
-        "end_stop_impacts": ((), int(_peak(out, "end_stop_impacts")), _attrs("1", "number of contacts with an end stop")),
-        "mean_end_stop_loss": ((), float((b[np.isfinite(b[:, 4])][-1, 4] - b[np.isfinite(b[:, 4])][-2, 4]) / period) if np.isfinite(b[:, 4]).sum() > 1 else float("nan"), _attrs("W", "mean power lost in the end stops over the last full wave period (not part of the absorbed power)")),
+        "end_stop_contact_time": (
+            (),
+            _peak(out, "end_stop_contact_time"),
+            _attrs("s", "total time in contact with an end stop (sampled at the time step)"),
+        ),
+        "end_stop_impacts": (
+            (),
+            int(_peak(out, "end_stop_impacts")),
+            _attrs("1", "number of contacts with an end stop"),
+        ),
+        "mean_end_stop_loss": (
+            (),
+            float((b[np.isfinite(b[:, 4])][-1, 4] - b[np.isfinite(b[:, 4])][-2, 4]) / period)
+            if np.isfinite(b[:, 4]).sum() > 1
+            else float("nan"),
+            _attrs(
+                "W", "mean power lost in the end stops over the last full wave period (not part of the absorbed power)"
+            ),
+        ),
     }
     if system == "tensegrity":
         d["tension_a"] = (("time",), ser[:, 5], _attrs("N", "tension of tie A"))
         d["tension_b"] = (("time",), ser[:, 6], _attrs("N", "tension of tie B"))
         for side in ("a", "b"):
             limit = n[f"breaking_tension_{side}"]
-            d[f"max_tension_{side}"] = ((), _peak(out, f"max_tension_{side}"), _attrs("N", f"maximum tension of tie {side.upper()} over the run (sampled at the time step)"))
-            d[f"break_time_{side}"] = ((), _peak(out, f"break_time_{side}"), _attrs("s", f"first time tie {side.upper()} exceeded its breaking tension {limit:g} N (NaN: never)"))
-            d[f"break_tension_{side}"] = ((), _peak(out, f"break_tension_{side}"), _attrs("N", f"tension of tie {side.upper()} when it first exceeded its breaking tension (NaN: never)"))
-            d[f"breaking_tension_{side}"] = ((), float(limit), _attrs("N", f"breaking tension of tie {side.upper()} (inf: none given)"))
+            d[f"max_tension_{side}"] = (
+                (),
+                _peak(out, f"max_tension_{side}"),
+                _attrs("N", f"maximum tension of tie {side.upper()} over the run (sampled at the time step)"),
+            )
+            d[f"break_time_{side}"] = (
+                (),
+                _peak(out, f"break_time_{side}"),
+                _attrs("s", f"first time tie {side.upper()} exceeded its breaking tension {limit:g} N (NaN: never)"),
+            )
+            d[f"break_tension_{side}"] = (
+                (),
+                _peak(out, f"break_tension_{side}"),
+                _attrs("N", f"tension of tie {side.upper()} when it first exceeded its breaking tension (NaN: never)"),
+            )
+            d[f"breaking_tension_{side}"] = (
+                (),
+                float(limit),
+                _attrs("N", f"breaking tension of tie {side.upper()} (inf: none given)"),
+            )
     return d
 
 
@@ -809,6 +1224,7 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
     per_period = np.diff(out["boundaries"][:, :, 0], axis=1) / periods[:, None]
     absorbed_pp = np.diff(out["boundaries"][:, :, 3], axis=1) / periods[:, None]
     sim = case["simulation"]
+
     def last(rows):
         return np.array([row[np.isfinite(row)][-1] if np.isfinite(row).any() else np.nan for row in rows])
 
@@ -821,22 +1237,66 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
             st = _window_stats(out["boundaries"][i], periods[i], _discard_periods(case, p[0], n_p))
             mean_power[i], mean_absorbed[i] = st["mean_excitation_power"], st["mean_absorbed_power"]
     active = list(ACTIVE[system])
-    settled = np.array([_settled(row, rng[:, active], sim["settle_periods"], sim["settle_tolerance"]) for row, rng in zip(per_period, out["period_stats"])])
+    settled = np.array(
+        [
+            _settled(row, rng[:, active], sim["settle_periods"], sim["settle_tolerance"])
+            for row, rng in zip(per_period, out["period_stats"])
+        ]
+    )
     shape = tuple(len(g) for g in grids)
     dims = tuple(keys)
     coords = {k: (k, g) for k, g in zip(keys, grids)}
     data = {
-        "mean_excitation_power": (dims, mean_power.reshape(shape), _attrs("W", "mean power of the wave forces over the analysis window" if irregular else "mean power of the wave forces over the last full wave period (4-2)")),
-        "mean_excitation_power_per_period": (dims + ("period_index",), per_period.reshape(shape + (per_period.shape[1],)), _attrs("W", "mean power of the wave forces over each wave period (4-2)")),
-        "mean_absorbed_power": (dims, mean_absorbed.reshape(shape), _attrs("W", "mean power absorbed by the PTO over the analysis window" if irregular else "mean power absorbed by the PTO over the last full wave period")),
+        "mean_excitation_power": (
+            dims,
+            mean_power.reshape(shape),
+            _attrs(
+                "W",
+                "mean power of the wave forces over the analysis window"
+                if irregular
+                else "mean power of the wave forces over the last full wave period (4-2)",
+            ),
+        ),
+        "mean_excitation_power_per_period": (
+            dims + ("period_index",),
+            per_period.reshape(shape + (per_period.shape[1],)),
+            _attrs("W", "mean power of the wave forces over each wave period (4-2)"),
+        ),
+        "mean_absorbed_power": (
+            dims,
+            mean_absorbed.reshape(shape),
+            _attrs(
+                "W",
+                "mean power absorbed by the PTO over the analysis window"
+                if irregular
+                else "mean power absorbed by the PTO over the last full wave period",
+            ),
+        ),
         "settled": (dims, settled.reshape(shape), _attrs("1", "per-period mean power settled")),
     }
     if system == "tensegrity":
-        data["slack_time_a"] = (dims, out["slack"][:, 0].reshape(shape), _attrs("s", "first slack time of tie A (NaN: never)"))
-        data["slack_time_b"] = (dims, out["slack"][:, 1].reshape(shape), _attrs("s", "first slack time of tie B (NaN: never)"))
+        data["slack_time_a"] = (
+            dims,
+            out["slack"][:, 0].reshape(shape),
+            _attrs("s", "first slack time of tie A (NaN: never)"),
+        )
+        data["slack_time_b"] = (
+            dims,
+            out["slack"][:, 1].reshape(shape),
+            _attrs("s", "first slack time of tie B (NaN: never)"),
+        )
     data.update(peak_variables(out, system, dims, shape))
-    wp = [p[0].sea.energy_flux if irregular else float(wave_power(p[0].wave.height, p[0].wave.period, p[0].wave.depth, p[0].wave.rho, p[0].wave.g)) for p in prepared]
-    data["wave_power"] = (dims, np.array(wp).reshape(shape), _attrs("W/m", "incident wave power per metre of crest (2-47)"))
+    wp = [
+        p[0].sea.energy_flux
+        if irregular
+        else float(wave_power(p[0].wave.height, p[0].wave.period, p[0].wave.depth, p[0].wave.rho, p[0].wave.g))
+        for p in prepared
+    ]
+    data["wave_power"] = (
+        dims,
+        np.array(wp).reshape(shape),
+        _attrs("W/m", "incident wave power per metre of crest (2-47)"),
+    )
     attrs = {"system": system, "case": case.source, "grid_order": "C order over " + ", ".join(keys)}
     if np.ptp(wp) == 0:
         attrs["wave_power"] = wp[0]
@@ -845,7 +1305,10 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
     if failed.size:
         i = int(failed[0])
         combo = dict(zip(keys, map(float, combos[i])))
-        msg = _fail_message(int(out["fail_code"][i]), out["fail_step"][i] * dts[i], system) + f" in configuration {combo} ({failed.size} of {len(combos)} failed)"
+        msg = (
+            _fail_message(int(out["fail_code"][i]), out["fail_step"][i] * dts[i], system)
+            + f" in configuration {combo} ({failed.size} of {len(combos)} failed)"
+        )
         ds.attrs["failure"] = msg
         raise SimulationError(msg, ds)
     return ds

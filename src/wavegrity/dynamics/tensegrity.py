@@ -41,6 +41,7 @@ import numba
 __all__ = ["MECH_PARAMS", "MECH", "generalized_forces"]
 
 #: The mechanism's block of the parameter vector of :mod:`.equations` (which places it at ``MECH``).
+# fmt: off
 MECH_PARAMS = (
     "platform_length", "base_length", "point_offset",  # L, L0, Lpxz [m]
     "k_a", "k_b", "free_length_a", "free_length_b",    # ties [N/m, m]
@@ -51,9 +52,12 @@ MECH_PARAMS = (
     "end_stop_stiffness", "end_stop_damping",          # [N/m, N·s/m]
     "breaking_tension_a", "breaking_tension_b",        # [N] (inf: none), monitored
 )
+# fmt: on
 #: Offset of the block in the full parameter vector (checked by :mod:`.equations`).
 MECH = 45
-(PL, BL, LP, KA, KB, LA0, LB0, C2, C5, K2, K5, S20, S50, S2LO, S2HI, S5LO, S5HI, KSTOP, CSTOP, TBA, TBB) = range(MECH, MECH + len(MECH_PARAMS))
+(PL, BL, LP, KA, KB, LA0, LB0, C2, C5, K2, K5, S20, S50, S2LO, S2HI, S5LO, S5HI, KSTOP, CSTOP, TBA, TBB) = range(
+    MECH, MECH + len(MECH_PARAMS)
+)
 HM = 37  # rest_z of the full vector: the base depth hm [m]
 #: Where :func:`generalized_forces` leaves cos θ and sin θ for the large-motion hydrostatics.
 W_COS = 44
@@ -193,12 +197,15 @@ def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     out[0] += j20 * g2 + j50 * g5
     out[1] += j21 * g2 + j51 * g5
     out[2] += j22 * g2 + j52 * g5
-    out[6] += 0.5 * (p[K2] * e2 * e2 + p[K5] * e5 * e5) + _end_stop_energy(s2, p[S2LO], p[S2HI], p[KSTOP]) + _end_stop_energy(s5, p[S5LO], p[S5HI], p[KSTOP])
+    out[6] += (
+        0.5 * (p[K2] * e2 * e2 + p[K5] * e5 * e5)
+        + _end_stop_energy(s2, p[S2LO], p[S2HI], p[KSTOP])
+        + _end_stop_energy(s5, p[S5LO], p[S5HI], p[KSTOP])
+    )
     out[10] = s2
     out[11] = s5
     out[12] = s2dot
     out[13] = s5dot
-
 
 
 @numba.njit(cache=True)

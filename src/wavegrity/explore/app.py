@@ -105,15 +105,31 @@ class ControlWidget:
         self.slider = self.field = None
         if c.kind == "choice":
             options = ([_UNSET] if c.optional else []) + list(c.check)
-            self.field = pn.widgets.Select(**_title(pn.widgets.Select, c.label), options=options, value=_UNSET if value is None else value, description=desc, css_classes=[f"wg-field-{css}"], sizing_mode="stretch_width")
+            self.field = pn.widgets.Select(
+                **_title(pn.widgets.Select, c.label),
+                options=options,
+                value=_UNSET if value is None else value,
+                description=desc,
+                css_classes=[f"wg-field-{css}"],
+                sizing_mode="stretch_width",
+            )
             self.field.param.watch(self._from_field, "value")
             self.panel = self.field
         elif c.kind == "bool":
-            self.field = pn.widgets.Checkbox(**_title(pn.widgets.Checkbox, c.label), value=bool(value), css_classes=[f"wg-field-{css}"])
+            self.field = pn.widgets.Checkbox(
+                **_title(pn.widgets.Checkbox, c.label), value=bool(value), css_classes=[f"wg-field-{css}"]
+            )
             self.field.param.watch(self._from_field, "value")
             self.panel = pn.Row(self.field, pn.widgets.TooltipIcon(value=desc))
         elif c.kind == "text":
-            self.field = pn.widgets.TextInput(**_title(pn.widgets.TextInput, c.label), value=value or "", placeholder=_UNSET if c.optional else "", description=desc, css_classes=[f"wg-field-{css}"], sizing_mode="stretch_width")
+            self.field = pn.widgets.TextInput(
+                **_title(pn.widgets.TextInput, c.label),
+                value=value or "",
+                placeholder=_UNSET if c.optional else "",
+                description=desc,
+                css_classes=[f"wg-field-{css}"],
+                sizing_mode="stretch_width",
+            )
             self.field.param.watch(self._from_field, "value")
             self.panel = self.field
         else:
@@ -123,9 +139,28 @@ class ControlWidget:
             Field_ = pn.widgets.IntInput if integer else pn.widgets.FloatInput
             start_val = lo if value is None else value
             kw = {} if integer else {"step": _nice_step(hi - lo)}
-            self.slider = Slider_(**_title(Slider_, c.label), start=lo, end=hi, value=min(max(start_val, lo), hi), show_value=False, css_classes=[f"wg-slider-{css}"], sizing_mode="stretch_width", margin=(2, 5), **kw)
+            self.slider = Slider_(
+                **_title(Slider_, c.label),
+                start=lo,
+                end=hi,
+                value=min(max(start_val, lo), hi),
+                show_value=False,
+                css_classes=[f"wg-slider-{css}"],
+                sizing_mode="stretch_width",
+                margin=(2, 5),
+                **kw,
+            )
             fkw = {} if integer else {"step": _nice_step(hi - lo)}
-            self.field = Field_(value=value, start=c.low, placeholder=_UNSET if c.optional else "", description=desc, css_classes=[f"wg-field-{css}"], width=105, margin=(18, 5, 2, 0), **fkw)
+            self.field = Field_(
+                value=value,
+                start=c.low,
+                placeholder=_UNSET if c.optional else "",
+                description=desc,
+                css_classes=[f"wg-field-{css}"],
+                width=105,
+                margin=(18, 5, 2, 0),
+                **fkw,
+            )
             self.slider.param.watch(self._from_slider, "value")
             self.field.param.watch(self._from_field, "value")
             self.panel = pn.Row(self.slider, self.field, sizing_mode="stretch_width", margin=0)
@@ -135,7 +170,9 @@ class ControlWidget:
         if self._quiet:
             return
         v = event.new
-        v = int(v) if self.control.kind == "int" else float(f"{float(v):.12g}")  # no 0.30000000000000004 from the step grid
+        v = (
+            int(v) if self.control.kind == "int" else float(f"{float(v):.12g}")
+        )  # no 0.30000000000000004 from the step grid
         self._set(self.field, value=v)
         self.on_change(self.control.dotted, v)
 
@@ -333,20 +370,53 @@ class Explorer:
 
     def _build_views(self):
         self.status = pn.pane.HTML(self._status_html("busy", "starting"), sizing_mode="stretch_width", margin=(0, 5))
-        self.progress = pn.indicators.Progress(value=-1, max=100, active=True, bar_color="primary", sizing_mode="stretch_width", height=12, margin=(0, 5))
-        self.error = pn.pane.HTML("", visible=False, sizing_mode="stretch_width", styles={"color": "#8a1c1c", "background": "#fdecea", "border": "1px solid #f5c2c0", "border-radius": "4px", "padding": "4px 8px"})
+        self.progress = pn.indicators.Progress(
+            value=-1, max=100, active=True, bar_color="primary", sizing_mode="stretch_width", height=12, margin=(0, 5)
+        )
+        self.error = pn.pane.HTML(
+            "",
+            visible=False,
+            sizing_mode="stretch_width",
+            styles={
+                "color": "#8a1c1c",
+                "background": "#fdecea",
+                "border": "1px solid #f5c2c0",
+                "border-radius": "4px",
+                "padding": "4px 8px",
+            },
+        )
         self.power = pn.pane.HTML("", width=330, margin=(5, 10))
         self.toml_pane = pn.pane.HTML("", width=370, height=400, styles={"overflow": "auto"})
-        self.load = pn.widgets.FileInput(accept=".toml", multiple=False, css_classes=["wg-load"], sizing_mode="stretch_width")
+        self.load = pn.widgets.FileInput(
+            accept=".toml", multiple=False, css_classes=["wg-load"], sizing_mode="stretch_width"
+        )
         self.load.param.watch(self._on_load, "value")
-        self.save = pn.widgets.FileDownload(callback=self._save_file, filename=self._filename(), label="Save case", **_primary(pn.widgets.FileDownload), css_classes=["wg-save"], sizing_mode="stretch_width")
-        self.sweep_select = pn.widgets.Select(**_title(pn.widgets.Select, "Live sweep over (the control last moved)"), options=[c.dotted for c in self.controls if c.numeric], value=self.sweep_key, css_classes=["wg-sweep-key"], sizing_mode="stretch_width")
+        self.save = pn.widgets.FileDownload(
+            callback=self._save_file,
+            filename=self._filename(),
+            label="Save case",
+            **_primary(pn.widgets.FileDownload),
+            css_classes=["wg-save"],
+            sizing_mode="stretch_width",
+        )
+        self.sweep_select = pn.widgets.Select(
+            **_title(pn.widgets.Select, "Live sweep over (the control last moved)"),
+            options=[c.dotted for c in self.controls if c.numeric],
+            value=self.sweep_key,
+            css_classes=["wg-sweep-key"],
+            sizing_mode="stretch_width",
+        )
         self.sweep_select.param.watch(self._on_sweep_key, "value")
 
         # sources
-        self.src_series = ColumnDataSource(_empty("t", "surge", "heave", "pitch", "s2", "s5", "p_abs", "p_wave", "eta"), name="wg-series")
+        self.src_series = ColumnDataSource(
+            _empty("t", "surge", "heave", "pitch", "s2", "s5", "p_abs", "p_wave", "eta"), name="wg-series"
+        )
         self.src_periods = ColumnDataSource(_empty("t_end", "p"), name="wg-periods")
-        self.src_frames = ColumnDataSource(_empty("t", "p1x", "p1z", "p2x", "p2z", "px", "pz", "ta", "tb", "slack_a", "slack_b", "la", "lb"), name="wg-frames")
+        self.src_frames = ColumnDataSource(
+            _empty("t", "p1x", "p1z", "p2x", "p2z", "px", "pz", "ta", "tb", "slack_a", "slack_b", "la", "lb"),
+            name="wg-frames",
+        )
         self.src_surface = ColumnDataSource({"eta": []}, name="wg-surface")
         self.src_grid = ColumnDataSource({"x": []}, name="wg-grid")
         self.src_scene = ColumnDataSource({}, name="wg-scene")
@@ -364,11 +434,54 @@ class Explorer:
 
         # animation
         self.x_range, self.y_range = Range1d(-2, 8), Range1d(-1, 9)
-        anim = figure(width=560, height=430, x_range=self.x_range, y_range=self.y_range, match_aspect=True, title="X-frame in the waves", tools="pan,wheel_zoom,reset,save", toolbar_location="right", name="wg-animation")
-        anim.patch("x", "y", source=self.src_water, fill_color="#9ecae1", fill_alpha=0.55, line_color="#2171b5", line_width=2, legend_label="free surface")
-        anim.patch("x", "z", source=self.src_float, fill_color="#fdd49e", fill_alpha=0.9, line_color="#8c510a", legend_label="float")
-        anim.multi_line("xs", "ys", source=self.src_ties, line_color="color", line_width="width", line_dash="dash", legend_label="ties A, B: width ∝ tension, grey dashed = slack")
-        anim.multi_line("xs", "ys", source=self.src_bars, line_color="color", line_width="width", line_cap="round", legend_label="base, generators 1S2 (red) 4S5 (orange), platform")
+        anim = figure(
+            width=560,
+            height=430,
+            x_range=self.x_range,
+            y_range=self.y_range,
+            match_aspect=True,
+            title="X-frame in the waves",
+            tools="pan,wheel_zoom,reset,save",
+            toolbar_location="right",
+            name="wg-animation",
+        )
+        anim.patch(
+            "x",
+            "y",
+            source=self.src_water,
+            fill_color="#9ecae1",
+            fill_alpha=0.55,
+            line_color="#2171b5",
+            line_width=2,
+            legend_label="free surface",
+        )
+        anim.patch(
+            "x",
+            "z",
+            source=self.src_float,
+            fill_color="#fdd49e",
+            fill_alpha=0.9,
+            line_color="#8c510a",
+            legend_label="float",
+        )
+        anim.multi_line(
+            "xs",
+            "ys",
+            source=self.src_ties,
+            line_color="color",
+            line_width="width",
+            line_dash="dash",
+            legend_label="ties A, B: width ∝ tension, grey dashed = slack",
+        )
+        anim.multi_line(
+            "xs",
+            "ys",
+            source=self.src_bars,
+            line_color="color",
+            line_width="width",
+            line_cap="round",
+            legend_label="base, generators 1S2 (red) 4S5 (orange), platform",
+        )
         anim.scatter("x", "z", source=self.src_joints, size=7, color="black")
         anim.scatter("x", "z", source=self.src_point, marker="star", size=12, color="black")
         anim.text("x", "y", text="text", text_color="color", source=self.src_labels, text_font_size="11px")
@@ -382,7 +495,9 @@ class Explorer:
         anim.add_layout(leg, "below")
         anim.xaxis.axis_label = "x (m)"
         anim.yaxis.axis_label = "z (m)"
-        self.frame_slider = Slider(start=0, end=1, value=0, step=1, title="frame", sizing_mode="stretch_width", name="wg-frame")
+        self.frame_slider = Slider(
+            start=0, end=1, value=0, step=1, title="frame", sizing_mode="stretch_width", name="wg-frame"
+        )
         self.play = Toggle(label="▶ play", active=False, width=90, name="wg-play")
 
         # time series
@@ -391,17 +506,44 @@ class Explorer:
         motion = figure(title="surge, heave (from rest) and wave at the float", **kw)
         motion.line("t", "surge", source=self.src_series, color="#1f77b4", legend_label="surge (m)")
         motion.line("t", "heave", source=self.src_series, color="#d62728", legend_label="heave (m)")
-        motion.line("t", "eta", source=self.src_series, color="#7fbfdf", line_dash="dashed", legend_label="η at float (m)")
+        motion.line(
+            "t", "eta", source=self.src_series, color="#7fbfdf", line_dash="dashed", legend_label="η at float (m)"
+        )
         pitch = figure(title="pitch", x_range=motion.x_range, **kw)
         pitch.line("t", "pitch", source=self.src_series, color="#2ca02c", legend_label="pitch (deg)")
         strokes = figure(title="generator strokes (length from the rest pose)", x_range=motion.x_range, **kw)
         strokes.line("t", "s2", source=self.src_series, color="#d62728", legend_label="1S2 (m)")
         strokes.line("t", "s5", source=self.src_series, color="#ff7f0e", legend_label="4S5 (m)")
-        power = figure(title="absorbed power: instantaneous and per-period mean", x_range=motion.x_range, width=560, height=230, tools=tools, toolbar_location="right", name="wg-power-plot")
-        power.line("t", "p_abs", source=self.src_series, color="#6a3d9a", legend_label="absorbed P(t) (W)", name="wg-power-line")
-        wave_line = power.line("t", "p_wave", source=self.src_series, color="#b0b0b0", legend_label="wave-force power (W)")
+        power = figure(
+            title="absorbed power: instantaneous and per-period mean",
+            x_range=motion.x_range,
+            width=560,
+            height=230,
+            tools=tools,
+            toolbar_location="right",
+            name="wg-power-plot",
+        )
+        power.line(
+            "t",
+            "p_abs",
+            source=self.src_series,
+            color="#6a3d9a",
+            legend_label="absorbed P(t) (W)",
+            name="wg-power-line",
+        )
+        wave_line = power.line(
+            "t", "p_wave", source=self.src_series, color="#b0b0b0", legend_label="wave-force power (W)"
+        )
         wave_line.visible = False
-        power.step("t_end", "p", source=self.src_periods, mode="before", color="#e6550d", line_width=2, legend_label="mean per period (W)")
+        power.step(
+            "t_end",
+            "p",
+            source=self.src_periods,
+            mode="before",
+            color="#e6550d",
+            line_width=2,
+            legend_label="mean per period (W)",
+        )
         power.scatter("t_end", "p", source=self.src_periods, color="#e6550d", size=4)
         self.mean_line = Span(location=0, dimension="width", line_color="#e6550d", line_dash="dotted")
         power.add_layout(self.mean_line)
@@ -421,18 +563,67 @@ class Explorer:
 
         # sweep
         self.sweep_y = Range1d(0, 1)
-        sweep = figure(width=560, height=300, title="live sweep", y_range=self.sweep_y, tools="pan,wheel_zoom,reset,save", toolbar_location="right", name="wg-sweep-plot")
+        sweep = figure(
+            width=560,
+            height=300,
+            title="live sweep",
+            y_range=self.sweep_y,
+            tools="pan,wheel_zoom,reset,save",
+            toolbar_location="right",
+            name="wg-sweep-plot",
+        )
         sweep.line("x", "budal", source=self.src_sweep, color="#999999", line_dash="dashed", legend_label="Budal bound")
-        sweep.line("x", "pal", source=self.src_sweep, color="#555555", line_dash="dotdash", legend_label="point-absorber limit (run_batch: J λ/2π heave, 3 J λ/2π all modes)")
-        sweep.line("x", "p", source=self.src_sweep, color="#6a3d9a", line_width=2, legend_label="mean absorbed power (W)")
+        sweep.line(
+            "x",
+            "pal",
+            source=self.src_sweep,
+            color="#555555",
+            line_dash="dotdash",
+            legend_label="point-absorber limit (run_batch: J λ/2π heave, 3 J λ/2π all modes)",
+        )
+        sweep.line(
+            "x", "p", source=self.src_sweep, color="#6a3d9a", line_width=2, legend_label="mean absorbed power (W)"
+        )
         pts = sweep.scatter("x", "p", source=self.src_sweep, color="#6a3d9a", size=5)
-        sweep.scatter("x", "p", source=self.src_sweep_bad, marker="circle", fill_alpha=0, line_color="#c62828", size=9, legend_label="flagged (hover: which)")
-        sweep.scatter("x", "p", source=self.src_current, marker="star", size=16, color="#e6550d", line_color="black", legend_label="current")
+        sweep.scatter(
+            "x",
+            "p",
+            source=self.src_sweep_bad,
+            marker="circle",
+            fill_alpha=0,
+            line_color="#c62828",
+            size=9,
+            legend_label="flagged (hover: which)",
+        )
+        sweep.scatter(
+            "x",
+            "p",
+            source=self.src_current,
+            marker="star",
+            size=16,
+            color="#e6550d",
+            line_color="black",
+            legend_label="current",
+        )
         self.sweep_span = Span(location=0, dimension="height", line_color="#e6550d", line_dash="dashed", line_width=1.5)
         sweep.add_layout(self.sweep_span)
-        self.sweep_note = Label(x=8, y=8, x_units="screen", y_units="screen", text="", text_font_size="10px", text_color="#555555", background_fill_color="white", background_fill_alpha=0.7)
+        self.sweep_note = Label(
+            x=8,
+            y=8,
+            x_units="screen",
+            y_units="screen",
+            text="",
+            text_font_size="10px",
+            text_color="#555555",
+            background_fill_color="white",
+            background_fill_alpha=0.7,
+        )
         sweep.add_layout(self.sweep_note)
-        sweep.add_tools(HoverTool(renderers=[pts], tooltips=[("value", "@x{0.[0000]}"), ("power (W)", "@p{0.[000]}"), ("flags", "@flags")]))
+        sweep.add_tools(
+            HoverTool(
+                renderers=[pts], tooltips=[("value", "@x{0.[0000]}"), ("power (W)", "@p{0.[000]}"), ("flags", "@flags")]
+            )
+        )
         sweep.legend.location = "top_left"
         sweep.legend.label_text_font_size = "9px"
         sweep.legend.background_fill_alpha = 0.5
@@ -440,31 +631,75 @@ class Explorer:
         self.sweep_fig = sweep
 
         # (``case_toml`` rides along so that the page holds the case's TOML as data, for scripts and tests.)
-        args = dict(case_toml=self.src_case, frames=self.src_frames, scene=self.src_scene, grid=self.src_grid, surf=self.src_surface, water=self.src_water, fl=self.src_float, bars=self.src_bars, ties=self.src_ties, joints=self.src_joints, point=self.src_point, labels=self.src_labels, slider=self.frame_slider, spans=self.spans)
+        args = dict(
+            case_toml=self.src_case,
+            frames=self.src_frames,
+            scene=self.src_scene,
+            grid=self.src_grid,
+            surf=self.src_surface,
+            water=self.src_water,
+            fl=self.src_float,
+            bars=self.src_bars,
+            ties=self.src_ties,
+            joints=self.src_joints,
+            point=self.src_point,
+            labels=self.src_labels,
+            slider=self.frame_slider,
+            spans=self.spans,
+        )
         pose = CustomJS(args=args, code=_POSE_JS)
         self.frame_slider.js_on_change("value", pose)
         self.src_frames.js_on_change("data", pose)
         self.src_scene.js_on_change("data", pose)
-        self.play.js_on_change("active", CustomJS(args=dict(toggle=self.play, slider=self.frame_slider, scene=self.src_scene), code=_PLAY_JS))
+        self.play.js_on_change(
+            "active",
+            CustomJS(args=dict(toggle=self.play, slider=self.frame_slider, scene=self.src_scene), code=_PLAY_JS),
+        )
 
-        anim_block = pn.pane.Bokeh(bk_column(anim, bk_row(self.play, self.frame_slider, sizing_mode="stretch_width"), width=560), margin=(5, 5))
+        anim_block = pn.pane.Bokeh(
+            bk_column(anim, bk_row(self.play, self.frame_slider, sizing_mode="stretch_width"), width=560), margin=(5, 5)
+        )
         series_block = pn.pane.Bokeh(bk_column(motion, pitch, strokes), margin=(5, 5))
         right_block = pn.pane.Bokeh(bk_column(power, sweep), margin=(5, 5))
 
         cards = []
         for section in dict.fromkeys(c.section for c in self.controls):
             items = [self.widgets[c.dotted].panel for c in self.controls if c.section == section]
-            cards.append(pn.Card(*items, title=f"[{section}]", collapsed=section not in PRIMARY, sizing_mode="stretch_width", margin=(3, 0), css_classes=[f"wg-card-{section}"]))
-        self.toml_card = pn.Card(self.toml_pane, title="Case file (TOML) of the current settings", collapsed=True, sizing_mode="stretch_width")
+            cards.append(
+                pn.Card(
+                    *items,
+                    title=f"[{section}]",
+                    collapsed=section not in PRIMARY,
+                    sizing_mode="stretch_width",
+                    margin=(3, 0),
+                    css_classes=[f"wg-card-{section}"],
+                )
+            )
+        self.toml_card = pn.Card(
+            self.toml_pane,
+            title="Case file (TOML) of the current settings",
+            collapsed=True,
+            sizing_mode="stretch_width",
+        )
         self.toml_card.param.watch(self._update_toml, "collapsed")
         sidebar = pn.Column(
             pn.pane.HTML("<b>Case</b>: load a TOML file, or save the current settings", margin=(0, 5)),
-            self.load, self.save, self.sweep_select, *cards, self.toml_card,
-            width=400, scroll=True, height=960, margin=(0, 10, 0, 0),
+            self.load,
+            self.save,
+            self.sweep_select,
+            *cards,
+            self.toml_card,
+            width=400,
+            scroll=True,
+            height=960,
+            margin=(0, 10, 0, 0),
         )
         header = pn.Column(
             pn.pane.HTML("<h2 style='margin:4px 0'>wavegrity explore</h2>", margin=(0, 5)),
-            self.status, self.progress, self.error, sizing_mode="stretch_width",
+            self.status,
+            self.progress,
+            self.error,
+            sizing_mode="stretch_width",
         )
         main = pn.Column(
             header,
@@ -489,7 +724,9 @@ class Explorer:
             except WavegrityError as exc:
                 msg = str(exc)
             self._show_error(msg)
-            self.widgets[dotted].set_value(self._shown_value(c, self._data_for_visibility()), self._data_for_visibility())
+            self.widgets[dotted].set_value(
+                self._shown_value(c, self._data_for_visibility()), self._data_for_visibility()
+            )
             return
         if value is None:
             self.raw.get(section, {}).pop(key, None)
@@ -647,7 +884,9 @@ class Explorer:
         if req is None:
             self.generation += 1
             w = self.widgets.get(self.sweep_key)
-            req = _Request(self.generation, copy.deepcopy(self.raw), self.source, (w.control, *w.span) if w and w.span else None)
+            req = _Request(
+                self.generation, copy.deepcopy(self.raw), self.source, (w.control, *w.span) if w and w.span else None
+            )
         check = partial(self._check, req)
         t0 = time.perf_counter()
         with COMPUTE_LOCK:
@@ -668,12 +907,23 @@ class Explorer:
                         now = time.perf_counter()
                         if now - last[0] > 0.1:
                             last[0] = now
-                            self._push(self._apply_status, req.generation, "busy", f"live sweep of {control.dotted}: {done}/{total}", int(100 * done / max(total, 1)))
+                            self._push(
+                                self._apply_status,
+                                req.generation,
+                                "busy",
+                                f"live sweep of {control.dotted}: {done}/{total}",
+                                int(100 * done / max(total, 1)),
+                            )
 
                     sw = sweep_views(case, req.raw, req.source, control, lo, hi, N_SWEEP, progress, check)
                 t3 = time.perf_counter()
                 self._push(self._apply_sweep, req.generation, sw, sim)
-                self.timings = {"simulate": t1 - t0, "apply_simulate": t2 - t1, "sweep": t3 - t2, "total": time.perf_counter() - t0}
+                self.timings = {
+                    "simulate": t1 - t0,
+                    "apply_simulate": t2 - t1,
+                    "sweep": t3 - t2,
+                    "total": time.perf_counter() - t0,
+                }
             except Superseded:
                 return
             except WavegrityError as exc:
@@ -682,8 +932,10 @@ class Explorer:
     # ------------------------------------------------------------- showing results (Bokeh thread)
 
     def _status_html(self, state: str, text: str) -> str:
-        return (f"<span data-wg='status' data-state='{state}' data-generation='{self.finished}' data-requested='{self.generation}' "
-                f"style='font-size:12px;color:#555'>{html.escape(text)}</span>")
+        return (
+            f"<span data-wg='status' data-state='{state}' data-generation='{self.finished}' data-requested='{self.generation}' "
+            f"style='font-size:12px;color:#555'>{html.escape(text)}</span>"
+        )
 
     def _apply_status(self, gen, state, text, pct):
         if gen != self.generation or gen <= self.finished:
@@ -727,7 +979,9 @@ class Explorer:
         self.x_range.update(start=sc["xmin"], end=sc["xmax"])
         self.y_range.update(start=sc["ymin"], end=sc["ymax"])
         self.src_scene.data = {k: [v] for k, v in {**sc, "tmax": tmax}.items()}
-        self.anim_fig.title.text = "X-frame in the waves" if sc["mech"] else f"the float in the waves ({sim['system']} system)"
+        self.anim_fig.title.text = (
+            "X-frame in the waves" if sc["mech"] else f"the float in the waves ({sim['system']} system)"
+        )
         _assign(self.src_frames, fr)
         s = sim["summary"]
         self.mean_line.location = s.get("mean_absorbed_power", 0.0)
@@ -743,8 +997,15 @@ class Explorer:
             src = sw.as_source()
             self.src_sweep.data = src
             bad = np.asarray(src["flagged"]) > 0
-            self.src_sweep_bad.data = {"x": src["x"][bad], "p": src["p"][bad], "flags": [f for f, b in zip(src["flags"], bad) if b]}
-            self.src_current.data = {"x": [] if sw.current_value is None else [sw.current_value], "p": [] if sw.current_value is None else [sw.current_power]}
+            self.src_sweep_bad.data = {
+                "x": src["x"][bad],
+                "p": src["p"][bad],
+                "flags": [f for f, b in zip(src["flags"], bad) if b],
+            }
+            self.src_current.data = {
+                "x": [] if sw.current_value is None else [sw.current_value],
+                "p": [] if sw.current_value is None else [sw.current_power],
+            }
             if sw.current_value is not None:
                 self.sweep_span.location = sw.current_value
             unit = f" ({sw.unit})" if sw.unit and sw.unit != "-" else ""
@@ -758,7 +1019,11 @@ class Explorer:
             for label, arr in (("Budal bound", sw.budal), ("point-absorber limit", sw.point_absorber)):
                 a = arr[np.isfinite(arr)]
                 if a.size and a.min() > self.sweep_y.end:
-                    above.append(f"{label} {a.min():.3g}–{a.max():.3g} W" if a.max() > a.min() * 1.0001 else f"{label} {a.min():.3g} W")
+                    above.append(
+                        f"{label} {a.min():.3g}–{a.max():.3g} W"
+                        if a.max() > a.min() * 1.0001
+                        else f"{label} {a.min():.3g} W"
+                    )
             self.sweep_note.text = ("above the plot: " + "; ".join(above)) if above else ""
             self.sweep_fig.xaxis.axis_label = f"{sw.key}{unit}"
         self._render_power(sim, sw)
@@ -783,7 +1048,12 @@ class Explorer:
             rows.append(("standard error", val("absorbed_standard_error", s["absorbed_standard_error"], "W")))
         for g, name in (("2", "1S2"), ("5", "4S5")):
             if f"mean_generator_power_{g}" in s:
-                rows.append((f"generator {name}", f"{val(f'mean_generator_power_{g}', s[f'mean_generator_power_{g}'], 'W')}, stroke {val(f'stroke_{g}', s.get(f'stroke_{g}'), 'm', 3)}"))
+                rows.append(
+                    (
+                        f"generator {name}",
+                        f"{val(f'mean_generator_power_{g}', s[f'mean_generator_power_{g}'], 'W')}, stroke {val(f'stroke_{g}', s.get(f'stroke_{g}'), 'm', 3)}",
+                    )
+                )
         if b:
             rows += [
                 ("Budal bound", val("budal", b.get("budal"), "W")),
@@ -794,7 +1064,9 @@ class Explorer:
         for side in ("a", "b"):
             if f"slack_time_{side}" in s:
                 t = s[f"slack_time_{side}"]
-                rows.append((f"tie {side.upper()} first slack", e("never") if not math.isfinite(t) else e(f"t = {t:.3g} s")))
+                rows.append(
+                    (f"tie {side.upper()} first slack", e("never") if not math.isfinite(t) else e(f"t = {t:.3g} s"))
+                )
         table = "".join(f"<tr><td style='color:#555;padding-right:8px'>{e(k)}</td><td>{v}</td></tr>" for k, v in rows)
         if sw is None:
             flag_html = "<i>validity flags: computing…</i>"
@@ -810,7 +1082,11 @@ class Explorer:
                 flag_html += f"<div style='font-size:11px;color:#8a5a00'>sweep: {len(sw.refused)} of {len(sw.values)} values refused by the library, e.g. at {v:g}: {e(msg)}</div>"
         notes = sim["bound_flags"] + sim["warnings"]
         note_html = "".join(f"<li>{e(n)}</li>" for n in dict.fromkeys(notes))
-        note_html = f"<b>notes</b><ul data-wg='notes' style='margin:2px 0;padding-left:16px;font-size:11px;color:#8a5a00'>{note_html}</ul>" if note_html else ""
+        note_html = (
+            f"<b>notes</b><ul data-wg='notes' style='margin:2px 0;padding-left:16px;font-size:11px;color:#8a5a00'>{note_html}</ul>"
+            if note_html
+            else ""
+        )
         self.power.object = (
             "<div style='font-size:12px'>"
             f"<div style='font-size:20px;margin-bottom:4px'>{val('headline_power', s.get('mean_absorbed_power'), 'W')}</div>"

@@ -9,7 +9,9 @@ from ..cli import cli
 
 @cli.command()
 @click.argument("case_path", metavar="[CASE.toml]", required=False, type=click.Path(dir_okay=False))
-@click.option("--port", type=click.IntRange(0, 65535), default=0, show_default=True, help="Port on 127.0.0.1 (0: a free port).")
+@click.option(
+    "--port", type=click.IntRange(0, 65535), default=0, show_default=True, help="Port on 127.0.0.1 (0: a free port)."
+)
 def explore(case_path, port):
     """Explore a case in the browser: move a parameter, watch the mechanism and its power respond.
 

@@ -53,7 +53,12 @@ def _tie_params(case: Case, named: dict) -> dict:
     t = case["ties"]
     ka = named.get("k_a", t["stiffness_a"] if t["stiffness_a"] is not None else t["stiffness"])
     kb = named.get("k_b", t["stiffness_b"] if t["stiffness_b"] is not None else t["stiffness"])
-    return {"k_a": ka, "k_b": kb, "free_length_a": named.get("free_length_a", t["free_length_a"]), "free_length_b": named.get("free_length_b", t["free_length_b"])}
+    return {
+        "k_a": ka,
+        "k_b": kb,
+        "free_length_a": named.get("free_length_a", t["free_length_a"]),
+        "free_length_b": named.get("free_length_b", t["free_length_b"]),
+    }
 
 
 def _surface(params, case: Case, x: np.ndarray, x0: float, t: np.ndarray) -> np.ndarray:
@@ -157,10 +162,23 @@ def simulate_views(case: Case, check: Callable[[], None] = _noop) -> dict:
         p2 = np.stack([px, pz], axis=1) - u
         ta = tb = slack_a = slack_b = la = lb = np.zeros(idx.size)
     # The animation only draws: single precision halves what the page receives.
-    frames = {k: np.asarray(v, np.float32) for k, v in {
-        "p1x": p1[:, 0], "p1z": p1[:, 1], "p2x": p2[:, 0], "p2z": p2[:, 1], "px": px, "pz": pz,
-        "ta": ta, "tb": tb, "slack_a": slack_a, "slack_b": slack_b, "la": la, "lb": lb,
-    }.items()}
+    frames = {
+        k: np.asarray(v, np.float32)
+        for k, v in {
+            "p1x": p1[:, 0],
+            "p1z": p1[:, 1],
+            "p2x": p2[:, 0],
+            "p2z": p2[:, 1],
+            "px": px,
+            "pz": pz,
+            "ta": ta,
+            "tb": tb,
+            "slack_a": slack_a,
+            "slack_b": slack_b,
+            "la": la,
+            "lb": lb,
+        }.items()
+    }
     frames["t"] = tf
     depth = float(case["wave"]["depth"])
     height = float(f["height"])
@@ -178,15 +196,47 @@ def simulate_views(case: Case, check: Callable[[], None] = _noop) -> dict:
     check()
     eta = _surface(params, case, xs, x0, tf)
     scene = {
-        "mech": float(mech), "water": water, "x0": x0, "floor": water - depth, "base_length": l0, "length": length,
-        "height": height, "draft": float(f["draft"]), "xmin": xmin, "xmax": xmax, "ymin": ymin, "ymax": ymax,
-        "n_frames": int(idx.size), "n_surface": N_SURFACE, "frame_dt": float(tf[1] - tf[0]) if tf.size > 1 else 1.0,
+        "mech": float(mech),
+        "water": water,
+        "x0": x0,
+        "floor": water - depth,
+        "base_length": l0,
+        "length": length,
+        "height": height,
+        "draft": float(f["draft"]),
+        "xmin": xmin,
+        "xmax": xmax,
+        "ymin": ymin,
+        "ymax": ymax,
+        "n_frames": int(idx.size),
+        "n_surface": N_SURFACE,
+        "frame_dt": float(tf[1] - tf[0]) if tf.size > 1 else 1.0,
     }
-    summary = {k: float(ds[k]) for k in ("mean_absorbed_power", "mean_electrical_power", "mean_excitation_power", "mean_dissipated_power", "wave_power", "relative_heave_amplitude", "absorbed_standard_error") if k in ds}
+    summary = {
+        k: float(ds[k])
+        for k in (
+            "mean_absorbed_power",
+            "mean_electrical_power",
+            "mean_excitation_power",
+            "mean_dissipated_power",
+            "wave_power",
+            "relative_heave_amplitude",
+            "absorbed_standard_error",
+        )
+        if k in ds
+    }
     summary["settled"] = bool(ds["settled"])
     summary["time_step"] = float(ds.attrs.get("time_step", float("nan")))
     summary["wave_period"] = period
-    for k in ("slack_time_a", "slack_time_b", "stroke_2", "stroke_5", "stroke", "mean_generator_power_2", "mean_generator_power_5"):
+    for k in (
+        "slack_time_a",
+        "slack_time_b",
+        "stroke_2",
+        "stroke_5",
+        "stroke",
+        "mean_generator_power_2",
+        "mean_generator_power_5",
+    ):
         if k in ds:
             summary[k] = float(ds[k])
     bounds, bound_flags = {}, []
@@ -197,8 +247,16 @@ def simulate_views(case: Case, check: Callable[[], None] = _noop) -> dict:
     except (WavegrityError, KeyError, AttributeError) as exc:  # a system the bounds do not cover
         messages.append(f"bounds not available for this case: {exc}")
     return {
-        "series": series, "periods": periods, "frames": frames, "surface": {"eta": eta.ravel().astype(np.float32)}, "surface_x": {"x": xs},
-        "scene": scene, "summary": summary, "bounds": bounds, "bound_flags": bound_flags, "warnings": messages,
+        "series": series,
+        "periods": periods,
+        "frames": frames,
+        "surface": {"eta": eta.ravel().astype(np.float32)},
+        "surface_x": {"x": xs},
+        "scene": scene,
+        "summary": summary,
+        "bounds": bounds,
+        "bound_flags": bound_flags,
+        "warnings": messages,
         "system": system,
     }
 
@@ -223,14 +281,26 @@ class SweepResult:
 
     def as_source(self) -> dict:
         return {
-            "x": self.values, "p": self.power, "budal": self.budal, "pal": self.point_absorber,
+            "x": self.values,
+            "p": self.power,
+            "budal": self.budal,
+            "pal": self.point_absorber,
             "flagged": np.array([bool(f) for f in self.flags], float),
             "flags": [", ".join(f) or "none" for f in self.flags],
         }
 
 
-def sweep_views(case: Case, raw: dict, source: str, control: Control, lo, hi, n: int = N_SWEEP,
-                progress: Callable[[int, int], None] | None = None, check: Callable[[], None] = _noop) -> SweepResult:
+def sweep_views(
+    case: Case,
+    raw: dict,
+    source: str,
+    control: Control,
+    lo,
+    hi,
+    n: int = N_SWEEP,
+    progress: Callable[[int, int], None] | None = None,
+    check: Callable[[], None] = _noop,
+) -> SweepResult:
     """Mean absorbed power against ``control`` over [lo, hi] (``n`` points), one ``run_batch`` call."""
     from ..dynamics.batch import flag_names, run_batch
 
@@ -252,7 +322,12 @@ def sweep_views(case: Case, raw: dict, source: str, control: Control, lo, hi, n:
             progress(done, total)
 
     def row(ds, j):
-        return (float(ds["mean_absorbed_power"][j]), float(ds["budal_bound"][j]), float(ds["point_absorber_limit"][j]), int(ds["flags"][j]))
+        return (
+            float(ds["mean_absorbed_power"][j]),
+            float(ds["budal_bound"][j]),
+            float(ds["point_absorber_limit"][j]),
+            int(ds["flags"][j]),
+        )
 
     batch = cases + [case]
     try:
@@ -285,7 +360,17 @@ def sweep_views(case: Case, raw: dict, source: str, control: Control, lo, hi, n:
     cur = case.data[control.section].get(control.key)
     refused.sort(key=lambda vm: vm[0])
     return SweepResult(
-        key=control.dotted, unit=control.unit, values=np.asarray(values, float), power=power, budal=budal, point_absorber=pal,
-        flags=flags, refused=refused, current_value=None if cur is None else float(cur),
-        current_power=results[-1][0], current_flags=flag_names(results[-1][3]), current_bits=results[-1][3], batch_calls=calls,
+        key=control.dotted,
+        unit=control.unit,
+        values=np.asarray(values, float),
+        power=power,
+        budal=budal,
+        point_absorber=pal,
+        flags=flags,
+        refused=refused,
+        current_value=None if cur is None else float(cur),
+        current_power=results[-1][0],
+        current_flags=flag_names(results[-1][3]),
+        current_bits=results[-1][3],
+        batch_calls=calls,
     )

@@ -176,7 +176,11 @@ class Control:
             return isinstance(value, bool)
         if self.kind == "text":
             return isinstance(value, str)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or (self.kind == "int" and not isinstance(value, int)):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or (self.kind == "int" and not isinstance(value, int))
+        ):
             return False
         if not math.isfinite(value):
             return False
@@ -227,7 +231,11 @@ class Control:
                 out.append(_ALIASES[word])
                 continue
             for sec in [self.section, "case"] + [s for s in SCHEMA if s not in (self.section, "case")]:
-                hit = [k for k, spec in SCHEMA[sec].items() if isinstance(spec[2], tuple) and word in spec[2] and (sec, k) != (self.section, self.key)]
+                hit = [
+                    k
+                    for k, spec in SCHEMA[sec].items()
+                    if isinstance(spec[2], tuple) and word in spec[2] and (sec, k) != (self.section, self.key)
+                ]
                 if hit:
                     out.append((sec, hit[0], lambda v, w=word: v == w))
                     break

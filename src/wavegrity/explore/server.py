@@ -66,7 +66,14 @@ def warm_up(raw: dict, source: str) -> None:
             pass
 
 
-def serve(case_path: str | Path | None = None, port: int = 0, address: str = "127.0.0.1", echo=print, ready=None, warm: bool = True) -> None:
+def serve(
+    case_path: str | Path | None = None,
+    port: int = 0,
+    address: str = "127.0.0.1",
+    echo=print,
+    ready=None,
+    warm: bool = True,
+) -> None:
     """Serve the explorer of ``case_path`` (default: the thesis tensegrity case) until interrupted.
 
     ``port`` 0 picks a free port. Prints ``wavegrity explore: serving <case> at <url>``
@@ -102,14 +109,26 @@ def serve(case_path: str | Path | None = None, port: int = 0, address: str = "12
         use = chosen or free_port(address)
         origins = [f"{address}:{use}", f"localhost:{use}"]
         try:
-            server = pn.serve({"/": app}, port=use, address=address, websocket_origin=origins, show=False, start=False,
-                              title="wavegrity explore", verbose=False, check_unused_sessions=2000, unused_session_lifetime=10000)
+            server = pn.serve(
+                {"/": app},
+                port=use,
+                address=address,
+                websocket_origin=origins,
+                show=False,
+                start=False,
+                title="wavegrity explore",
+                verbose=False,
+                check_unused_sessions=2000,
+                unused_session_lifetime=10000,
+            )
             break
         except OSError as exc:
             if exc.errno != errno.EADDRINUSE:
                 raise
             if chosen:
-                raise InputError(f"--port {chosen} is in use on {address}; give another port, or none to pick a free one") from None
+                raise InputError(
+                    f"--port {chosen} is in use on {address}; give another port, or none to pick a free one"
+                ) from None
     else:  # pragma: no cover
         raise InputError(f"no free port found on {address}")
     url = f"http://{address}:{server.port}/"

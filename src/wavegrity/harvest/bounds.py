@@ -41,7 +41,12 @@ def capture_width(power, wave_power_per_metre):
 def point_absorber_limit(wave_power_per_metre, wavelength, modes: str = "heave"):
     """Maximum absorbed power of a point absorber [W]: J λ/(2π) in heave, J 3λ/(2π) in heave, surge and pitch."""
     factor = {"heave": 1.0, "all": 3.0}[modes]
-    return factor * positive("wave_power_per_metre", wave_power_per_metre, "W/m") * positive("wavelength", wavelength, "m") / (2 * math.pi)
+    return (
+        factor
+        * positive("wave_power_per_metre", wave_power_per_metre, "W/m")
+        * positive("wavelength", wavelength, "m")
+        / (2 * math.pi)
+    )
 
 
 def budal_upper_bound(wave_height, period, volume, rho=RHO_SEAWATER, g=GRAVITY):
@@ -49,7 +54,15 @@ def budal_upper_bound(wave_height, period, volume, rho=RHO_SEAWATER, g=GRAVITY):
 
     ``wave_height`` H [m], ``period`` T [s], ``volume`` V [m³] (the float's total volume).
     """
-    return math.pi / 4 * rho * g * positive("wave_height", wave_height, "m") * positive("volume", volume, "m^3") / positive("period", period, "s")
+    return (
+        math.pi
+        / 4
+        * rho
+        * g
+        * positive("wave_height", wave_height, "m")
+        * positive("volume", volume, "m^3")
+        / positive("period", period, "s")
+    )
 
 
 @dataclass(frozen=True)
@@ -127,7 +140,11 @@ def check_power(
     """
     from ..waves import wave_power
 
-    j = float(wave_power(wave.height, wave.period, wave.depth, wave.rho, wave.g)) if incident_wave_power is None else float(incident_wave_power)  # (2-47)
+    j = (
+        float(wave_power(wave.height, wave.period, wave.depth, wave.rho, wave.g))
+        if incident_wave_power is None
+        else float(incident_wave_power)
+    )  # (2-47)
     cw = capture_width(max(absorbed_power, 0.0), j)
     pa_h = point_absorber_limit(j, wave.wavelength, "heave")
     pa_all = point_absorber_limit(j, wave.wavelength, "all")
@@ -136,24 +153,38 @@ def check_power(
     limit = pa_h if modes == "heave" else pa_all
     if absorbed_power > limit:
         what = "heave" if modes == "heave" else "heave, surge and pitch"
-        flags.append(f"absorbed power {absorbed_power:.4g} W exceeds the point-absorber limit in {what} ({limit:.4g} W)")
+        flags.append(
+            f"absorbed power {absorbed_power:.4g} W exceeds the point-absorber limit in {what} ({limit:.4g} W)"
+        )
         codes.append("above_point_absorber_limit")
     if absorbed_power > pb:
         flags.append(f"absorbed power {absorbed_power:.4g} W exceeds Budal's upper bound ({pb:.4g} W)")
         codes.append("above_budal_bound")
     leaves, under = relative_heave_amplitude > draft, relative_heave_amplitude > freeboard
     if leaves and under:  # one amplitude, one flag
-        flags.append(f"heave amplitude relative to the wave {relative_heave_amplitude:.3g} m exceeds the draft {draft:.3g} m and the freeboard {freeboard:.3g} m: the float leaves the water and goes under (outside linear theory)")
+        flags.append(
+            f"heave amplitude relative to the wave {relative_heave_amplitude:.3g} m exceeds the draft {draft:.3g} m and the freeboard {freeboard:.3g} m: the float leaves the water and goes under (outside linear theory)"
+        )
         codes.append("leaves_water_and_submerged")
     elif leaves:
-        flags.append(f"heave amplitude relative to the wave {relative_heave_amplitude:.3g} m exceeds the draft {draft:.3g} m: the float leaves the water (outside linear theory)")
+        flags.append(
+            f"heave amplitude relative to the wave {relative_heave_amplitude:.3g} m exceeds the draft {draft:.3g} m: the float leaves the water (outside linear theory)"
+        )
         codes.append("leaves_water")
     elif under:
-        flags.append(f"heave amplitude relative to the wave {relative_heave_amplitude:.3g} m exceeds the freeboard {freeboard:.3g} m: the float is submerged (outside linear theory)")
+        flags.append(
+            f"heave amplitude relative to the wave {relative_heave_amplitude:.3g} m exceeds the freeboard {freeboard:.3g} m: the float is submerged (outside linear theory)"
+        )
         codes.append("submerged")
-    over = {name: stroke for name, stroke in (strokes or {}).items() if stroke_limit is not None and stroke > stroke_limit}
+    over = {
+        name: stroke for name, stroke in (strokes or {}).items() if stroke_limit is not None and stroke > stroke_limit
+    }
     if over:  # one flag for the generators past the limit
-        flags.append("stroke of generator " + " and ".join(f"{name} {stroke:.3g} m" for name, stroke in over.items()) + f" exceeds the limit {stroke_limit:.3g} m")
+        flags.append(
+            "stroke of generator "
+            + " and ".join(f"{name} {stroke:.3g} m" for name, stroke in over.items())
+            + f" exceeds the limit {stroke_limit:.3g} m"
+        )
         codes.append("stroke_above_limit")
     return PowerBounds(
         absorbed_power=float(absorbed_power),
@@ -181,11 +212,23 @@ def run_bounds(ds, case) -> PowerBounds:
 
     wave, sea = sea_state(case)
     f = case["float"]
-    strokes = {"1S2": float(ds.stroke_2), "4S5": float(ds.stroke_5)} if case.system == "tensegrity" else {"PTO": float(ds.stroke)}
+    strokes = (
+        {"1S2": float(ds.stroke_2), "4S5": float(ds.stroke_5)}
+        if case.system == "tensegrity"
+        else {"PTO": float(ds.stroke)}
+    )
     if case.system == "heave" and case["pto"]["damping"] == 0:
         strokes = {}
     return check_power(
-        max(float(ds.mean_absorbed_power), 0.0), wave, f["beam"], f["length"] * f["beam"] * f["height"], f["draft"], f["height"] - f["draft"],
-        float(ds.relative_heave_amplitude), modes="heave" if case.system == "heave" else "all", strokes=strokes,
-        stroke_limit=case["pto"]["stroke_limit"], incident_wave_power=float(ds.wave_power),
+        max(float(ds.mean_absorbed_power), 0.0),
+        wave,
+        f["beam"],
+        f["length"] * f["beam"] * f["height"],
+        f["draft"],
+        f["height"] - f["draft"],
+        float(ds.relative_heave_amplitude),
+        modes="heave" if case.system == "heave" else "all",
+        strokes=strokes,
+        stroke_limit=case["pto"]["stroke_limit"],
+        incident_wave_power=float(ds.wave_power),
     )

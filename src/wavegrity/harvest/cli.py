@@ -11,8 +11,12 @@ from ..cli import cli, emit, json_option
 
 @cli.command("optimize-pto")
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
-@click.option("--per-generator", is_flag=True, help="Tensegrity: one damping per generator (default: one common damping).")
-@click.option("--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE", help="Override a case key (repeatable).")
+@click.option(
+    "--per-generator", is_flag=True, help="Tensegrity: one damping per generator (default: one common damping)."
+)
+@click.option(
+    "--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE", help="Override a case key (repeatable)."
+)
 @json_option
 def optimize_pto_cmd(case_path, per_generator, overrides, as_json):
     """PTO damping that maximises the mean absorbed power in the case's regular sea.
@@ -44,7 +48,15 @@ def optimize_pto_cmd(case_path, per_generator, overrides, as_json):
     d = result.as_dict()
     if isinstance(d["optimal_damping"], list):
         d["optimal_damping"] = [float(x) for x in d["optimal_damping"]]
-    units = {"optimal_damping": "N*s/m", "mean_absorbed_power": "W", "mean_electrical_power": "W", "capture_width": "m", "capture_width_ratio": "-", "closed_form_damping": "N*s/m", "closed_form_power": "W"}
+    units = {
+        "optimal_damping": "N*s/m",
+        "mean_absorbed_power": "W",
+        "mean_electrical_power": "W",
+        "capture_width": "m",
+        "capture_width_ratio": "-",
+        "closed_form_damping": "N*s/m",
+        "closed_form_power": "W",
+    }
     if as_json:
         emit(d, True, units)
         return

@@ -34,7 +34,18 @@ __all__ = ["OptimalPTO", "optimal_heave_damping", "optimize_pto", "DAMPING_RANGE
 DAMPING_RANGE = (10.0, 2.0e5)
 
 
-def optimal_heave_damping(coeffs: FloatCoefficients, wave_height: float, depth: float, beam: float, n_lines: int = 0, mooring_stiffness: float = 0.0, pto_stiffness: float = 0.0, viscous_damping: float | None = None, tol: float = 1e-13, max_iter: int = 500):
+def optimal_heave_damping(
+    coeffs: FloatCoefficients,
+    wave_height: float,
+    depth: float,
+    beam: float,
+    n_lines: int = 0,
+    mooring_stiffness: float = 0.0,
+    pto_stiffness: float = 0.0,
+    viscous_damping: float | None = None,
+    tol: float = 1e-13,
+    max_iter: int = 500,
+):
     """b_pz = |b_rz + b_vz(Z_o) + i(ω(m + a_wz) − K/ω)| iterated with (2-61) [N·s/m].
 
     Returns ``(b_pz, HeaveSteadyState)`` at the optimum. ``viscous_damping``
@@ -46,13 +57,35 @@ def optimal_heave_damping(coeffs: FloatCoefficients, wave_height: float, depth: 
     inertia = coeffs.mass + coeffs.added_mass_heave
     stiffness = coeffs.restoring_heave + n_lines * mooring_stiffness + pto_stiffness
     reactance = omega * inertia - stiffness / omega
-    co = coeffs if pto_stiffness == 0 else FloatCoefficients(**{**coeffs.as_dict(), "restoring_heave": coeffs.restoring_heave + pto_stiffness})
+    co = (
+        coeffs
+        if pto_stiffness == 0
+        else FloatCoefficients(**{**coeffs.as_dict(), "restoring_heave": coeffs.restoring_heave + pto_stiffness})
+    )
     bp = math.hypot(coeffs.radiation_damping_heave + (viscous_damping or 0.0), reactance)
     for _ in range(max_iter):
-        st = heave_steady_state(co, wave_height, depth, beam, pto_damping=bp, n_lines=n_lines, mooring_stiffness=mooring_stiffness, viscous_damping=viscous_damping)
+        st = heave_steady_state(
+            co,
+            wave_height,
+            depth,
+            beam,
+            pto_damping=bp,
+            n_lines=n_lines,
+            mooring_stiffness=mooring_stiffness,
+            viscous_damping=viscous_damping,
+        )
         new = math.hypot(coeffs.radiation_damping_heave + st.viscous_damping, reactance)
         if abs(new - bp) <= tol * new:
-            st = heave_steady_state(co, wave_height, depth, beam, pto_damping=new, n_lines=n_lines, mooring_stiffness=mooring_stiffness, viscous_damping=viscous_damping)
+            st = heave_steady_state(
+                co,
+                wave_height,
+                depth,
+                beam,
+                pto_damping=new,
+                n_lines=n_lines,
+                mooring_stiffness=mooring_stiffness,
+                viscous_damping=viscous_damping,
+            )
             return new, st
         bp = new
     raise SolutionError(f"optimal heave damping did not converge in {max_iter} iterations (last {bp:.6g} N·s/m)")
@@ -132,7 +165,9 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
     lo, hi = DAMPING_RANGE
     # Per-generator values in the case would override the common damping being searched: clear them.
     clear = {"pto.damping_2": None, "pto.damping_5": None} if case.system == "tensegrity" else {}
-    probe = case.with_overrides({**clear, "pto.damping": hi} if mode == "common" else {**clear, "pto.damping_2": hi, "pto.damping_5": hi})
+    probe = case.with_overrides(
+        {**clear, "pto.damping": hi} if mode == "common" else {**clear, "pto.damping_2": hi, "pto.damping_5": hi}
+    )
     dt = stable_time_step(probe)
     base = case.with_overrides({**clear, "simulation.time_step": dt})
     evaluations = 0
@@ -158,7 +193,11 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
             nonlocal evaluations
             key = tuple(round(float(v), 12) for v in values)
             if key not in cache:
-                over = {"pto.damping": float(values[0])} if len(values) == 1 else {"pto.damping_2": float(values[0]), "pto.damping_5": float(values[1])}
+                over = (
+                    {"pto.damping": float(values[0])}
+                    if len(values) == 1
+                    else {"pto.damping_2": float(values[0]), "pto.damping_5": float(values[1])}
+                )
                 cache[key] = simulate(base.with_overrides(over))
                 evaluations += 1
                 tick()
@@ -166,10 +205,20 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
 
         if mode == "common":
             a, b = np.log(grid[max(i - 1, 0)]), np.log(grid[min(i + 1, n_grid - 1)])
-            res = minimize_scalar(lambda x: -_absorbed(run([math.exp(x)]).mean_absorbed_power), bounds=(a, b), method="bounded", options={"xatol": 1e-5})
+            res = minimize_scalar(
+                lambda x: -_absorbed(run([math.exp(x)]).mean_absorbed_power),
+                bounds=(a, b),
+                method="bounded",
+                options={"xatol": 1e-5},
+            )
             best = [math.exp(res.x)]
         else:
-            res = minimize(lambda x: -_absorbed(run(np.exp(np.clip(x, np.log(lo), np.log(hi)))).mean_absorbed_power), np.log([grid[i], grid[i]]), method="Nelder-Mead", options={"xatol": 1e-4, "fatol": 1e-7, "maxiter": 200})
+            res = minimize(
+                lambda x: -_absorbed(run(np.exp(np.clip(x, np.log(lo), np.log(hi)))).mean_absorbed_power),
+                np.log([grid[i], grid[i]]),
+                method="Nelder-Mead",
+                options={"xatol": 1e-4, "fatol": 1e-7, "maxiter": 200},
+            )
             best = list(np.exp(np.clip(res.x, np.log(lo), np.log(hi))))
         ds = run(best)
     f = case["float"]
@@ -178,10 +227,22 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
     w = case["wave"]
     wave = RegularWave(w["height"], w["period"], w["depth"], w["rho"], w["g"], allow_breaking=w["allow_breaking"])
     body = RectangularFloat(f["length"], f["beam"], f["height"], f["draft"])
-    strokes = {"1S2": float(ds.stroke_2), "4S5": float(ds.stroke_5)} if case.system == "tensegrity" else {"PTO": float(ds.stroke)}
+    strokes = (
+        {"1S2": float(ds.stroke_2), "4S5": float(ds.stroke_5)}
+        if case.system == "tensegrity"
+        else {"PTO": float(ds.stroke)}
+    )
     bounds = check_power(
-        float(ds.mean_absorbed_power), wave, body.beam, body.length * body.beam * body.height, body.draft, body.freeboard,
-        float(ds.relative_heave_amplitude), modes="heave" if case.system == "heave" else "all", strokes=strokes, stroke_limit=case["pto"]["stroke_limit"],
+        float(ds.mean_absorbed_power),
+        wave,
+        body.beam,
+        body.length * body.beam * body.height,
+        body.draft,
+        body.freeboard,
+        float(ds.relative_heave_amplitude),
+        modes="heave" if case.system == "heave" else "all",
+        strokes=strokes,
+        stroke_limit=case["pto"]["stroke_limit"],
     )
     result = OptimalPTO(
         system=case.system,
@@ -201,7 +262,9 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
         result.bounds.flags.append("the run at the optimum has not settled: its mean power depends on the run length")
         result.bounds.flag_codes.append("not_settled")
     if result.at_search_bound:
-        result.bounds.flags.append(f"the optimal damping lies at a bound of the search range {lo:g} to {hi:g} N·s/m: the true optimum may lie outside it")
+        result.bounds.flags.append(
+            f"the optimal damping lies at a bound of the search range {lo:g} to {hi:g} N·s/m: the true optimum may lie outside it"
+        )
         result.bounds.flag_codes.append("optimum_at_search_bound")
     if case.system == "heave" and f["viscous"] == "linearised" and case["hydro"]["model"] != "thesis":
         from ..dynamics.frequency_domain import optimal_linear_pto
@@ -215,6 +278,15 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
         fc = FloatCoefficients(**{k: c[k] for k in FloatCoefficients.__dataclass_fields__})
         imposed = case["coefficients"]["viscous_damping_heave"]
         m = case["mooring"]
-        bp, st = optimal_heave_damping(fc, wave.height, wave.depth, body.beam, m["lines"], m["stiffness"], case["pto"]["stiffness"], viscous_damping=imposed)
+        bp, st = optimal_heave_damping(
+            fc,
+            wave.height,
+            wave.depth,
+            body.beam,
+            m["lines"],
+            m["stiffness"],
+            case["pto"]["stiffness"],
+            viscous_damping=imposed,
+        )
         result.closed_form_damping, result.closed_form_power = bp, st.power_pto
     return result

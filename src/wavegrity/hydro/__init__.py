@@ -10,4 +10,10 @@ from .coefficients import FloatCoefficients, float_coefficients
 from .rectangular_float import *  # noqa: F403
 from .rectangular_float import __all__ as _rf_all
 
-__all__ = ["heave_added_mass_coefficient", "pitch_added_inertia_coefficient", "FloatCoefficients", "float_coefficients", *_rf_all]
+__all__ = [
+    "heave_added_mass_coefficient",
+    "pitch_added_inertia_coefficient",
+    "FloatCoefficients",
+    "float_coefficients",
+    *_rf_all,
+]

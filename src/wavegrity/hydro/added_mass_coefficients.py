@@ -84,7 +84,9 @@ def _tabulated(name: str, ratio, lowest: float, symbol: str, table_ratio, table_
     """Shared lookup: check the ratio (body dimension over draft), halve it to the double body's a/b, interpolate."""
     r = np.asarray(positive(name, ratio), float)
     if np.any(r < lowest):
-        raise InputError(f"{name} must be >= {lowest} for the tabulated {symbol}, got {float(r[r < lowest].flat[0]):.4g}; pass {symbol.lower()} explicitly")
+        raise InputError(
+            f"{name} must be >= {lowest} for the tabulated {symbol}, got {float(r[r < lowest].flat[0]):.4g}; pass {symbol.lower()} explicitly"
+        )
     value = 0.5 * _interp(r / 2.0, table_ratio, table_value, limit_value)  # a/b = (B or L)/(2d); K = coefficient/2
     return float(value) if value.ndim == 0 else value
 

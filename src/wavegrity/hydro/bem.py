@@ -150,7 +150,15 @@ def _capytaine():
     return cpt
 
 
-def box_mesh(length: float, beam: float, draft: float, center_x: float = 0.0, resolution: float = DEFAULT_RESOLUTION, *, lid: bool = True):
+def box_mesh(
+    length: float,
+    beam: float,
+    draft: float,
+    center_x: float = 0.0,
+    resolution: float = DEFAULT_RESOLUTION,
+    *,
+    lid: bool = True,
+):
     """Capytaine meshes of the wetted hull of a box and of its lid.
 
     The hull is the immersed part only: the bottom at z = −``draft`` and the
@@ -178,15 +186,21 @@ def box_mesh(length: float, beam: float, draft: float, center_x: float = 0.0, re
     cpt = _capytaine()
     nx, ny, nz = _resolution_counts(length, beam, draft, resolution)
     hull = cpt.mesh_parallelepiped(
-        size=(length, beam, draft), center=(center_x, 0.0, -draft / 2), resolution=(nx, ny, nz),
-        missing_sides={"top"}, name="box_hull",
+        size=(length, beam, draft),
+        center=(center_x, 0.0, -draft / 2),
+        resolution=(nx, ny, nz),
+        missing_sides={"top"},
+        name="box_hull",
     )
     if not lid:
         return hull, None
     # mesh_rectangle with a vertical normal takes size = (extent along y, extent along x).
     lid_mesh = cpt.mesh_rectangle(
-        size=(beam, length), resolution=(ny, nx), center=(center_x, 0.0, 0.0),
-        normal=(0.0, 0.0, -1.0), name="box_lid",
+        size=(beam, length),
+        resolution=(ny, nx),
+        center=(center_x, 0.0, 0.0),
+        normal=(0.0, 0.0, -1.0),
+        name="box_lid",
     )
     return hull, lid_mesh
 
@@ -281,24 +295,39 @@ def _solve(hull, lid_mesh, omega: np.ndarray, depth: float, rho: float, g: float
     A and B indexed [omega, radiating, influenced]."""
     cpt = _capytaine()
     body = cpt.FloatingBody(
-        mesh=hull, lid_mesh=lid_mesh,
+        mesh=hull,
+        lid_mesh=lid_mesh,
         dofs=cpt.rigid_body_dofs(only=list(DOFS), rotation_center=(0.0, 0.0, 0.0)),
-        center_of_mass=tuple(center_of_mass), mass=mass, name="wavegrity_float",
+        center_of_mass=tuple(center_of_mass),
+        mass=mass,
+        name="wavegrity_float",
     )
     solver = cpt.BEMSolver()
-    test = xr.Dataset(coords={
-        "omega": omega, "radiating_dof": list(DOFS), "wave_direction": [0.0],
-        "water_depth": [depth], "rho": [rho], "g": [g],
-    })
+    test = xr.Dataset(
+        coords={
+            "omega": omega,
+            "radiating_dof": list(DOFS),
+            "wave_direction": [0.0],
+            "water_depth": [depth],
+            "rho": [rho],
+            "g": [g],
+        }
+    )
     res = solver.fill_dataset(test, body, progress_bar=False, hydrostatics=False)
     # ω = ∞ in deep water (see bem_dataset's docstring for why not at `depth`).
-    inf = xr.Dataset(coords={"omega": [np.inf], "radiating_dof": list(DOFS), "water_depth": [np.inf], "rho": [rho], "g": [g]})
+    inf = xr.Dataset(
+        coords={"omega": [np.inf], "radiating_dof": list(DOFS), "water_depth": [np.inf], "rho": [rho], "g": [g]}
+    )
     res_inf = solver.fill_dataset(inf, body, progress_bar=False, hydrostatics=False, _check_wavelength=False)
 
     def rad(ds, name):
         da = ds[name]
         da = da.squeeze([d for d in ("g", "rho", "water_depth", "forward_speed") if d in da.dims], drop=True)
-        return da.sel(radiating_dof=list(DOFS), influenced_dof=list(DOFS)).transpose("omega", "radiating_dof", "influenced_dof").values
+        return (
+            da.sel(radiating_dof=list(DOFS), influenced_dof=list(DOFS))
+            .transpose("omega", "radiating_dof", "influenced_dof")
+            .values
+        )
 
     def exc(name):
         da = res[name]
@@ -308,7 +337,13 @@ def _solve(hull, lid_mesh, omega: np.ndarray, depth: float, rho: float, g: float
     a, b = rad(res, "added_mass"), rad(res, "radiation_damping")
     fk, dif = exc("Froude_Krylov_force"), exc("diffraction_force")
     a_inf = rad(res_inf, "added_mass")[0]
-    n_bad = int(np.sum(~np.isfinite(a)) + np.sum(~np.isfinite(b)) + np.sum(~np.isfinite(fk)) + np.sum(~np.isfinite(dif)) + np.sum(~np.isfinite(a_inf)))
+    n_bad = int(
+        np.sum(~np.isfinite(a))
+        + np.sum(~np.isfinite(b))
+        + np.sum(~np.isfinite(fk))
+        + np.sum(~np.isfinite(dif))
+        + np.sum(~np.isfinite(a_inf))
+    )
     if n_bad:
         from ..errors import SolutionError
 
@@ -402,15 +437,32 @@ def bem_dataset(
     om = _check_omega(omega, depth, g)
     mass = rho * length * beam * draft if mass is None else _positive("mass", mass, "kg")
     cog_z = height / 2 - draft if cog_z is None else _finite("cog_z", cog_z, "m")
-    pitch_inertia_cog = mass * (length**2 + height**2) / 12 if pitch_inertia_cog is None else _positive("pitch_inertia_cog", pitch_inertia_cog, "kg*m^2")
+    pitch_inertia_cog = (
+        mass * (length**2 + height**2) / 12
+        if pitch_inertia_cog is None
+        else _positive("pitch_inertia_cog", pitch_inertia_cog, "kg*m^2")
+    )
     lid = bool(lid)
 
     key_inputs = {
-        "bem_version": BEM_VERSION, "capytaine_version": _capytaine_version(),
-        "length": length, "beam": beam, "height": height, "draft": draft, "center_x": center_x,
-        "omega": [float(w) for w in om], "depth": depth, "rho": rho, "g": g,
-        "mass": mass, "cog_z": cog_z, "pitch_inertia_cog": pitch_inertia_cog, "lid": lid,
-        "dofs": list(DOFS), "rotation_center": [0.0, 0.0, 0.0], "wave_direction": [0.0],
+        "bem_version": BEM_VERSION,
+        "capytaine_version": _capytaine_version(),
+        "length": length,
+        "beam": beam,
+        "height": height,
+        "draft": draft,
+        "center_x": center_x,
+        "omega": [float(w) for w in om],
+        "depth": depth,
+        "rho": rho,
+        "g": g,
+        "mass": mass,
+        "cog_z": cog_z,
+        "pitch_inertia_cog": pitch_inertia_cog,
+        "lid": lid,
+        "dofs": list(DOFS),
+        "rotation_center": [0.0, 0.0, 0.0],
+        "wave_direction": [0.0],
     }
     if mesh_file is not None:
         mesh_path = Path(mesh_file)
@@ -425,7 +477,9 @@ def bem_dataset(
         key_inputs["resolution"] = resolution
     key = cache_key(key_inputs)
 
-    cache_path = Path(cache_dir).expanduser() / f"{key}.nc" if cache_dir is not None else default_cache_dir() / f"{key}.nc"
+    cache_path = (
+        Path(cache_dir).expanduser() / f"{key}.nc" if cache_dir is not None else default_cache_dir() / f"{key}.nc"
+    )
     if use_cache:
         cached = _read_cache(cache_path, key)
         if cached is not None:
@@ -437,8 +491,12 @@ def bem_dataset(
         res_attr = float("nan")
         volume = float(hull.disp_volume)
         if not math.isclose(volume, length * beam * draft, rel_tol=0.02):
-            LOG.warning("mesh_file %s displaces %.4g m^3, not L*B*d = %.4g m^3 of the box whose hydrostatics are used",
-                        mesh_path, volume, length * beam * draft)
+            LOG.warning(
+                "mesh_file %s displaces %.4g m^3, not L*B*d = %.4g m^3 of the box whose hydrostatics are used",
+                mesh_path,
+                volume,
+                length * beam * draft,
+            )
     else:
         hull, lid_mesh = box_mesh(length, beam, draft, center_x, resolution, lid=lid)
         res_attr = resolution
@@ -447,17 +505,37 @@ def bem_dataset(
     attrs = {
         "description": "Capytaine BEM (Ancellin & Dias 2019): radiation Surge/Heave/Pitch, diffraction at wave_direction 0, "
         "A_inf from a deep-water solve at omega = inf; hydrostatics and inertia analytic (box_hydrostatics)",
-        "float_length": length, "float_beam": beam, "float_height": height, "float_draft": draft, "float_center_x": center_x,
-        "n_panels": int(hull.nb_faces), "n_lid_panels": int(lid_mesh.nb_faces) if lid_mesh is not None else 0,
-        "resolution": res_attr, "lid": int(lid_mesh is not None),
+        "float_length": length,
+        "float_beam": beam,
+        "float_height": height,
+        "float_draft": draft,
+        "float_center_x": center_x,
+        "n_panels": int(hull.nb_faces),
+        "n_lid_panels": int(lid_mesh.nb_faces) if lid_mesh is not None else 0,
+        "resolution": res_attr,
+        "lid": int(lid_mesh is not None),
         "mesh_file": str(mesh_file) if mesh_file is not None else "",
-        "capytaine_version": key_inputs["capytaine_version"], "bem_version": BEM_VERSION,
+        "capytaine_version": key_inputs["capytaine_version"],
+        "bem_version": BEM_VERSION,
         "cache_key": key,
     }
     ds = hydro_dataset(
-        om, a, b, fk + dif, hydrostatic_stiffness=c, inertia_matrix=m, infinite_frequency_added_mass=a_inf,
-        rho=rho, g=g, water_depth=depth, model="capytaine", froude_krylov_force=fk, diffraction_force=dif,
-        rotation_center=(0.0, 0.0, 0.0), center_of_mass=(center_x, 0.0, cog_z), attrs=attrs,
+        om,
+        a,
+        b,
+        fk + dif,
+        hydrostatic_stiffness=c,
+        inertia_matrix=m,
+        infinite_frequency_added_mass=a_inf,
+        rho=rho,
+        g=g,
+        water_depth=depth,
+        model="capytaine",
+        froude_krylov_force=fk,
+        diffraction_force=dif,
+        rotation_center=(0.0, 0.0, 0.0),
+        center_of_mass=(center_x, 0.0, cog_z),
+        attrs=attrs,
     )
     if use_cache:
         try:

@@ -75,7 +75,14 @@ DOFS = ("Surge", "Heave", "Pitch")
 #: From Capytaine's dofs to the thesis's coordinates (xm, zm, θ): θ = −Pitch.
 THESIS_SIGN = np.array([1.0, 1.0, -1.0])
 
-REQUIRED_VARIABLES = ("added_mass", "radiation_damping", "excitation_force", "hydrostatic_stiffness", "inertia_matrix", "infinite_frequency_added_mass")
+REQUIRED_VARIABLES = (
+    "added_mass",
+    "radiation_damping",
+    "excitation_force",
+    "hydrostatic_stiffness",
+    "inertia_matrix",
+    "infinite_frequency_added_mass",
+)
 
 _UNITS = {
     "added_mass": "kg (translation), kg*m (coupling), kg*m^2 (rotation)",
@@ -132,7 +139,11 @@ def hydro_dataset(
     coords = {
         "omega": ("omega", omega, {"units": "rad/s", "long_name": "angular frequency"}),
         "period": ("omega", 2 * np.pi / omega, {"units": "s", "long_name": "wave period"}),
-        "wave_direction": ("wave_direction", [0.0], {"units": "rad", "long_name": "direction of propagation of the incident wave (0: towards +x)"}),
+        "wave_direction": (
+            "wave_direction",
+            [0.0],
+            {"units": "rad", "long_name": "direction of propagation of the incident wave (0: towards +x)"},
+        ),
         "radiating_dof": ("radiating_dof", list(DOFS)),
         "influenced_dof": ("influenced_dof", list(DOFS)),
         "rho": ((), float(rho), {"units": "kg/m^3", "long_name": "water density"}),
@@ -149,15 +160,25 @@ def hydro_dataset(
     data = {
         "added_mass": var("added_mass", rad, np.broadcast_to(added_mass, (n, 3, 3))),
         "radiation_damping": var("radiation_damping", rad, np.broadcast_to(radiation_damping, (n, 3, 3))),
-        "excitation_force": var("excitation_force", exc, np.asarray(excitation_force, complex).reshape(n, 1, 3), complex),
-        "infinite_frequency_added_mass": var("infinite_frequency_added_mass", ("radiating_dof", "influenced_dof"), infinite_frequency_added_mass),
-        "hydrostatic_stiffness": var("hydrostatic_stiffness", ("influenced_dof", "radiating_dof"), hydrostatic_stiffness),
+        "excitation_force": var(
+            "excitation_force", exc, np.asarray(excitation_force, complex).reshape(n, 1, 3), complex
+        ),
+        "infinite_frequency_added_mass": var(
+            "infinite_frequency_added_mass", ("radiating_dof", "influenced_dof"), infinite_frequency_added_mass
+        ),
+        "hydrostatic_stiffness": var(
+            "hydrostatic_stiffness", ("influenced_dof", "radiating_dof"), hydrostatic_stiffness
+        ),
         "inertia_matrix": var("inertia_matrix", ("influenced_dof", "radiating_dof"), inertia_matrix),
     }
     if froude_krylov_force is not None:
-        data["Froude_Krylov_force"] = var("Froude_Krylov_force", exc, np.asarray(froude_krylov_force, complex).reshape(n, 1, 3), complex)
+        data["Froude_Krylov_force"] = var(
+            "Froude_Krylov_force", exc, np.asarray(froude_krylov_force, complex).reshape(n, 1, 3), complex
+        )
     if diffraction_force is not None:
-        data["diffraction_force"] = var("diffraction_force", exc, np.asarray(diffraction_force, complex).reshape(n, 1, 3), complex)
+        data["diffraction_force"] = var(
+            "diffraction_force", exc, np.asarray(diffraction_force, complex).reshape(n, 1, 3), complex
+        )
     base = {
         "model": model,
         "convention": "time dependence Re(X exp(-i omega t)); forces per metre of incident wave amplitude; "
@@ -181,7 +202,9 @@ def check_hydro_dataset(ds: xr.Dataset, source: str = "hydrodynamic dataset") ->
         raise InputError(f"{source}: expected an xarray Dataset, got {type(ds).__name__}")
     missing = [v for v in REQUIRED_VARIABLES if v not in ds]
     if missing:
-        raise InputError(f"{source}: missing variable(s) {', '.join(missing)} (a wavegrity/Capytaine hydrodynamic dataset has {', '.join(REQUIRED_VARIABLES)})")
+        raise InputError(
+            f"{source}: missing variable(s) {', '.join(missing)} (a wavegrity/Capytaine hydrodynamic dataset has {', '.join(REQUIRED_VARIABLES)})"
+        )
     for c in ("omega", "radiating_dof", "influenced_dof", "wave_direction"):
         if c not in ds.coords:
             raise InputError(f"{source}: missing coordinate {c!r}")
@@ -189,7 +212,9 @@ def check_hydro_dataset(ds: xr.Dataset, source: str = "hydrodynamic dataset") ->
         names = [str(x) for x in ds[dim].values]
         absent = [d for d in DOFS if d not in names]
         if absent:
-            raise InputError(f"{source}: {dim} lacks {', '.join(absent)} (surge, heave and pitch are needed; found {names})")
+            raise InputError(
+                f"{source}: {dim} lacks {', '.join(absent)} (surge, heave and pitch are needed; found {names})"
+            )
     for name in ("rho", "g", "water_depth"):
         if name not in ds.coords and name not in ds.attrs:
             raise InputError(f"{source}: missing {name!r} (a scalar coordinate)")
@@ -207,7 +232,17 @@ def _scalar(ds: xr.Dataset, name: str) -> float:
 # ---------------------------------------------------------------- geometry
 
 
-def box_hydrostatics(length: float, beam: float, draft: float, mass: float, pitch_inertia_cog: float, cog_z: float, center_x: float = 0.0, rho: float = 1030.0, g: float = 9.8):
+def box_hydrostatics(
+    length: float,
+    beam: float,
+    draft: float,
+    mass: float,
+    pitch_inertia_cog: float,
+    cog_z: float,
+    center_x: float = 0.0,
+    rho: float = 1030.0,
+    g: float = 9.8,
+):
     """Hydrostatic stiffness and inertia matrix of a floating box about a point on the still waterline.
 
     The box (``length`` L along x, ``beam`` B, ``draft`` d [m]) has its
@@ -240,7 +275,19 @@ def box_hydrostatics(length: float, beam: float, draft: float, mass: float, pitc
 # ---------------------------------------------------------------- the thesis producer
 
 
-def thesis_dataset(length: float, beam: float, height: float, draft: float, omega, depth: float, km: float, ki: float, rho: float = 1030.0, g: float = 9.8, restoring_pitch: float | None = None) -> xr.Dataset:
+def thesis_dataset(
+    length: float,
+    beam: float,
+    height: float,
+    draft: float,
+    omega,
+    depth: float,
+    km: float,
+    ki: float,
+    rho: float = 1030.0,
+    g: float = 9.8,
+    restoring_pitch: float | None = None,
+) -> xr.Dataset:
     """The thesis's formulas of §2.6 and §3.4 on a frequency grid, in the common layout.
 
     - added mass: surge a_wx (3-37), heave a_wz (2-56), pitch A_w (2-57), frequency-independent,
@@ -275,10 +322,24 @@ def thesis_dataset(length: float, beam: float, height: float, draft: float, omeg
     c[2, 2] = pitch_restoring_constant(iy, draft, g) if restoring_pitch is None else restoring_pitch
     mm = np.diag([m, m, iy])
     return hydro_dataset(
-        omega, a, b, x, hydrostatic_stiffness=c, inertia_matrix=mm, infinite_frequency_added_mass=a[0],
-        rho=rho, g=g, water_depth=depth, model="thesis",
-        attrs={"description": "thesis formulas (McCormick strip theory): 2-56, 2-57, 2-58, 3-53, 2-63, 2-65, 2-53, 3-44",
-               "float_length": length, "float_beam": beam, "float_height": height, "float_draft": draft},
+        omega,
+        a,
+        b,
+        x,
+        hydrostatic_stiffness=c,
+        inertia_matrix=mm,
+        infinite_frequency_added_mass=a[0],
+        rho=rho,
+        g=g,
+        water_depth=depth,
+        model="thesis",
+        attrs={
+            "description": "thesis formulas (McCormick strip theory): 2-56, 2-57, 2-58, 3-53, 2-63, 2-65, 2-53, 3-44",
+            "float_length": length,
+            "float_beam": beam,
+            "float_height": height,
+            "float_draft": draft,
+        },
     )
 
 
@@ -344,14 +405,18 @@ def _from_capytaine(ds: xr.Dataset, source: str) -> xr.Dataset:
         if other and "omega" in ds.coords and ds["omega"].dims == (other[0],):
             ds = ds.swap_dims({other[0]: "omega"})
         else:
-            raise InputError(f"{source}: no 'omega' dimension (nor an omega coordinate along {', '.join(other) or 'a frequency dim'})")
+            raise InputError(
+                f"{source}: no 'omega' dimension (nor an omega coordinate along {', '.join(other) or 'a frequency dim'})"
+            )
     for dim in ("g", "rho", "water_depth", "forward_speed"):
         if dim in ds.dims:
             if ds.sizes[dim] != 1:
                 raise InputError(f"{source}: several values of {dim} ({ds.sizes[dim]}); keep one")
             ds = ds.isel({dim: 0})
     if "forward_speed" in ds.coords and float(ds["forward_speed"].values) != 0.0:
-        raise InputError(f"{source}: forward_speed = {float(ds['forward_speed'].values)} m/s; only a body at rest is supported")
+        raise InputError(
+            f"{source}: forward_speed = {float(ds['forward_speed'].values)} m/s; only a body at rest is supported"
+        )
     if "wave_direction" in ds.dims:
         wd = np.asarray(ds["wave_direction"].values, float)
         zero = np.flatnonzero(np.isclose(np.mod(wd + np.pi, 2 * np.pi) - np.pi, 0.0, atol=1e-9))
@@ -364,10 +429,14 @@ def _from_capytaine(ds: xr.Dataset, source: str) -> xr.Dataset:
     if "infinite_frequency_added_mass" not in ds and "added_mass" in ds:
         at_inf = np.flatnonzero(np.isinf(om))
         if at_inf.size == 0:
-            raise InputError(f"{source}: no infinite_frequency_added_mass and no omega = inf in the grid "
-                             "(add omega = np.inf to the radiation problems of the Capytaine run)")
+            raise InputError(
+                f"{source}: no infinite_frequency_added_mass and no omega = inf in the grid "
+                "(add omega = np.inf to the radiation problems of the Capytaine run)"
+            )
         a_inf = ds["added_mass"].isel(omega=int(at_inf[0]), drop=True)
-        a_inf = a_inf.drop_vars([c for c in a_inf.coords if c not in a_inf.dims and c not in ("rho", "g", "water_depth")], errors="ignore")
+        a_inf = a_inf.drop_vars(
+            [c for c in a_inf.coords if c not in a_inf.dims and c not in ("rho", "g", "water_depth")], errors="ignore"
+        )
         ds["infinite_frequency_added_mass"] = a_inf
     keep = np.isfinite(om) & (om > 0)
     if not keep.all():
@@ -416,7 +485,9 @@ def to_netcdf_layout(ds: xr.Dataset) -> xr.Dataset:
     for name in list(out.data_vars):
         da = out[name]
         if np.iscomplexobj(da.values):
-            out[name] = xr.DataArray(np.stack([da.values.real, da.values.imag]), dims=("complex",) + da.dims, attrs=da.attrs)
+            out[name] = xr.DataArray(
+                np.stack([da.values.real, da.values.imag]), dims=("complex",) + da.dims, attrs=da.attrs
+            )
     if "complex" in out.dims:
         out = out.assign_coords(complex=["re", "im"])
     for dim in ("radiating_dof", "influenced_dof"):
@@ -433,7 +504,9 @@ def _interp_omega(ds: xr.Dataset, name: str, omega: float, model: str):
     om = ds.omega.values
     if om.size == 1:
         if not math.isclose(float(om[0]), omega, rel_tol=1e-9):
-            raise InputError(f"the {model} hydrodynamic dataset has only omega = {om[0]:.6g} rad/s; cannot evaluate at {omega:.6g} rad/s")
+            raise InputError(
+                f"the {model} hydrodynamic dataset has only omega = {om[0]:.6g} rad/s; cannot evaluate at {omega:.6g} rad/s"
+            )
         return np.asarray(ds[name].values[0])
     if not om[0] * (1 - 1e-9) <= omega <= om[-1] * (1 + 1e-9):
         raise InputError(

@@ -69,7 +69,23 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["MAX_SUB", "N_OUT", "scratch_size", "box_forces", "still_water", "still_water_polygon", "linear_froude_krylov", "subdivisions"]
+
+def _python(f):
+    """The Python function behind a compiled one (itself when numba's JIT is disabled, as in the
+    plain-Python baseline of the benchmarks)."""
+    return getattr(f, "py_func", f)
+
+
+__all__ = [
+    "MAX_SUB",
+    "N_OUT",
+    "scratch_size",
+    "box_forces",
+    "still_water",
+    "still_water_polygon",
+    "linear_froude_krylov",
+    "subdivisions",
+]
 
 #: Largest number of sub-segments per face.
 MAX_SUB = 16
@@ -108,11 +124,27 @@ def _cexpi(x):
     if ax < 1e-3:
         return complex(1.0 - x2 * (0.5 - x2 / 24.0), x * (1.0 - x2 * (1.0 / 6.0 - x2 / 120.0)))
     if ax < 0.03:
-        return complex(1.0 - x2 * (0.5 - x2 * (1.0 / 24.0 - x2 * (1.0 / 720.0 - x2 / 40320.0))),
-                       x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0 - x2 / 5040.0))))
+        return complex(
+            1.0 - x2 * (0.5 - x2 * (1.0 / 24.0 - x2 * (1.0 / 720.0 - x2 / 40320.0))),
+            x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0 - x2 / 5040.0))),
+        )
     if ax < 0.3:
-        cr = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0 - x2 * (1.0 / 720.0 - x2 * (1.0 / 40320.0 - x2 * (1.0 / 3628800.0 - x2 / 479001600.0)))))
-        si = x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0 - x2 * (1.0 / 5040.0 - x2 * (1.0 / 362880.0 - x2 * (1.0 / 39916800.0 - x2 / 6227020800.0))))))
+        cr = 1.0 - x2 * (
+            0.5
+            - x2 * (1.0 / 24.0 - x2 * (1.0 / 720.0 - x2 * (1.0 / 40320.0 - x2 * (1.0 / 3628800.0 - x2 / 479001600.0))))
+        )
+        si = x * (
+            1.0
+            - x2
+            * (
+                1.0 / 6.0
+                - x2
+                * (
+                    1.0 / 120.0
+                    - x2 * (1.0 / 5040.0 - x2 * (1.0 / 362880.0 - x2 * (1.0 / 39916800.0 - x2 / 6227020800.0)))
+                )
+            )
+        )
         return complex(cr, si)
     return complex(math.cos(x), math.sin(x))
 
@@ -125,7 +157,18 @@ def _exps(x):
     if ax < 1e-3:
         return 1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x / 120.0))))
     if ax < 0.03:
-        return 1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x * (1.0 / 120.0 + x * (1.0 / 720.0 + x * (1.0 / 5040.0 + x / 40320.0)))))))
+        return 1.0 + x * (
+            1.0
+            + x
+            * (
+                0.5
+                + x
+                * (
+                    1.0 / 6.0
+                    + x * (1.0 / 24.0 + x * (1.0 / 120.0 + x * (1.0 / 720.0 + x * (1.0 / 5040.0 + x / 40320.0))))
+                )
+            )
+        )
     if ax < 0.3:
         r = 1.0 / 6227020800.0
         r = r * x + 1.0 / 479001600.0
@@ -203,16 +246,21 @@ def _static(ax, az, bx, bz, nx, nz, xw, zw):
     i1 = -(az / 6.0 + bz / 3.0)
     c0 = (ax - xw) * nz - (az - zw) * nx
     c1 = dx * nz - dz * nx
-    return (-ell * nx * i0, -ell * nz * i0, -ell * (c0 * i0 + c1 * i1), -nz * ell * i0,
-            nz * ell * (az * az + az * bz + bz * bz) / 6.0)
+    return (
+        -ell * nx * i0,
+        -ell * nz * i0,
+        -ell * (c0 * i0 + c1 * i1),
+        -nz * ell * i0,
+        nz * ell * (az * az + az * bz + bz * bz) / 6.0,
+    )
 
 
 #: Inlined twins of the helpers for the regular-wave path (numba-IR inlining there only, where
 #: it pays; the general path calls the plain ones and keeps the compile time down).
-_cexpi_i = numba.njit(cache=True, inline="always")(_cexpi.py_func)
-_exps_i = numba.njit(cache=True, inline="always")(_exps.py_func)
-_span_pair_i = numba.njit(cache=True, inline="always")(_span_pair.py_func)
-_static_i = numba.njit(cache=True, inline="always")(_static.py_func)
+_cexpi_i = numba.njit(cache=True, inline="always")(_python(_cexpi))
+_exps_i = numba.njit(cache=True, inline="always")(_python(_exps))
+_span_pair_i = numba.njit(cache=True, inline="always")(_python(_span_pair))
+_static_i = numba.njit(cache=True, inline="always")(_python(_static))
 
 
 # ---------------------------------------------------------------- still water
@@ -232,7 +280,7 @@ def _still_face(ax, az, bx, bz, nx, nz, xw, zw):
     return 0.0, 0.0, 0.0, 0.0, 0.0
 
 
-_still_face_i = numba.njit(cache=True, inline="always")(_still_face.py_func)
+_still_face_i = numba.njit(cache=True, inline="always")(_python(_still_face))
 
 
 @numba.njit(cache=True)
@@ -390,8 +438,8 @@ def _extremum(dz, kdx, ep, gpa, gpb):
     return u
 
 
-_root_i = numba.njit(cache=True, inline="always")(_root.py_func)
-_extremum_i = numba.njit(cache=True, inline="always")(_extremum.py_func)
+_root_i = numba.njit(cache=True, inline="always")(_python(_root))
+_extremum_i = numba.njit(cache=True, inline="always")(_python(_extremum))
 
 
 @numba.njit(cache=True)
@@ -862,7 +910,16 @@ def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dyna
 # ---------------------------------------------------------------- linear Froude–Krylov (for the decomposition)
 
 
-def linear_froude_krylov(k, depth: float, length: float, beam: float, draft: float, center_x: float = 0.0, rho: float = 1030.0, g: float = 9.8) -> np.ndarray:
+def linear_froude_krylov(
+    k,
+    depth: float,
+    length: float,
+    beam: float,
+    draft: float,
+    center_x: float = 0.0,
+    rho: float = 1030.0,
+    g: float = 9.8,
+) -> np.ndarray:
     """Linear Froude–Krylov force of the box at rest per metre of wave amplitude, (…, 3) complex.
 
     The incident pressure (2) integrated over the mean wetted surface (bottom at Z = −d,
@@ -880,7 +937,9 @@ def linear_froude_krylov(k, depth: float, length: float, beam: float, draft: flo
     ekd = np.exp(-k * d)
     fb = (ekd + q / ekd) * nrm  # f(−d)
     int_f = ((1.0 - ekd) / k + q * (1.0 / ekd - 1.0) / k) * nrm  # ∫_{−d}^0 f dZ
-    int_zf = ((-1.0 / k**2 + ekd * (d / k + 1.0 / k**2)) + q * (-1.0 / k**2 - (1.0 / ekd) * (d / k - 1.0 / k**2))) * nrm  # ∫ Z f dZ
+    int_zf = (
+        (-1.0 / k**2 + ekd * (d / k + 1.0 / k**2)) + q * (-1.0 / k**2 - (1.0 / ekd) * (d / k - 1.0 / k**2))
+    ) * nrm  # ∫ Z f dZ
     ea = np.exp(1j * k * xa)
     eb = np.exp(1j * k * xb)
     ix = (eb - ea) / (1j * k)  # ∫ e^{ikX} dX over [xa, xb]

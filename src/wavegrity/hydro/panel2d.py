@@ -22,6 +22,7 @@ __all__ = ["rectangle_panels", "added_mass_translation", "added_inertia_rotation
 
 def rectangle_panels(width: float, height: float, n_per_unit: int = 100):
     """Panel end points (counter-clockwise) of a rectangle centred at the origin; cosine-spaced toward corners."""
+
     def side(p0, p1, n):
         s = 0.5 * (1 - np.cos(np.linspace(0, np.pi, n + 1)))
         return p0[None, :] + s[:, None] * (p1 - p0)[None, :]
@@ -64,7 +65,9 @@ def _influence(a, b):
     # Potential at midpoints: ∫ ln r ds / 2π over the panel, closed form.
     x1, x2 = xl, xl - L
     with np.errstate(divide="ignore", invalid="ignore"):
-        pot = (x1 * np.log(np.maximum(r1sq, 1e-300)) / 2 - x2 * np.log(np.maximum(r2sq, 1e-300)) / 2 - L + zl * theta) / (2 * np.pi)
+        pot = (
+            x1 * np.log(np.maximum(r1sq, 1e-300)) / 2 - x2 * np.log(np.maximum(r2sq, 1e-300)) / 2 - L + zl * theta
+        ) / (2 * np.pi)
     return normal, pot, n, length, mid
 
 

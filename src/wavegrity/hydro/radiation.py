@@ -97,7 +97,9 @@ def _omega(omega, name: str = "omega") -> np.ndarray:
     d = np.diff(w)
     if np.any(d <= 0):
         k = int(np.flatnonzero(d <= 0)[0])
-        raise InputError(f"{name} must be strictly increasing [rad/s], got {w[k]:.6g} then {w[k + 1]:.6g} at index {k + 1}")
+        raise InputError(
+            f"{name} must be strictly increasing [rad/s], got {w[k]:.6g} then {w[k + 1]:.6g} at index {k + 1}"
+        )
     return w
 
 
@@ -115,7 +117,9 @@ def _time(t, name: str = "t", min_size: int = 2) -> np.ndarray:
     d = np.diff(tt)
     if np.any(d <= 0):
         k = int(np.flatnonzero(d <= 0)[0])
-        raise InputError(f"{name} must be strictly increasing [s], got {tt[k]:.6g} then {tt[k + 1]:.6g} at index {k + 1}")
+        raise InputError(
+            f"{name} must be strictly increasing [s], got {tt[k]:.6g} then {tt[k + 1]:.6g} at index {k + 1}"
+        )
     return tt
 
 
@@ -305,7 +309,9 @@ class InfiniteFrequencyAddedMass:
     samples: np.ndarray = field(repr=False)
 
 
-def infinite_frequency_added_mass(omega, added_mass, damping, t=None, *, taper: float | None = None) -> InfiniteFrequencyAddedMass:
+def infinite_frequency_added_mass(
+    omega, added_mass, damping, t=None, *, taper: float | None = None
+) -> InfiniteFrequencyAddedMass:
     """A∞ from A(ω) and B(ω) through K (least squares over the grid, spread reported).
 
     ``omega`` (n_ω,) > 0 [rad/s]; ``added_mass`` A and ``damping`` B (n_ω, n, n)
@@ -439,7 +445,14 @@ class RadiationModes:
     def as_arrays(self) -> np.ndarray:
         """(m, 6) float: Re λ, Im λ, Re r, Im r, influenced, radiating (for the compiled kernel)."""
         return np.column_stack(
-            [self.poles.real, self.poles.imag, self.residues.real, self.residues.imag, self.influenced.astype(float), self.radiating.astype(float)]
+            [
+                self.poles.real,
+                self.poles.imag,
+                self.residues.real,
+                self.residues.imag,
+                self.influenced.astype(float),
+                self.radiating.astype(float),
+            ]
         )
 
 
@@ -584,7 +597,9 @@ def fit_radiation_modes(
     peak = np.max(np.abs(k), axis=0)
     diag_peak = float(np.max(np.diag(peak)))
     if pairs is None:
-        todo = [(i, j) for i in range(n) for j in range(n) if peak[i, j] >= NEGLIGIBLE_PAIR * diag_peak and peak[i, j] > 0]
+        todo = [
+            (i, j) for i in range(n) for j in range(n) if peak[i, j] >= NEGLIGIBLE_PAIR * diag_peak and peak[i, j] > 0
+        ]
     else:
         todo = []
         for pr in pairs:
@@ -612,7 +627,10 @@ def fit_radiation_modes(
         res.append(r)
         inf_.append(np.full(lam.size, i))
         rad.append(np.full(lam.size, j))
-    cat = lambda xs, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt)  # noqa: E731
+
+    def cat(xs, dt):
+        return np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt)
+
     modes = RadiationModes(
         poles=cat(poles, complex),
         residues=cat(res, complex),

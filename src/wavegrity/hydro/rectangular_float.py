@@ -137,7 +137,11 @@ def pitch_added_inertia(length, beam, ki, rho=RHO_SEAWATER):
 
 def pitch_inertia(mass, length, height):
     """Mass moment of inertia in pitch I_y = m (L² + Z²)/12 [kg·m²] (thesis eq. 3-37)."""
-    return positive("mass", mass, "kg") * (positive("length", length, "m") ** 2 + positive("height", height, "m") ** 2) / 12.0  # (3-37)
+    return (
+        positive("mass", mass, "kg")
+        * (positive("length", length, "m") ** 2 + positive("height", height, "m") ** 2)
+        / 12.0
+    )  # (3-37)
 
 
 def pitch_restoring_constant(pitch_inertia_, draft, g=GRAVITY):
@@ -171,7 +175,9 @@ def radiation_damping_heave(omega, length, beam, draft, rho=RHO_SEAWATER, g=GRAV
 
 def radiation_damping_pitch(omega, length, beam, draft, rho=RHO_SEAWATER, g=GRAVITY):
     """Pitch radiation damping b_rθ = b'_r L³ / 12 [N·m·s/rad] (thesis eq. 3-53)."""
-    return radiation_damping_per_length(omega, beam, draft, rho, g) * positive("length", length, "m") ** 3 / 12.0  # (3-53)
+    return (
+        radiation_damping_per_length(omega, beam, draft, rho, g) * positive("length", length, "m") ** 3 / 12.0
+    )  # (3-53)
 
 
 def drag_damping_coefficient(projected_area, cd=DRAG_COEFFICIENT_HEAVE, rho=RHO_SEAWATER):
@@ -190,7 +196,13 @@ def linearised_viscous_damping(drag_coefficient_, omega, amplitude):
     Lorentz's equal-dissipation linearisation over one cycle of harmonic
     motion of amplitude Z_o [m] at ω [rad/s]; ``drag_coefficient_`` is b_vz of (2-60) [N·s²/m²].
     """
-    return 8.0 / (3.0 * np.pi) * positive("omega", omega, "rad/s") * non_negative("amplitude", amplitude, "m") * drag_coefficient_  # (2-61)
+    return (
+        8.0
+        / (3.0 * np.pi)
+        * positive("omega", omega, "rad/s")
+        * non_negative("amplitude", amplitude, "m")
+        * drag_coefficient_
+    )  # (2-61)
 
 
 def _depth_factor(draft, wavelength):
@@ -206,7 +218,16 @@ def heave_excitation_amplitude(wave_height, wavelength, length, beam, draft, rho
     """
     h = positive("wave_height", wave_height, "m")
     lam = positive("wavelength", wavelength, "m")
-    return rho * g * h * positive("beam", beam, "m") * lam / (2.0 * np.pi) * _depth_factor(draft, lam) * np.sin(np.pi * positive("length", length, "m") / lam)  # (2-63)
+    return (
+        rho
+        * g
+        * h
+        * positive("beam", beam, "m")
+        * lam
+        / (2.0 * np.pi)
+        * _depth_factor(draft, lam)
+        * np.sin(np.pi * positive("length", length, "m") / lam)
+    )  # (2-63)
 
 
 def pitch_excitation_amplitude(wave_height, wavelength, length, beam, draft, rho=RHO_SEAWATER, g=GRAVITY):
@@ -222,4 +243,14 @@ def pitch_excitation_amplitude(wave_height, wavelength, length, beam, draft, rho
     x = np.pi * length / lam
     # λ/π sin x − L cos x = L (sin x / x − cos x); the series avoids cancellation for small x.
     bracket_over_l = np.where(x < 1e-3, x**2 / 3.0 - x**4 / 30.0, np.sin(x) / np.where(x < 1e-3, 1.0, x) - np.cos(x))
-    return rho * g * h * positive("beam", beam, "m") * lam / (4.0 * np.pi) * _depth_factor(draft, lam) * length * bracket_over_l  # (2-65)
+    return (
+        rho
+        * g
+        * h
+        * positive("beam", beam, "m")
+        * lam
+        / (4.0 * np.pi)
+        * _depth_factor(draft, lam)
+        * length
+        * bracket_over_l
+    )  # (2-65)

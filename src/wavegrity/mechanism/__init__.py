@@ -9,7 +9,15 @@
 
 from .position import THESIS_BRANCH, JointState, Pose, assembly_branch, forward_position, reverse_position
 from .screws import joint_screws, prismatic_screw, revolute_screw
-from .velocity import MAX_CONDITION, JointRates, PlatformVelocity, forward_velocity, jacobian, joint_state_from_joints, reverse_velocity
+from .velocity import (
+    MAX_CONDITION,
+    JointRates,
+    PlatformVelocity,
+    forward_velocity,
+    jacobian,
+    joint_state_from_joints,
+    reverse_velocity,
+)
 from .drawing import draw_xframe, tie_polyline
 from .xframe import XFrame
 

@@ -15,14 +15,37 @@ from .velocity import forward_velocity, joint_state_from_joints, reverse_velocit
 from .xframe import XFrame
 
 UNITS = {
-    "s2": "m", "s5": "m", "theta1": "deg", "theta3": "deg", "theta4": "deg", "theta6": "deg", "la": "m", "lb": "m",
-    "x": "m", "z": "m", "phi": "deg", "v2": "m/s", "v5": "m/s", "omega1": "rad/s", "omega3": "rad/s",
-    "omega4": "rad/s", "omega6": "rad/s", "xdot": "m/s", "zdot": "m/s", "phidot": "rad/s", "branch": "",
+    "s2": "m",
+    "s5": "m",
+    "theta1": "deg",
+    "theta3": "deg",
+    "theta4": "deg",
+    "theta6": "deg",
+    "la": "m",
+    "lb": "m",
+    "x": "m",
+    "z": "m",
+    "phi": "deg",
+    "v2": "m/s",
+    "v5": "m/s",
+    "omega1": "rad/s",
+    "omega3": "rad/s",
+    "omega4": "rad/s",
+    "omega6": "rad/s",
+    "xdot": "m/s",
+    "zdot": "m/s",
+    "phidot": "rad/s",
+    "branch": "",
 }
 
 
 def frame_options(f):
-    f = click.option("--point-offset", type=float, required=True, help="Lpxz, distance from the platform joint P1 to point p [m], 0 < Lpxz < L.")(f)
+    f = click.option(
+        "--point-offset",
+        type=float,
+        required=True,
+        help="Lpxz, distance from the platform joint P1 to point p [m], 0 < Lpxz < L.",
+    )(f)
     f = click.option("--base-length", type=float, required=True, help="a6 = L0, base length [m].")(f)
     f = click.option("--platform-length", type=float, required=True, help="a3 = L, platform length [m].")(f)
     return f
@@ -36,7 +59,13 @@ def pose_options(f):
 
 
 def joint_options(f):
-    f = click.option("--branch", type=click.Choice(["1", "-1"]), default="1", show_default=True, help="Assembly branch: 1 is the thesis's (δ3 > 0), -1 the mirror.")(f)
+    f = click.option(
+        "--branch",
+        type=click.Choice(["1", "-1"]),
+        default="1",
+        show_default=True,
+        help="Assembly branch: 1 is the thesis's (δ3 > 0), -1 the mirror.",
+    )(f)
     f = click.option("--theta1", type=float, required=True, help="0θ1, angle of generator 1S2 from +x [deg].")(f)
     f = click.option("--s5", type=float, required=True, help="Generator length 4S5 [m].")(f)
     f = click.option("--s2", type=float, required=True, help="Generator length 1S2 [m].")(f)
@@ -65,7 +94,17 @@ def reverse(platform_length, base_length, point_offset, x, z, phi, as_json):
     frame = XFrame(platform_length, base_length, point_offset)
     st = reverse_position(frame, x, z, math.radians(phi))
     emit(
-        {"s2": st.s2, "s5": st.s5, "theta1": _deg(st.theta1), "theta3": _deg(st.theta3), "theta4": _deg(st.theta4), "theta6": _deg(st.theta6), "la": st.la, "lb": st.lb, "branch": int(st.branch)},
+        {
+            "s2": st.s2,
+            "s5": st.s5,
+            "theta1": _deg(st.theta1),
+            "theta3": _deg(st.theta3),
+            "theta4": _deg(st.theta4),
+            "theta6": _deg(st.theta6),
+            "la": st.la,
+            "lb": st.lb,
+            "branch": int(st.branch),
+        },
         as_json,
         UNITS,
         finite=True,
@@ -95,7 +134,12 @@ def reverse_velocity_cmd(platform_length, base_length, point_offset, x, z, phi, 
     frame = XFrame(platform_length, base_length, point_offset)
     st = reverse_position(frame, x, z, math.radians(phi))
     jr = reverse_velocity(frame, st, xdot, zdot, phidot)
-    emit({"v2": jr.v2, "v5": jr.v5, "omega1": jr.omega1, "omega3": jr.omega3, "omega4": jr.omega4, "omega6": jr.omega6}, as_json, UNITS, finite=True)
+    emit(
+        {"v2": jr.v2, "v5": jr.v5, "omega1": jr.omega1, "omega3": jr.omega3, "omega4": jr.omega4, "omega6": jr.omega6},
+        as_json,
+        UNITS,
+        finite=True,
+    )
 
 
 @xframe.command("forward-velocity")
@@ -114,7 +158,14 @@ def forward_velocity_cmd(platform_length, base_length, point_offset, s2, s5, the
 
 
 @xframe.command()
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="xframe-examples", show_default=True, help="Output folder.")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default="xframe-examples",
+    show_default=True,
+    help="Output folder.",
+)
 def examples(out_dir):
     """Write the ch. 3 examples: Table 3-2 (CSV, NetCDF), the §3.3.3 circle (NetCDF) and Figures 3-4, 3-5, 3-6 (PNG, SVG)."""
     from pathlib import Path

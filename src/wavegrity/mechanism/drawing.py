@@ -27,7 +27,16 @@ def tie_polyline(start, end, n_coils: int = 8, amplitude: float = 0.08):
     return pts[:, 0], pts[:, 1]
 
 
-def draw_xframe(ax, frame: XFrame, x: float, z: float, phi: float, labels: bool = True, alpha: float = 1.0, water_level: float | None = None):
+def draw_xframe(
+    ax,
+    frame: XFrame,
+    x: float,
+    z: float,
+    phi: float,
+    labels: bool = True,
+    alpha: float = 1.0,
+    water_level: float | None = None,
+):
     """Draw the mechanism at pose (x, z, φ) on a matplotlib ``ax``.
 
     Parameters
@@ -53,13 +62,55 @@ def draw_xframe(ax, frame: XFrame, x: float, z: float, phi: float, labels: bool 
     o = np.array([0.0, 0.0])
     r = np.array([frame.base_length, 0.0])
     p1, p2 = np.asarray(st.p1), np.asarray(st.p2)
-    ax.plot([o[0], r[0]], [o[1], r[1]], color="0.25", lw=4, solid_capstyle="round", alpha=alpha, label="base $a_6$" if labels else None)
-    ax.plot([p1[0], p2[0]], [p1[1], p2[1]], color="tab:blue", lw=5, solid_capstyle="round", alpha=alpha, label="platform $a_3$" if labels else None)
-    ax.plot([o[0], p1[0]], [o[1], p1[1]], color="tab:red", lw=2.5, alpha=alpha, label="generator $^1S_2$" if labels else None)
-    ax.plot([p2[0], r[0]], [p2[1], r[1]], color="tab:orange", lw=2.5, alpha=alpha, label="generator $^4S_5$" if labels else None)
+    ax.plot(
+        [o[0], r[0]],
+        [o[1], r[1]],
+        color="0.25",
+        lw=4,
+        solid_capstyle="round",
+        alpha=alpha,
+        label="base $a_6$" if labels else None,
+    )
+    ax.plot(
+        [p1[0], p2[0]],
+        [p1[1], p2[1]],
+        color="tab:blue",
+        lw=5,
+        solid_capstyle="round",
+        alpha=alpha,
+        label="platform $a_3$" if labels else None,
+    )
+    ax.plot(
+        [o[0], p1[0]],
+        [o[1], p1[1]],
+        color="tab:red",
+        lw=2.5,
+        alpha=alpha,
+        label="generator $^1S_2$" if labels else None,
+    )
+    ax.plot(
+        [p2[0], r[0]],
+        [p2[1], r[1]],
+        color="tab:orange",
+        lw=2.5,
+        alpha=alpha,
+        label="generator $^4S_5$" if labels else None,
+    )
     amp = 0.03 * frame.platform_length
-    ax.plot(*tie_polyline(o, p2, amplitude=amp), color="tab:green", lw=1.2, alpha=alpha, label="tie $L_A$" if labels else None)
-    ax.plot(*tie_polyline(r, p1, amplitude=amp), color="tab:purple", lw=1.2, alpha=alpha, label="tie $L_B$" if labels else None)
+    ax.plot(
+        *tie_polyline(o, p2, amplitude=amp),
+        color="tab:green",
+        lw=1.2,
+        alpha=alpha,
+        label="tie $L_A$" if labels else None,
+    )
+    ax.plot(
+        *tie_polyline(r, p1, amplitude=amp),
+        color="tab:purple",
+        lw=1.2,
+        alpha=alpha,
+        label="tie $L_B$" if labels else None,
+    )
     ax.plot([o[0], r[0], p1[0], p2[0]], [o[1], r[1], p1[1], p2[1]], "ko", ms=4, alpha=alpha)
     ax.plot([x], [z], "k*", ms=9, alpha=alpha, label="point p" if labels else None)
     if water_level is not None:

@@ -139,7 +139,9 @@ def forward_velocity(frame: XFrame, state: JointState, v2, v5, omega1) -> tuple[
     known = omega1[..., None] * screws[..., 0] + v2[..., None] * screws[..., 1] + v5[..., None] * screws[..., 4]
     rhs = -known[..., list(PLANAR)]
     w3, w4, w6 = np.moveaxis(_solve(a, rhs, "forward velocity analysis (3-26)", state), -1, 0)
-    vstate = omega1[..., None] * screws[..., 0] + v2[..., None] * screws[..., 1] + w3[..., None] * screws[..., 2]  # (3-27)
+    vstate = (
+        omega1[..., None] * screws[..., 0] + v2[..., None] * screws[..., 1] + w3[..., None] * screws[..., 2]
+    )  # (3-27)
     phidot = -vstate[..., 1]  # ω = φ̇ (−y)
     p = _point(state, frame)
     xdot = vstate[..., 3] - phidot * p[..., 1]  # v_p = v_O + ω × r_O→p  (3-28)
@@ -173,8 +175,12 @@ def reverse_velocity(frame: XFrame, state: JointState, xdot, zdot, phidot) -> Jo
     xdot, zdot, phidot = (np.broadcast_to(a, shape) for a in (xdot, zdot, phidot))
     # v_O = v_p − ω × r_O→p  (3-29); planar velocity state (ω_y, v_Ox, v_Oz)
     vstate = np.stack([-phidot, xdot + phidot * p[..., 1], zdot - phidot * p[..., 0]], axis=-1)
-    w1, v2, w3 = np.moveaxis(_solve(_planar(screws, [0, 1, 2]), vstate, "reverse velocity analysis (3-31)", state), -1, 0)  # (3-31)
-    w4, v5, w6 = np.moveaxis(_solve(_planar(screws, [3, 4, 5]), -vstate, "reverse velocity analysis (3-32)", state), -1, 0)  # (3-32)
+    w1, v2, w3 = np.moveaxis(
+        _solve(_planar(screws, [0, 1, 2]), vstate, "reverse velocity analysis (3-31)", state), -1, 0
+    )  # (3-31)
+    w4, v5, w6 = np.moveaxis(
+        _solve(_planar(screws, [3, 4, 5]), -vstate, "reverse velocity analysis (3-32)", state), -1, 0
+    )  # (3-32)
     return JointRates(_squeeze(v2), _squeeze(v5), _squeeze(w1), _squeeze(w3), _squeeze(w4), _squeeze(w6))
 
 
@@ -187,7 +193,9 @@ def jacobian(frame: XFrame, state: JointState) -> np.ndarray:
     """
     eye = np.eye(3)
     cols = [reverse_velocity(frame, state, *eye[i]) for i in range(3)]
-    return np.stack([np.stack([np.asarray(c.v2), np.asarray(c.v5), np.asarray(c.omega1)], axis=-1) for c in cols], axis=-1)
+    return np.stack(
+        [np.stack([np.asarray(c.v2), np.asarray(c.v5), np.asarray(c.omega1)], axis=-1) for c in cols], axis=-1
+    )
 
 
 def joint_state_from_joints(frame: XFrame, s2, s5, theta1, branch: int = 1) -> JointState:

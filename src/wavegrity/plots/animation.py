@@ -34,11 +34,23 @@ from ..mechanism.drawing import tie_polyline
 __all__ = ["frame_times", "animate_run", "save_animation", "ffmpeg_executable"]
 
 #: Colours of the members, as :func:`wavegrity.mechanism.draw_xframe` draws them.
-COLORS = {"base": "0.25", "platform": "tab:blue", "s2": "tab:red", "s5": "tab:orange", "tie_a": "tab:green", "tie_b": "tab:purple",
-          "float": "#c8a165", "water": "#a6d4f2", "surface": "tab:cyan", "slack": "red"}
+COLORS = {
+    "base": "0.25",
+    "platform": "tab:blue",
+    "s2": "tab:red",
+    "s5": "tab:orange",
+    "tie_a": "tab:green",
+    "tie_b": "tab:purple",
+    "float": "#c8a165",
+    "water": "#a6d4f2",
+    "surface": "tab:cyan",
+    "slack": "red",
+}
 
 
-def frame_times(ds: xr.Dataset, t_start: float | None = None, t_end: float | None = None, fps: float = 10.0) -> np.ndarray:
+def frame_times(
+    ds: xr.Dataset, t_start: float | None = None, t_end: float | None = None, fps: float = 10.0
+) -> np.ndarray:
     """Times [s] of the frames: from ``t_start`` to ``t_end`` (default: the whole run), ``fps`` frames per second of run time.
 
     Raises
@@ -76,7 +88,9 @@ def _ramp(case: Case, t: np.ndarray) -> np.ndarray:
     return np.where(t < tr, 0.5 * (1 - np.cos(np.pi * np.clip(t, 0, tr) / tr)), 1.0)
 
 
-def _surface(ds: xr.Dataset, case: Case, times: np.ndarray, x: np.ndarray, x_float: float, eta_float: np.ndarray) -> np.ndarray:
+def _surface(
+    ds: xr.Dataset, case: Case, times: np.ndarray, x: np.ndarray, x_float: float, eta_float: np.ndarray
+) -> np.ndarray:
     """Free-surface elevation η(x, t) [m] of the incident wave, (frame, x).
 
     Regular waves: η = (H/2) cos(k (x − x_f) − ω t) (2-18), the float at x_f, times the start-up
@@ -87,7 +101,12 @@ def _surface(ds: xr.Dataset, case: Case, times: np.ndarray, x: np.ndarray, x_flo
     lam = float(ds.attrs.get("coefficient_wavelength", np.nan))
     if wave["type"] == "regular":
         k, omega = 2 * np.pi / lam, 2 * np.pi / float(wave["period"])
-        return 0.5 * float(wave["height"]) * _ramp(case, times)[:, None] * np.cos(k * (x[None, :] - x_float) - omega * times[:, None])  # (2-18)
+        return (
+            0.5
+            * float(wave["height"])
+            * _ramp(case, times)[:, None]
+            * np.cos(k * (x[None, :] - x_float) - omega * times[:, None])
+        )  # (2-18)
     period = float(ds.attrs.get("wave_period", wave.get("tp") or 1.0))
     c = lam / period if np.isfinite(lam) else 9.8 * period / (2 * np.pi)
     shifted = times[:, None] - (x[None, :] - x_float) / c
@@ -99,8 +118,10 @@ def _check(name: str, run: np.ndarray, case_value: np.ndarray, tol: float, case:
     if ok.any():
         worst = float(np.abs(run[ok] - case_value[ok]).max())
         if worst > tol:
-            raise InputError(f"the run does not match its case {case.source or '(given)'}: {name} differ by up to {worst:.3g} "
-                             "(the run was made with other values or --set overrides); pass the case it was run from with --case")
+            raise InputError(
+                f"the run does not match its case {case.source or '(given)'}: {name} differ by up to {worst:.3g} "
+                "(the run was made with other values or --set overrides); pass the case it was run from with --case"
+            )
 
 
 def _eta_float(ds: xr.Dataset, case: Case, times: np.ndarray, system: str) -> np.ndarray:
@@ -115,7 +136,9 @@ def _scene(ds: xr.Dataset, case: Case, times: np.ndarray) -> dict:
     """Everything drawn in each frame, computed once for all frames."""
     system = str(ds.attrs.get("system", case.system))
     if system != case.system:
-        raise InputError(f"the run is a {system} run but its case {case.source or '(given)'} is a {case.system} case; pass the right one with --case")
+        raise InputError(
+            f"the run is a {system} run but its case {case.source or '(given)'} is a {case.system} case; pass the right one with --case"
+        )
     fl, wave = case["float"], case["wave"]
     pos = {dof: _at(ds, "position", times, dof=dof) for dof in ds.dof.values}
     eta_f = _eta_float(ds, case, times, system)
@@ -124,7 +147,15 @@ def _scene(ds: xr.Dataset, case: Case, times: np.ndarray) -> dict:
     for name in ("generator_power", "generator_power_2", "generator_power_5"):
         if name in ds:
             pto = pto + _at(ds, name, times)
-    sc = {"system": system, "times": times, "power": power, "pto": pto, "length": float(fl["length"]), "draft": float(fl["draft"]), "height": float(fl["height"])}
+    sc = {
+        "system": system,
+        "times": times,
+        "power": power,
+        "pto": pto,
+        "length": float(fl["length"]),
+        "draft": float(fl["draft"]),
+        "height": float(fl["height"]),
+    }
     amp = 0.5 * float(wave["height"]) if wave["type"] == "regular" else 2.0 * float(np.nanstd(eta_f)) + 1e-3
     if system == "tensegrity":
         mech, ties = case["mechanism"], case["ties"]
@@ -135,16 +166,31 @@ def _scene(ds: xr.Dataset, case: Case, times: np.ndarray) -> dict:
         # The check runs on the run's own samples (nearest to the frames): interpolation would differ by O(dt²).
         idx = np.unique(np.clip(np.searchsorted(ds.time.values, times), 0, ds.sizes["time"] - 1))
         q = ds.position.isel(time=idx)
-        own = reverse_position(frame, q.sel(dof="surge").values, q.sel(dof="heave").values, q.sel(dof="pitch").values + np.pi)
+        own = reverse_position(
+            frame, q.sel(dof="surge").values, q.sel(dof="heave").values, q.sel(dof="pitch").values + np.pi
+        )
         _check("the generator lengths 1S2 (m)", ds.s2.values[idx], np.asarray(own.s2), 1e-6, case)
         _check("the generator lengths 4S5 (m)", ds.s5.values[idx], np.asarray(own.s5), 1e-6, case)
         slack = {}
         for side, length, free in (("a", "la", ties["free_length_a"]), ("b", "lb", ties["free_length_b"])):
-            slack[side] = _at(ds, f"tension_{side}", times) <= 0 if f"tension_{side}" in ds else _at(ds, length, times) < float(free)
+            slack[side] = (
+                _at(ds, f"tension_{side}", times) <= 0
+                if f"tension_{side}" in ds
+                else _at(ds, length, times) < float(free)
+            )
         p1, p2 = np.asarray(st.p1, float), np.asarray(st.p2, float)
         p1, p2 = (p1 if p1.shape[-1] == 2 else p1.T), (p2 if p2.shape[-1] == 2 else p2.T)  # (frame, x/z)
-        sc.update(frame=frame, water=hm, x_float=0.5 * frame.base_length, p=(x, z), p1=p1, p2=p2,
-                  slack=slack, s2=np.asarray(st.s2), s5=np.asarray(st.s5))
+        sc.update(
+            frame=frame,
+            water=hm,
+            x_float=0.5 * frame.base_length,
+            p=(x, z),
+            p1=p1,
+            p2=p2,
+            slack=slack,
+            s2=np.asarray(st.s2),
+            s5=np.asarray(st.s5),
+        )
         xlim = (-1.0, frame.base_length + 1.0)
         zlim = (-0.6, hm + max(float(fl["height"]), amp) + 1.2)
     else:
@@ -153,7 +199,10 @@ def _scene(ds: xr.Dataset, case: Case, times: np.ndarray) -> dict:
         sc.update(water=0.0, x_float=0.0, centre=(x, pos["heave"]), theta=theta)
         half = max(2.5 * float(fl["length"]), 3.0)
         xlim = (-half, half)
-        zlim = (-max(3 * float(fl["draft"]), 1.5 * amp + float(fl["draft"])) - 0.3, max(float(fl["height"]), 1.5 * amp) + 0.6)
+        zlim = (
+            -max(3 * float(fl["draft"]), 1.5 * amp + float(fl["draft"])) - 0.3,
+            max(float(fl["height"]), 1.5 * amp) + 0.6,
+        )
     sc["xlim"], sc["zlim"] = xlim, zlim
     xs = np.linspace(xlim[0], xlim[1], 200)
     surf = _surface(ds, case, times, xs, sc["x_float"], eta_f)
@@ -212,8 +261,9 @@ def _frame_size(sc: dict) -> tuple[float, float]:
     return FRAME_WIDTH, height
 
 
-def animate_run(ds: xr.Dataset, case: Case, t_start: float | None = None, t_end: float | None = None,
-                fps: float = 10.0) -> tuple[Figure, FuncAnimation, int]:
+def animate_run(
+    ds: xr.Dataset, case: Case, t_start: float | None = None, t_end: float | None = None, fps: float = 10.0
+) -> tuple[Figure, FuncAnimation, int]:
     """The animation of run ``ds`` over [t_start, t_end] [s] at ``fps`` frames per second of run time.
 
     Returns the figure, the :class:`~matplotlib.animation.FuncAnimation` and the number of frames.
@@ -231,20 +281,30 @@ def animate_run(ds: xr.Dataset, case: Case, t_start: float | None = None, t_end:
     ax.add_patch(water)
     (surface,) = ax.plot([], [], color=COLORS["surface"], lw=1.5, label="free surface", zorder=4)
     ax.axhline(sc["water"], color="0.6", ls=":", lw=0.8, zorder=1)
-    body = Polygon(np.zeros((4, 2)), closed=True, fc=COLORS["float"], ec="0.3", lw=1, alpha=0.9, label="float", zorder=3)
+    body = Polygon(
+        np.zeros((4, 2)), closed=True, fc=COLORS["float"], ec="0.3", lw=1, alpha=0.9, label="float", zorder=3
+    )
     ax.add_patch(body)
     artists: dict = {}
     if sc["system"] == "tensegrity":
         f = sc["frame"]
-        ax.plot([0.0, f.base_length], [0.0, 0.0], color=COLORS["base"], lw=5, solid_capstyle="round", label="base", zorder=2)
+        ax.plot(
+            [0.0, f.base_length], [0.0, 0.0], color=COLORS["base"], lw=5, solid_capstyle="round", label="base", zorder=2
+        )
         sleeve = 0.55 * float(min(np.nanmin(sc["s2"]), np.nanmin(sc["s5"])))
         sc["sleeve_length"] = sleeve
         for key, label in (("s2", "generator $^1S_2$"), ("s5", "generator $^4S_5$")):
-            (artists[f"{key}_sleeve"],) = ax.plot([], [], color=COLORS[key], lw=7, alpha=0.45, solid_capstyle="butt", zorder=2)
+            (artists[f"{key}_sleeve"],) = ax.plot(
+                [], [], color=COLORS[key], lw=7, alpha=0.45, solid_capstyle="butt", zorder=2
+            )
             (artists[f"{key}_rod"],) = ax.plot([], [], color=COLORS[key], lw=2.2, label=label, zorder=2)
-        (artists["platform"],) = ax.plot([], [], color=COLORS["platform"], lw=4, solid_capstyle="round", label="platform", zorder=5)
+        (artists["platform"],) = ax.plot(
+            [], [], color=COLORS["platform"], lw=4, solid_capstyle="round", label="platform", zorder=5
+        )
         for side in "ab":
-            (artists[f"tie_{side}"],) = ax.plot([], [], color=COLORS[f"tie_{side}"], lw=1.3, label=f"tie {side.upper()}", zorder=2)
+            (artists[f"tie_{side}"],) = ax.plot(
+                [], [], color=COLORS[f"tie_{side}"], lw=1.3, label=f"tie {side.upper()}", zorder=2
+            )
         (artists["joints"],) = ax.plot([], [], "ko", ms=4, zorder=6)
         (artists["point"],) = ax.plot([], [], "k*", ms=8, zorder=6)
         ax.plot([], [], color=COLORS["slack"], ls="--", lw=1.3, label="slack tie")
@@ -302,8 +362,15 @@ def ffmpeg_executable() -> str | None:
         return shutil.which("ffmpeg")
 
 
-def save_animation(ds: xr.Dataset, case: Case, out: str | Path, t_start: float | None = None, t_end: float | None = None,
-                   fps: float = 10.0, dpi: float = 80.0) -> dict:
+def save_animation(
+    ds: xr.Dataset,
+    case: Case,
+    out: str | Path,
+    t_start: float | None = None,
+    t_end: float | None = None,
+    fps: float = 10.0,
+    dpi: float = 80.0,
+) -> dict:
     """Write the animation of ``ds`` to ``out``: ``.gif`` (Pillow) or ``.mp4`` (ffmpeg, H.264).
 
     Parameters
@@ -334,15 +401,26 @@ def save_animation(ds: xr.Dataset, case: Case, out: str | Path, t_start: float |
     if suffix == ".mp4":
         exe = ffmpeg_executable()
         if exe is None:
-            raise InputError(f"out {str(out)!r}: writing MP4 needs ffmpeg, and none was found (pip install imageio-ffmpeg, or write a .gif)")
+            raise InputError(
+                f"out {str(out)!r}: writing MP4 needs ffmpeg, and none was found (pip install imageio-ffmpeg, or write a .gif)"
+            )
     fig, anim, n = animate_run(ds, case, t_start, t_end, fps)
     out.parent.mkdir(parents=True, exist_ok=True)
     if suffix == ".gif":
         anim.save(str(out), writer=PillowWriter(fps=fps), dpi=dpi)
     else:
         with mpl.rc_context({"animation.ffmpeg_path": exe}):  # this ffmpeg, for this file only
-            writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p"])
+            writer = FFMpegWriter(
+                fps=fps, codec="libx264", extra_args=["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p"]
+            )
             anim.save(str(out), writer=writer, dpi=dpi)
     times = frame_times(ds, t_start, t_end, fps)
-    return {"path": str(out), "frames": n, "width": int(round(fig.get_figwidth() * dpi)), "height": int(round(fig.get_figheight() * dpi)),
-            "fps": float(fps), "t_start": float(times[0]), "t_end": float(times[-1])}
+    return {
+        "path": str(out),
+        "frames": n,
+        "width": int(round(fig.get_figwidth() * dpi)),
+        "height": int(round(fig.get_figheight() * dpi)),
+        "fps": float(fps),
+        "t_start": float(times[0]),
+        "t_end": float(times[-1]),
+    }

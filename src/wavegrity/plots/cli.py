@@ -26,17 +26,39 @@ def _run_case(ds, run_path: Path, case_path: str | None):
     for candidate in (Path(source), run_path.parent / source):
         if candidate.exists():
             return load_case(candidate)
-    raise InputError(f"the run's case file {source} is not found (from here or from {run_path.parent}): pass it with --case")
+    raise InputError(
+        f"the run's case file {source} is not found (from here or from {run_path.parent}): pass it with --case"
+    )
 
 
 @cli.command()
 @click.argument("run", metavar="RUN.nc", type=click.Path(dir_okay=False))
-@click.option("--out", "out", type=click.Path(dir_okay=False), required=True, help="Output file: .gif (Pillow) or .mp4 (ffmpeg, from imageio-ffmpeg or PATH).")
-@click.option("--case", "case_path", type=click.Path(dir_okay=False), default=None, help="The case file the run was made from [default: the run's `case` attribute].")
-@click.option("--fps", type=float, default=10.0, show_default=True, help="Frames per second of run time [1/s]; the file plays in real time.")
+@click.option(
+    "--out",
+    "out",
+    type=click.Path(dir_okay=False),
+    required=True,
+    help="Output file: .gif (Pillow) or .mp4 (ffmpeg, from imageio-ffmpeg or PATH).",
+)
+@click.option(
+    "--case",
+    "case_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="The case file the run was made from [default: the run's `case` attribute].",
+)
+@click.option(
+    "--fps",
+    type=float,
+    default=10.0,
+    show_default=True,
+    help="Frames per second of run time [1/s]; the file plays in real time.",
+)
 @click.option("--t-start", type=float, default=None, help="Start of the window [s] (default: the run's start).")
 @click.option("--t-end", type=float, default=None, help="End of the window [s] (default: the run's end).")
-@click.option("--dpi", type=float, default=80.0, show_default=True, help="Resolution of the 7-in-wide frame [dots per inch].")
+@click.option(
+    "--dpi", type=float, default=80.0, show_default=True, help="Resolution of the 7-in-wide frame [dots per inch]."
+)
 @json_option
 def animate(run, out, case_path, fps, t_start, t_end, dpi, as_json):
     """An animation of a run (what `wavegrity simulate CASE --out run.nc` writes).
@@ -49,7 +71,9 @@ def animate(run, out, case_path, fps, t_start, t_end, dpi, as_json):
     run_path = Path(run)
     ds = read_netcdf(run_path)
     if "time" not in ds.dims or "position" not in ds:
-        raise InputError(f"run {run_path} is not a simulate result (no time series of position): animate needs one run, not a sweep or a matrix")
+        raise InputError(
+            f"run {run_path} is not a simulate result (no time series of position): animate needs one run, not a sweep or a matrix"
+        )
     case = _run_case(ds, run_path, case_path)
     info = save_animation(ds, case, out, t_start=t_start, t_end=t_end, fps=fps, dpi=dpi)
     emit(info, as_json, UNITS, title=f"wrote {info['path']}")

@@ -24,7 +24,9 @@ def _pos_vel(ax, t, x, v, xl, vl, scale=1.0):
     ax.legend(fontsize=10)  # readable when the multi-panel figure is scaled to a page's width
 
 
-def run_figures(ds: xr.Dataset, t_max: float | None = 12.0, free_lengths: tuple[float, float] | None = None) -> dict[str, Figure]:
+def run_figures(
+    ds: xr.Dataset, t_max: float | None = 12.0, free_lengths: tuple[float, float] | None = None
+) -> dict[str, Figure]:
     """The thesis's figures of a single run, over [0, t_max] s as in the thesis (None: the whole run).
 
     Heave: 4-3 (force), 4-4 (motion, power). Tensegrity: 4-5 (forces), 4-6
@@ -35,7 +37,11 @@ def run_figures(ds: xr.Dataset, t_max: float | None = 12.0, free_lengths: tuple[
     """
     figs = _thesis_figures(ds, t_max, free_lengths)
     large = any(str(ds.attrs.get(k, "linear")) != "linear" for k in ("hydrostatics", "froude_krylov"))
-    if large or "end_stop_stiffness" in ds.attrs or any(f"breaking_tension_{s}" in ds and np.isfinite(float(ds[f"breaking_tension_{s}"])) for s in "ab"):
+    if (
+        large
+        or "end_stop_stiffness" in ds.attrs
+        or any(f"breaking_tension_{s}" in ds and np.isfinite(float(ds[f"breaking_tension_{s}"])) for s in "ab")
+    ):
         figs.update(large_motion_figures(ds))
     return figs
 
@@ -67,7 +73,9 @@ def tie_free_lengths(ds: xr.Dataset) -> tuple[float | None, float | None]:
     return out[0], out[1]
 
 
-def _thesis_figures(ds: xr.Dataset, t_max: float | None, free_lengths: tuple[float, float] | None = None) -> dict[str, Figure]:
+def _thesis_figures(
+    ds: xr.Dataset, t_max: float | None, free_lengths: tuple[float, float] | None = None
+) -> dict[str, Figure]:
     w = _window(ds, t_max)
     t = w.time.values
     figs: dict[str, Figure] = {}
@@ -100,9 +108,23 @@ def _thesis_figures(ds: xr.Dataset, t_max: float | None, free_lengths: tuple[flo
     figs["figure_4-5"] = f
     f = Figure(figsize=(13, 4), layout="constrained")
     axes = f.subplots(1, 3)
-    _pos_vel(axes[0], t, w.position.sel(dof="surge") - float(ds.position.sel(dof="surge")[0]), w.velocity.sel(dof="surge"), "x(t) − x(0)", "ẋ(t)")
+    _pos_vel(
+        axes[0],
+        t,
+        w.position.sel(dof="surge") - float(ds.position.sel(dof="surge")[0]),
+        w.velocity.sel(dof="surge"),
+        "x(t) − x(0)",
+        "ẋ(t)",
+    )
     axes[0].set(ylabel="x (m), ẋ (m/s)", title="A  Surging motion")
-    _pos_vel(axes[1], t, w.position.sel(dof="heave") - float(ds.position.sel(dof="heave")[0]), w.velocity.sel(dof="heave"), "z(t) − z(0)", "ż(t)")
+    _pos_vel(
+        axes[1],
+        t,
+        w.position.sel(dof="heave") - float(ds.position.sel(dof="heave")[0]),
+        w.velocity.sel(dof="heave"),
+        "z(t) − z(0)",
+        "ż(t)",
+    )
     axes[1].set(ylabel="z (m), ż (m/s)", title="B  Heaving motion")
     _pos_vel(axes[2], t, w.position.sel(dof="pitch"), w.velocity.sel(dof="pitch"), "θ(t)", "θ̇(t)", scale=180 / np.pi)
     axes[2].set(ylabel="θ (deg), θ̇ (deg/s)", title="C  Pitching motion")
@@ -148,7 +170,9 @@ def settling_figure(ds: xr.Dataset) -> Figure:
     a.set(xlabel="end of wave period (s)", ylabel="mean power per period (W)", title="Per-period mean power (4-2)")
     for dof in ds.dof.values:
         b.semilogy(k * ds.attrs["wave_period"], ds.excursion_per_period.sel(dof=dof), label=str(dof))
-    b.set(xlabel="end of wave period (s)", ylabel="peak-to-peak per period (m or rad)", title="Excursion per wave period")
+    b.set(
+        xlabel="end of wave period (s)", ylabel="peak-to-peak per period (m or rad)", title="Excursion per wave period"
+    )
     for x in (a, b):
         x.grid(True, lw=0.3)
     b.legend(fontsize=9)
@@ -164,7 +188,10 @@ def sweep_figures(ds: xr.Dataset) -> dict[str, Figure]:
         f = Figure(figsize=(6, 4))
         ax = f.add_subplot()
         other = [d for d in keys if d != key]
-        for name, style, label in (("mean_excitation_power", "o-", "wave forces"), ("mean_absorbed_power", "s--", "absorbed by the PTO")):
+        for name, style, label in (
+            ("mean_excitation_power", "o-", "wave forces"),
+            ("mean_absorbed_power", "s--", "absorbed by the PTO"),
+        ):
             if name not in ds:
                 continue
             series = ds[name].transpose(key, *other).values.reshape(ds.sizes[key], -1)
@@ -174,7 +201,13 @@ def sweep_figures(ds: xr.Dataset) -> dict[str, Figure]:
         ax.set(xlabel=key, ylabel="mean power (W)", title=f"Mean powers vs {key}")
         ax.grid(True, lw=0.3)
         if "wave_power" in ds.attrs:
-            sec = ax.secondary_yaxis("right", functions=(lambda p, w=ds.attrs["wave_power"]: 100 * p / w, lambda q, w=ds.attrs["wave_power"]: q * w / 100))
+            sec = ax.secondary_yaxis(
+                "right",
+                functions=(
+                    lambda p, w=ds.attrs["wave_power"]: 100 * p / w,
+                    lambda q, w=ds.attrs["wave_power"]: q * w / 100,
+                ),
+            )
             sec.set_ylabel("$P_{ave}$ (% of wave power per metre)")
         figs[f"sweep_{key.replace('.', '_')}"] = f
     return figs
@@ -200,10 +233,18 @@ def large_motion_figures(ds: xr.Dataset, t_max: float | None = None) -> dict[str
         if np.isfinite(total):
             ax.axhline(total, color="k", ls="--", lw=0.8, label="whole float")
             ax.axhline(0.0, color="k", lw=0.5)
-        for name, style, label in (("emergence_time", ":", "bottom leaves the water"), ("full_emergence_time", "-.", "fully emerged"), ("full_submersion_time", "--", "fully submerged")):
+        for name, style, label in (
+            ("emergence_time", ":", "bottom leaves the water"),
+            ("full_emergence_time", "-.", "fully emerged"),
+            ("full_submersion_time", "--", "fully submerged"),
+        ):
             if name in ds and np.isfinite(float(ds[name])) and (t_max is None or float(ds[name]) <= t_max):
                 ax.axvline(float(ds[name]), color="C3", ls=style, lw=0.8, label=f"{label} ({float(ds[name]):.3g} s)")
-        ax.set(xlabel="t (s)", ylabel="submerged volume (m³)", title=f"Submerged volume ({ds.attrs.get('hydrostatics', 'linear')} hydrostatics)")
+        ax.set(
+            xlabel="t (s)",
+            ylabel="submerged volume (m³)",
+            title=f"Submerged volume ({ds.attrs.get('hydrostatics', 'linear')} hydrostatics)",
+        )
         ax.grid(True, lw=0.3)
         ax.legend(fontsize=7)
         figs["submerged_volume"] = f
@@ -216,8 +257,11 @@ def large_motion_figures(ds: xr.Dataset, t_max: float | None = None) -> dict[str
                 ax.plot(t, esf.sel(generator=g), lw=1, label=f"$^{{{str(g)[0]}}}S_{{{str(g)[-1]}}}$")
         else:
             ax.plot(t, esf, lw=1, label="heave stroke")
-        ax.set(xlabel="t (s)", ylabel="end-stop force (N)",
-               title=f"End stops: {float(ds.end_stop_contact_time):.3g} s in contact, {int(ds.end_stop_impacts)} impacts, peak {float(ds.max_end_stop_force):.4g} N")
+        ax.set(
+            xlabel="t (s)",
+            ylabel="end-stop force (N)",
+            title=f"End stops: {float(ds.end_stop_contact_time):.3g} s in contact, {int(ds.end_stop_impacts)} impacts, peak {float(ds.max_end_stop_force):.4g} N",
+        )
         ax.grid(True, lw=0.3)
         ax.legend(fontsize=7)
         figs["end_stop_force"] = f
@@ -225,13 +269,25 @@ def large_motion_figures(ds: xr.Dataset, t_max: float | None = None) -> dict[str
         f = Figure(figsize=(7, 3.5), layout="constrained")
         ax = f.add_subplot()
         for side, color in (("a", "C0"), ("b", "C1")):
-            ax.plot(t, w[f"tension_{side}"], lw=1, color=color, label=f"tie {side.upper()} (max {float(ds[f'max_tension_{side}']):.4g} N)")
+            ax.plot(
+                t,
+                w[f"tension_{side}"],
+                lw=1,
+                color=color,
+                label=f"tie {side.upper()} (max {float(ds[f'max_tension_{side}']):.4g} N)",
+            )
             limit = float(ds[f"breaking_tension_{side}"]) if f"breaking_tension_{side}" in ds else np.inf
             if np.isfinite(limit):
                 ax.axhline(limit, color=color, ls="--", lw=0.8, label=f"breaking load {side.upper()}")
             tb = float(ds[f"break_time_{side}"]) if f"break_time_{side}" in ds else np.nan
             if np.isfinite(tb) and (t_max is None or tb <= t_max):
-                ax.plot([tb], [float(ds[f"break_tension_{side}"])], "x", color=color, label=f"{side.upper()} past it at {tb:.3g} s")
+                ax.plot(
+                    [tb],
+                    [float(ds[f"break_tension_{side}"])],
+                    "x",
+                    color=color,
+                    label=f"{side.upper()} past it at {tb:.3g} s",
+                )
         ax.set(xlabel="t (s)", ylabel="tension (N)", title="Tie tensions")
         ax.grid(True, lw=0.3)
         ax.legend(fontsize=7)

@@ -20,8 +20,13 @@ def figure_2_4(wave: RegularWave | None = None) -> Figure:
     ax.plot(x0 + xi, z0 + zeta, "o", color="tab:blue", ms=2.5)
     px, pz = particle_paths(wave, [15.0], [0.0], n_points=200)
     ax.plot(px[0], pz[0], "k-", lw=1)
-    ax.set(xlabel="Distance, x (m)", ylabel="Depth, z (m)", xlim=(0, 30), ylim=(-wave.depth - 0.5, 1.5),
-           title=f"Figure 2-4. Water particle motion (H = {wave.height:g} m, T = {wave.period:g} s, h = {wave.depth:g} m)")
+    ax.set(
+        xlabel="Distance, x (m)",
+        ylabel="Depth, z (m)",
+        xlim=(0, 30),
+        ylim=(-wave.depth - 0.5, 1.5),
+        title=f"Figure 2-4. Water particle motion (H = {wave.height:g} m, T = {wave.period:g} s, h = {wave.depth:g} m)",
+    )
     ax.set_aspect("equal")
     return fig
 
@@ -33,6 +38,8 @@ def figure_4_2(depth: float = 30.0) -> Figure:
     fig = Figure(figsize=(6.5, 5))
     ax = fig.add_subplot(projection="3d")
     ax.plot_surface(tt, hh, pm.values / 1e3, cmap="viridis", edgecolor="none")
-    ax.set(xlabel="T (s)", ylabel="H (m)", zlabel="P (kW/m)", title="Figure 4-2. Wave power, 9.408° N 76.180° W (h = 30 m)")
+    ax.set(
+        xlabel="T (s)", ylabel="H (m)", zlabel="P (kW/m)", title="Figure 4-2. Wave power, 9.408° N 76.180° W (h = 30 m)"
+    )
     ax.view_init(elev=25, azim=-125)
     return fig

@@ -26,7 +26,16 @@ def compare(quantity: str, symbol: str, unit: str, published: str | None, comput
     """One comparison row. ``published`` is the number as the thesis prints it (a string)."""
     computed = float(computed)
     if published is None:
-        return dict(quantity=quantity, symbol=symbol, unit=unit, published=None, computed=computed, relative_difference=None, status="computed", note=note)
+        return dict(
+            quantity=quantity,
+            symbol=symbol,
+            unit=unit,
+            published=None,
+            computed=computed,
+            relative_difference=None,
+            status="computed",
+            note=note,
+        )
     value = float(published)
     tol = published_tolerance(published)
     status = "match" if abs(computed - value) <= tol * (1 + 1e-12) else "differs"

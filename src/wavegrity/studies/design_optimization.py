@@ -52,9 +52,32 @@ import numpy as np
 
 from ..cases import SCHEMA, _check_value
 from ..errors import InputError, SolutionError
-from .study import Executor, Factor, Grid, Study, _chunk_task, _probe_task, _py, _split_key, chunk_block, chunk_shape, chunk_grid, load_study
+from .study import (
+    Executor,
+    Factor,
+    Grid,
+    Study,
+    _chunk_task,
+    _probe_task,
+    _py,
+    _split_key,
+    chunk_block,
+    chunk_shape,
+    chunk_grid,
+    load_study,
+)
 
-__all__ = ["Variable", "Problem", "OptimizationResult", "CONSTRAINTS", "load_optimization", "parse_optimization", "optimize", "convergence_figure", "write_outputs"]
+__all__ = [
+    "Variable",
+    "Problem",
+    "OptimizationResult",
+    "CONSTRAINTS",
+    "load_optimization",
+    "parse_optimization",
+    "optimize",
+    "convergence_figure",
+    "write_outputs",
+]
 
 #: Constraint name → the run_batch flags that must be clear.
 CONSTRAINTS = {
@@ -70,7 +93,21 @@ _OBJECTIVES = {
     "annual_energy": ("mean_absorbed_power", "Wh", True),
     "annual_electrical_energy": ("mean_electrical_power", "Wh", True),
 }
-_OPTIMIZE_KEYS = {"objective", "seed", "popsize", "maxiter", "tol", "atol", "mutation", "recombination", "strategy", "init", "polish", "bounds", "constraints"}
+_OPTIMIZE_KEYS = {
+    "objective",
+    "seed",
+    "popsize",
+    "maxiter",
+    "tol",
+    "atol",
+    "mutation",
+    "recombination",
+    "strategy",
+    "init",
+    "polish",
+    "bounds",
+    "constraints",
+}
 
 
 @dataclass(frozen=True)
@@ -97,7 +134,7 @@ class Variable:
     def value(self, u: float):
         """The case value at optimiser coordinate ``u``."""
         if self.spacing == "log":
-            return float(min(max(10.0 ** u, self.lower), self.upper))
+            return float(min(max(10.0**u, self.lower), self.upper))
         if self.spacing == "choice":
             return self.choices[int(round(u))]
         if self.spacing == "integer":
@@ -144,9 +181,15 @@ class Problem:
             return None
         other = "tp" if sea.period_key == "te" else "te"
         cells = [(i, j) for i in range(sea.hm0.size) for j in range(sea.period.size) if sea.hours[i, j] > 0]
-        over = tuple({"wave.hm0": float(sea.hm0[i]), f"wave.{sea.period_key}": float(sea.period[j]), f"wave.{other}": None} for i, j in cells)
+        over = tuple(
+            {"wave.hm0": float(sea.hm0[i]), f"wave.{sea.period_key}": float(sea.period[j]), f"wave.{other}": None}
+            for i, j in cells
+        )
         coords = {
-            "sea_state": (np.arange(len(cells)), {"units": "1", "long_name": "sea state of the scatter diagram that occurs"}),
+            "sea_state": (
+                np.arange(len(cells)),
+                {"units": "1", "long_name": "sea state of the scatter diagram that occurs"},
+            ),
             "hm0": (np.array([sea.hm0[i] for i, _ in cells]), {"units": "m"}),
             sea.period_key: (np.array([sea.period[j] for _, j in cells]), {"units": "s"}),
             "hours": (np.array([sea.hours[i, j] for i, j in cells]), {"units": "h"}),
@@ -203,7 +246,9 @@ def _parse_variable(key: str, spec) -> Variable:
     return Variable(key, float(lo), float(hi), spacing)
 
 
-def parse_optimization(study: Study, raw: dict | None, seed: int | None = None, maxiter: int | None = None, popsize: int | None = None) -> Problem:
+def parse_optimization(
+    study: Study, raw: dict | None, seed: int | None = None, maxiter: int | None = None, popsize: int | None = None
+) -> Problem:
     """Validate an ``[optimize]`` table over ``study``."""
     if not isinstance(raw, dict):
         raise InputError(f"study {study.path.name}: missing [optimize] section (with [optimize.bounds])")
@@ -227,11 +272,15 @@ def parse_optimization(study: Study, raw: dict | None, seed: int | None = None, 
     for name, value in cons.items():
         if name == "clear_flags":
             if not isinstance(value, list) or any(f not in FLAGS for f in value):
-                raise InputError(f"optimize.constraints.clear_flags must be a list of flag names ({', '.join(FLAGS)}), got {value!r}")
+                raise InputError(
+                    f"optimize.constraints.clear_flags must be a list of flag names ({', '.join(FLAGS)}), got {value!r}"
+                )
             clear = tuple(value)
             continue
         if name not in CONSTRAINTS:
-            raise InputError(f"unknown constraint optimize.constraints.{name} (known: {', '.join(CONSTRAINTS)}, clear_flags)")
+            raise InputError(
+                f"unknown constraint optimize.constraints.{name} (known: {', '.join(CONSTRAINTS)}, clear_flags)"
+            )
         if name == "max_stroke" and not isinstance(value, bool):
             value = float(_check_value("pto", "stroke_limit", _number("constraints", name, value, "max_stroke")))
         elif not isinstance(value, bool):
@@ -245,7 +294,9 @@ def parse_optimization(study: Study, raw: dict | None, seed: int | None = None, 
     if _OBJECTIVES[objective][2] and not sea:
         raise InputError(f"optimize.objective = {objective!r} needs a scatter diagram (study.scatter)")
     if not _OBJECTIVES[objective][2] and sea:
-        raise InputError(f"optimize.objective = {objective!r} is for one sea state; with study.scatter use annual_energy or annual_electrical_energy")
+        raise InputError(
+            f"optimize.objective = {objective!r} is for one sea state; with study.scatter use annual_energy or annual_electrical_energy"
+        )
 
     def whole(key, value, lo):
         if isinstance(value, bool) or not isinstance(value, int) or value < lo:
@@ -268,7 +319,20 @@ def parse_optimization(study: Study, raw: dict | None, seed: int | None = None, 
     if init not in ("latinhypercube", "sobol", "halton", "random"):
         raise InputError(f"optimize.init must be latinhypercube, sobol, halton or random, got {init!r}")
     strategy = raw.get("strategy", "best1bin")
-    strategies = ("best1bin", "best1exp", "rand1bin", "rand1exp", "rand2bin", "rand2exp", "randtobest1bin", "randtobest1exp", "currenttobest1bin", "currenttobest1exp", "best2exp", "best2bin")
+    strategies = (
+        "best1bin",
+        "best1exp",
+        "rand1bin",
+        "rand1exp",
+        "rand2bin",
+        "rand2exp",
+        "randtobest1bin",
+        "randtobest1exp",
+        "currenttobest1bin",
+        "currenttobest1exp",
+        "best2exp",
+        "best2bin",
+    )
     if strategy not in strategies:
         raise InputError(f"optimize.strategy must be one of {', '.join(strategies)}, got {strategy!r}")
     polish = raw.get("polish", False)
@@ -293,7 +357,13 @@ def parse_optimization(study: Study, raw: dict | None, seed: int | None = None, 
     )
 
 
-def load_optimization(path: str | Path, chunk_size: int | None = None, seed: int | None = None, maxiter: int | None = None, popsize: int | None = None) -> Problem:
+def load_optimization(
+    path: str | Path,
+    chunk_size: int | None = None,
+    seed: int | None = None,
+    maxiter: int | None = None,
+    popsize: int | None = None,
+) -> Problem:
     """Read a study file with an ``[optimize]`` section (its ``[vary]`` and table are not used)."""
     study = load_study(path, chunk_size, require_design=False)
     return parse_optimization(study, study.raw.get("optimize"), seed, maxiter, popsize)
@@ -315,7 +385,9 @@ class _Record:
 class _Evaluator:
     """Designs → objective and constraint violations, evaluated once each, in batches through the executor."""
 
-    def __init__(self, problem: Problem, executor: Executor, schema: dict, progress: Callable | None, total_estimate: int):
+    def __init__(
+        self, problem: Problem, executor: Executor, schema: dict, progress: Callable | None, total_estimate: int
+    ):
         self.p, self.ex, self.schema, self.progress = problem, executor, schema, progress
         self.cache: dict[tuple, _Record] = {}
         self.order: list[tuple] = []
@@ -352,7 +424,13 @@ class _Evaluator:
         grid = Grid(self.p.base, factors)
         cshape = chunk_shape(grid.shape, self.p.study.chunk_size)
         n_chunks = int(np.prod(chunk_grid(grid.shape, cshape)))
-        full = {name: np.empty(grid.shape + tuple(s["extra_shape"]), dtype=object if s["kind"] == "U" else {"f": float, "b": bool, "i": np.int64}[s["kind"]]) for name, s in self.schema.items()}
+        full = {
+            name: np.empty(
+                grid.shape + tuple(s["extra_shape"]),
+                dtype=object if s["kind"] == "U" else {"f": float, "b": bool, "i": np.int64}[s["kind"]],
+            )
+            for name, s in self.schema.items()
+        }
         for k, result in self.ex.map_unordered(_chunk_task, (grid, self.schema, cshape), range(n_chunks)):
             block = chunk_block(grid.shape, cshape, k)
             bshape = tuple(s.stop - s.start for s in block)
@@ -381,8 +459,23 @@ class _Evaluator:
             for f in self.p.clear_flags:
                 viol[f"clear_{f}"] = 1.0 if failed else float((flags & self.flags[f]).any())
             causes = sorted({str(c) for c in r["failure"] if str(c)}) if "failure" in r else []
-            results = {name: r[name] for name in ("mean_absorbed_power", "mean_electrical_power", "capture_width", "budal_bound", "max_stroke", "relative_heave_amplitude", "flags", "settled") if name in r}
-            self.cache[d] = _Record(dict(zip(keys, d)), objective if not failed else math.nan, failed, viol, results, causes)
+            results = {
+                name: r[name]
+                for name in (
+                    "mean_absorbed_power",
+                    "mean_electrical_power",
+                    "capture_width",
+                    "budal_bound",
+                    "max_stroke",
+                    "relative_heave_amplitude",
+                    "flags",
+                    "settled",
+                )
+                if name in r
+            }
+            self.cache[d] = _Record(
+                dict(zip(keys, d)), objective if not failed else math.nan, failed, viol, results, causes
+            )
             self.order.append(d)
 
     def objective(self, U):
@@ -454,7 +547,15 @@ class OptimizationResult:
         }
 
 
-def optimize(problem: Problem, *, workers: int | None = None, scheduler: str | None = None, threads_per_worker: int = 1, progress: Callable[[int, int], None] | None = None, executor: Executor | None = None) -> OptimizationResult:
+def optimize(
+    problem: Problem,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    threads_per_worker: int = 1,
+    progress: Callable[[int, int], None] | None = None,
+    executor: Executor | None = None,
+) -> OptimizationResult:
     """Run the differential evolution of ``problem``; see the module docstring."""
     from scipy.optimize import NonlinearConstraint, differential_evolution
 
@@ -464,7 +565,19 @@ def optimize(problem: Problem, *, workers: int | None = None, scheduler: str | N
     if own:
         ex.__enter__()
     try:
-        first = Grid(problem.base, ((Factor("design", ({v.key: v.value(v.de_bounds()[0]) for v in problem.variables},), {"design": (np.arange(1), {})}),) + ((problem.sea_factor(),) if problem.study.sea else ())))
+        first = Grid(
+            problem.base,
+            (
+                (
+                    Factor(
+                        "design",
+                        ({v.key: v.value(v.de_bounds()[0]) for v in problem.variables},),
+                        {"design": (np.arange(1), {})},
+                    ),
+                )
+                + ((problem.sea_factor(),) if problem.study.sea else ())
+            ),
+        )
         schema, _attrs = ex.run(_probe_task, first)
         flags_attr = schema.get("flags", {}).get("attrs", {}).get("flags_evaluated")
         from ..dynamics.batch import FLAGS
@@ -474,7 +587,9 @@ def optimize(problem: Problem, *, workers: int | None = None, scheduler: str | N
         for name in problem.constraints:
             missing = [f for f in CONSTRAINTS[name] if f not in evaluated]
             if missing:
-                raise InputError(f"constraint optimize.constraints.{name} needs the flag {missing[0]}, which run_batch does not evaluate yet; drop the constraint")
+                raise InputError(
+                    f"constraint optimize.constraints.{name} needs the flag {missing[0]}, which run_batch does not evaluate yet; drop the constraint"
+                )
         for f in problem.clear_flags:
             if f not in evaluated:
                 raise InputError(f"optimize.constraints.clear_flags: run_batch does not evaluate the flag {f} yet")
@@ -492,7 +607,13 @@ def optimize(problem: Problem, *, workers: int | None = None, scheduler: str | N
             feasible = [ev.cache[d] for d in designs if ok(d)]
             best = max(feasible, key=lambda r: r.objective) if feasible else None
             counts = (len(ev.order), ev.configurations) if nit > 0 else ev.first_counts
-            entry = {"generation": nit, "evaluations": counts[0], "configurations_run": counts[1], "best_objective": best.objective if best else None, "best": best.values if best else None}
+            entry = {
+                "generation": nit,
+                "evaluations": counts[0],
+                "configurations_run": counts[1],
+                "best_objective": best.objective if best else None,
+                "best": best.values if best else None,
+            }
             if population_energies is not None:
                 e = -np.asarray(population_energies, dtype=float)
                 e = e[np.isfinite(e)]
@@ -510,34 +631,69 @@ def optimize(problem: Problem, *, workers: int | None = None, scheduler: str | N
         def callback(intermediate_result):
             if not history:
                 record_generation(0, initial_energies())
-            record_generation(int(intermediate_result.nit), intermediate_result.population_energies, intermediate_result.get("convergence"))
+            record_generation(
+                int(intermediate_result.nit),
+                intermediate_result.population_energies,
+                intermediate_result.get("convergence"),
+            )
 
         bounds = [v.de_bounds() for v in problem.variables]
         integrality = np.array([v.integral for v in problem.variables])
         constraint = NonlinearConstraint(ev.constraint, -np.inf, 0.0)
         res = differential_evolution(
-            ev.objective, bounds, strategy=problem.strategy, maxiter=problem.maxiter, popsize=problem.popsize, tol=problem.tol, atol=problem.atol,
-            mutation=problem.mutation, recombination=problem.recombination, rng=problem.seed, callback=callback, polish=problem.polish,
-            init=problem.init, updating="deferred", vectorized=True, constraints=(constraint,), integrality=integrality if integrality.any() else None,
+            ev.objective,
+            bounds,
+            strategy=problem.strategy,
+            maxiter=problem.maxiter,
+            popsize=problem.popsize,
+            tol=problem.tol,
+            atol=problem.atol,
+            mutation=problem.mutation,
+            recombination=problem.recombination,
+            rng=problem.seed,
+            callback=callback,
+            polish=problem.polish,
+            init=problem.init,
+            updating="deferred",
+            vectorized=True,
+            constraints=(constraint,),
+            integrality=integrality if integrality.any() else None,
         )
         if not history:
             record_generation(0, initial_energies())
-        feasible = [d for d in ev.order if not ev.cache[d].failed and all(v <= 0 for v in ev.cache[d].violations.values())]
+        feasible = [
+            d for d in ev.order if not ev.cache[d].failed and all(v <= 0 for v in ev.cache[d].violations.values())
+        ]
         if not feasible:
-            worst = ev.cache[ev.order[0]]
             why = "; ".join(sorted({c for d in ev.order for c in ev.cache[d].causes}))[:300]
-            raise SolutionError(f"no design within the bounds satisfies the constraints ({len(ev.order)} designs evaluated" + (f"; failures: {why}" if why else "") + ")")
+            raise SolutionError(
+                f"no design within the bounds satisfies the constraints ({len(ev.order)} designs evaluated"
+                + (f"; failures: {why}" if why else "")
+                + ")"
+            )
         best_d = max(feasible, key=lambda d: ev.cache[d].objective)
         best = ev.cache[best_d]
         constraints = {}
         for name in [*problem.constraints, *(f"clear_{f}" for f in problem.clear_flags)]:
-            excluded = [ev.cache[d] for d in ev.order if not ev.cache[d].failed and ev.cache[d].violations[name] > 0 and ev.cache[d].objective > best.objective * (1 + 1e-9) + 1e-12]
-            entry = {"satisfied": best.violations[name] <= 0, "active": bool(excluded), "violated_in": sum(1 for d in ev.order if ev.cache[d].violations[name] > 0)}
+            excluded = [
+                ev.cache[d]
+                for d in ev.order
+                if not ev.cache[d].failed
+                and ev.cache[d].violations[name] > 0
+                and ev.cache[d].objective > best.objective * (1 + 1e-9) + 1e-12
+            ]
+            entry = {
+                "satisfied": best.violations[name] <= 0,
+                "active": bool(excluded),
+                "violated_in": sum(1 for d in ev.order if ev.cache[d].violations[name] > 0),
+            }
             if excluded:
                 top = max(excluded, key=lambda r: r.objective)
                 entry["best_excluded_objective"] = top.objective
                 entry["best_excluded"] = top.values
-                entry["note"] = f"it excluded {len(excluded)} evaluated design(s) up to {top.objective:.6g} {_OBJECTIVES[problem.objective][1]}"
+                entry["note"] = (
+                    f"it excluded {len(excluded)} evaluated design(s) up to {top.objective:.6g} {_OBJECTIVES[problem.objective][1]}"
+                )
             if name == "below_budal":
                 ratio = best.results["mean_absorbed_power"] / best.results["budal_bound"]
                 entry["absorbed_over_budal"] = float(np.max(ratio))
@@ -549,7 +705,15 @@ def optimize(problem: Problem, *, workers: int | None = None, scheduler: str | N
         evaluations = []
         for d in ev.order:
             r = ev.cache[d]
-            evaluations.append({**r.values, "objective": r.objective, "failed": r.failed, "feasible": not r.failed and all(v <= 0 for v in r.violations.values()), **{f"violation_{k}": v for k, v in r.violations.items()}})
+            evaluations.append(
+                {
+                    **r.values,
+                    "objective": r.objective,
+                    "failed": r.failed,
+                    "feasible": not r.failed and all(v <= 0 for v in r.violations.values()),
+                    **{f"violation_{k}": v for k, v in r.violations.items()},
+                }
+            )
         return OptimizationResult(
             problem=problem,
             optimum={k: _py(v) for k, v in best.values.items()},
@@ -584,7 +748,10 @@ def convergence_figure(result: OptimizationResult):
     med = [(e["generation"], e["population_median"]) for e in h if "population_median" in e]
     if med:
         ax.plot(*zip(*med), ":", label="population median (feasible)")
-    ax.set(ylabel=f"{p.objective} ({units})", title=f"Differential evolution, seed {p.seed}: " + ", ".join(v.key for v in p.variables))
+    ax.set(
+        ylabel=f"{p.objective} ({units})",
+        title=f"Differential evolution, seed {p.seed}: " + ", ".join(v.key for v in p.variables),
+    )
     ax.legend(loc="lower right", fontsize=8)
     ax.grid(True, lw=0.3)
     spread = [(e["generation"], e["population_spread"]) for e in h if e.get("population_spread")]

@@ -93,7 +93,14 @@ def table_4_1() -> list[dict]:
     )
     return [
         compare("mass (2-54)", "m", "kg", "515", c.mass),
-        compare("heave added mass (2-56)", "a_wz", "kg", "1.09e3", c.added_mass_heave, "Km = 0.6737 is set to reproduce this value (an input, not a check)"),
+        compare(
+            "heave added mass (2-56)",
+            "a_wz",
+            "kg",
+            "1.09e3",
+            c.added_mass_heave,
+            "Km = 0.6737 is set to reproduce this value (an input, not a check)",
+        ),
         compare("radiation damping (2-58)", "b_rz", "N·s/m", "2.04e3", c.radiation_damping_heave),
         compare("linear viscous damping (2-61)", "b_vz", "N·s/m", "695.09", s.viscous_damping, bvz_note),
         compare("waterplane area (2-55)", "A_wp", "m²", "2", c.waterplane_area),
@@ -102,9 +109,22 @@ def table_4_1() -> list[dict]:
         compare("critical damping (2-69)", "b_cz", "N·s/m", "1.14e4", s.critical_damping),
         compare("phase (2-70)", "ε_z", "rad", "0.2090", s.phase, eps_note),
         compare("heave amplitude (2-67, 2-61)", "Z_o", "m", "0.6327", s.amplitude, zo_note),
-        compare("mean power dissipated, steady state (4-2)", "P_ave", "kW", None, s.power_dissipated / 1e3,
-                "frequency-domain steady state; the thesis's 0.82 kW is compared in the reproduction report"),
-        compare("maximum PTO damping (4-4)", "b_pz,max", "N·s/m", None, s.max_pto_damping, "from P_pz = 2.125 kW − P_rz − P_vz (4-3)"),
+        compare(
+            "mean power dissipated, steady state (4-2)",
+            "P_ave",
+            "kW",
+            None,
+            s.power_dissipated / 1e3,
+            "frequency-domain steady state; the thesis's 0.82 kW is compared in the reproduction report",
+        ),
+        compare(
+            "maximum PTO damping (4-4)",
+            "b_pz,max",
+            "N·s/m",
+            None,
+            s.max_pto_damping,
+            "from P_pz = 2.125 kW − P_rz − P_vz (4-3)",
+        ),
     ]
 
 

@@ -13,7 +13,7 @@ import warnings
 import numpy as np
 
 from ..cases import Case
-from ..dynamics.frequency_domain import complex_conjugate_power, linear_system, optimal_linear_pto, response
+from ..dynamics.frequency_domain import complex_conjugate_power, linear_system, optimal_linear_pto
 from ..dynamics.model import case_hydro_dataset
 from ..dynamics.simulate import NotSettledWarning, simulate
 from ..harvest.bounds import budal_upper_bound, point_absorber_limit
@@ -54,11 +54,29 @@ def coefficient_table(thesis_case: Case, bem_case: Case, periods=PERIODS) -> tup
         t, b = get(ta, tb, tx), get(ba, bb, bx)
         curves[label] = (t, b)
         for p, tv, bv in zip(periods, t, b):
-            rows.append({"quantity": label, "unit": unit, "period_s": p, "thesis": float(tv), "bem": float(bv), "thesis_over_bem": float(tv / bv) if bv else float("nan")})
+            rows.append(
+                {
+                    "quantity": label,
+                    "unit": unit,
+                    "period_s": p,
+                    "thesis": float(tv),
+                    "bem": float(bv),
+                    "thesis_over_bem": float(tv / bv) if bv else float("nan"),
+                }
+            )
     # Pitch restoring: (3-44) against the hydrostatic ρg(I_wp + V z_B) − m g z_G (no frequency).
     c_t = float(tds.hydrostatic_stiffness.sel(influenced_dof="Pitch", radiating_dof="Pitch"))
     c_b = float(bds.hydrostatic_stiffness.sel(influenced_dof="Pitch", radiating_dof="Pitch"))
-    rows.append({"quantity": "pitch restoring C (3-44) vs hydrostatics", "unit": "N·m/rad", "period_s": float("nan"), "thesis": c_t, "bem": c_b, "thesis_over_bem": c_t / c_b})
+    rows.append(
+        {
+            "quantity": "pitch restoring C (3-44) vs hydrostatics",
+            "unit": "N·m/rad",
+            "period_s": float("nan"),
+            "thesis": c_t,
+            "bem": c_b,
+            "thesis_over_bem": c_t / c_b,
+        }
+    )
     return rows, curves
 
 
@@ -75,13 +93,19 @@ def coefficient_figure(curves: dict, periods=PERIODS):
             continue
         ax.semilogy(periods, ratio, "o-", ms=4, label=label)
     ax.axhline(1.0, color="k", lw=0.8)
-    ax.set(xlabel="wave period T (s)", ylabel="thesis formula / BEM", title="The thesis's coefficients against Capytaine BEM (2 × 1 × 0.25 m box, h = 30 m)")
+    ax.set(
+        xlabel="wave period T (s)",
+        ylabel="thesis formula / BEM",
+        title="The thesis's coefficients against Capytaine BEM (2 × 1 × 0.25 m box, h = 30 m)",
+    )
     ax.grid(True, which="both", lw=0.3)
     ax.legend(fontsize=8, loc="upper left", ncols=2)
     return fig
 
 
-def power_table(thesis_heave: Case, thesis_tens: Case, bem_heave: Case, bem_tens: Case, duration: float = 240.0) -> list[dict]:
+def power_table(
+    thesis_heave: Case, thesis_tens: Case, bem_heave: Case, bem_tens: Case, duration: float = 240.0
+) -> list[dict]:
     """The §4.3–4.5 comparison on both hydrodynamic models, in the thesis's sea (H = 0.6 m, T = 6 s).
 
     Rows (quantity, unit, thesis, bem, note): the mean excitation power of each system without PTO
@@ -100,18 +124,74 @@ def power_table(thesis_heave: Case, thesis_tens: Case, bem_heave: Case, bem_tens
 
     for name, tc, bc in (("heaving float", thesis_heave, bem_heave), ("tensegrity", thesis_tens, bem_tens)):
         t_run, b_run = run(tc), run(bc)
-        rows.append({"quantity": f"{name}, no PTO: mean excitation power (time domain)", "unit": "W", "thesis": float(t_run.mean_excitation_power), "bem": float(b_run.mean_excitation_power),
-                     "note": "the thesis's tensegrity never settles (surge grows); BEM's surge excitation and coupling act" if name == "tensegrity" else "linearised viscous damping (2-61) in both"})
+        rows.append(
+            {
+                "quantity": f"{name}, no PTO: mean excitation power (time domain)",
+                "unit": "W",
+                "thesis": float(t_run.mean_excitation_power),
+                "bem": float(b_run.mean_excitation_power),
+                "note": "the thesis's tensegrity never settles (surge grows); BEM's surge excitation and coupling act"
+                if name == "tensegrity"
+                else "linearised viscous damping (2-61) in both",
+            }
+        )
         t_opt, b_opt = optimal_linear_pto(tc), optimal_linear_pto(bc)
-        rows.append({"quantity": f"{name}: optimal resistive PTO damping", "unit": "N·s/m", "thesis": t_opt.damping[0], "bem": b_opt.damping[0], "note": "one damping on every generator" if name == "tensegrity" else "b_pz = the modulus of Z(ω), the intrinsic impedance"})
-        rows.append({"quantity": f"{name}: optimal mean absorbed power (frequency domain)", "unit": "W", "thesis": t_opt.mean_absorbed_power, "bem": b_opt.mean_absorbed_power,
-                     "note": "linearised about the rest pose" if name == "tensegrity" else "closed form"})
+        rows.append(
+            {
+                "quantity": f"{name}: optimal resistive PTO damping",
+                "unit": "N·s/m",
+                "thesis": t_opt.damping[0],
+                "bem": b_opt.damping[0],
+                "note": "one damping on every generator"
+                if name == "tensegrity"
+                else "b_pz = the modulus of Z(ω), the intrinsic impedance",
+            }
+        )
+        rows.append(
+            {
+                "quantity": f"{name}: optimal mean absorbed power (frequency domain)",
+                "unit": "W",
+                "thesis": t_opt.mean_absorbed_power,
+                "bem": b_opt.mean_absorbed_power,
+                "note": "linearised about the rest pose" if name == "tensegrity" else "closed form",
+            }
+        )
         if name == "heaving float":
             td = run(bc.with_overrides({"pto.damping": b_opt.damping[0]}))
-            rows.append({"quantity": "heaving float: optimal absorbed power, Cummins time domain", "unit": "W", "thesis": float("nan"), "bem": float(td.mean_absorbed_power),
-                         "note": f"radiation memory by {td.attrs.get('radiation_modes', 0)} fitted modes; checks the frequency-domain value"})
-        rows.append({"quantity": f"{name}: complex-conjugate optimum of the body (reference)", "unit": "W", "thesis": float(complex_conjugate_power(linear_system(tc))[0]),
-                     "bem": float(complex_conjugate_power(linear_system(bc))[0]), "note": "⅛ Xᴴ B⁻¹ X A², B radiation + viscous"})
-    rows.append({"quantity": "Budal's upper bound (π/4) ρ g H V / T, V = L·B·Z", "unit": "W", "thesis": budal, "bem": budal, "note": "the same for both"})
-    rows.append({"quantity": "point-absorber limit in heave, J λ/2π", "unit": "W", "thesis": point_absorber_limit(j, w.wavelength, "heave"), "bem": point_absorber_limit(j, w.wavelength, "heave"), "note": f"J = {j:.0f} W/m"})
+            rows.append(
+                {
+                    "quantity": "heaving float: optimal absorbed power, Cummins time domain",
+                    "unit": "W",
+                    "thesis": float("nan"),
+                    "bem": float(td.mean_absorbed_power),
+                    "note": f"radiation memory by {td.attrs.get('radiation_modes', 0)} fitted modes; checks the frequency-domain value",
+                }
+            )
+        rows.append(
+            {
+                "quantity": f"{name}: complex-conjugate optimum of the body (reference)",
+                "unit": "W",
+                "thesis": float(complex_conjugate_power(linear_system(tc))[0]),
+                "bem": float(complex_conjugate_power(linear_system(bc))[0]),
+                "note": "⅛ Xᴴ B⁻¹ X A², B radiation + viscous",
+            }
+        )
+    rows.append(
+        {
+            "quantity": "Budal's upper bound (π/4) ρ g H V / T, V = L·B·Z",
+            "unit": "W",
+            "thesis": budal,
+            "bem": budal,
+            "note": "the same for both",
+        }
+    )
+    rows.append(
+        {
+            "quantity": "point-absorber limit in heave, J λ/2π",
+            "unit": "W",
+            "thesis": point_absorber_limit(j, w.wavelength, "heave"),
+            "bem": point_absorber_limit(j, w.wavelength, "heave"),
+            "note": f"J = {j:.0f} W/m",
+        }
+    )
     return rows

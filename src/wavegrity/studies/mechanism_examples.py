@@ -18,7 +18,13 @@ __all__ = ["TABLE_3_2_FRAME", "TABLE_3_2_PATH", "TABLE_3_2_PUBLISHED", "table_3_
 #: L = 3 m, L0 = 4.5 m, Lpxz = 1.5 m (§3.2.3, §3.3.3).
 TABLE_3_2_FRAME = XFrame(platform_length=3.0, base_length=4.5, point_offset=1.5)
 #: The desired path of Table 3-2: (xm [m], zm [m], φ [deg]).
-TABLE_3_2_PATH = ((1.50, 2.00, 170.0), (1.75, 2.25, 175.0), (2.00, 2.50, 180.0), (2.25, 2.75, 185.0), (2.50, 3.00, 190.0))
+TABLE_3_2_PATH = (
+    (1.50, 2.00, 170.0),
+    (1.75, 2.25, 175.0),
+    (2.00, 2.50, 180.0),
+    (2.25, 2.75, 185.0),
+    (2.50, 3.00, 190.0),
+)
 #: Table 3-2 as printed: 1S2 [m], 4S5 [m], 0θ1 [deg]; the forward columns equal the path to 4 decimals.
 TABLE_3_2_PUBLISHED = (
     ("3.4482", "5.0155", "30.2969"),
@@ -55,7 +61,12 @@ def table_3_2_data(frame: XFrame = TABLE_3_2_FRAME) -> xr.Dataset:
             "phi": var(np.degrees(back.phi), "deg", "phi (forward)"),
         },
         coords={"point": point},
-        attrs={"source": "thesis §3.2.3, Table 3-2", "platform_length": frame.platform_length, "base_length": frame.base_length, "point_offset": frame.point_offset},
+        attrs={
+            "source": "thesis §3.2.3, Table 3-2",
+            "platform_length": frame.platform_length,
+            "base_length": frame.base_length,
+            "point_offset": frame.point_offset,
+        },
     )
 
 
@@ -75,7 +86,14 @@ def table_3_2() -> list[dict]:
     return rows
 
 
-def circle_example(n_samples: int = 201, frame: XFrame = TABLE_3_2_FRAME, centre=(2.5, 3.0), radius: float = 0.5, duration: float = 5.0, phi_deg: float = 190.0) -> xr.Dataset:
+def circle_example(
+    n_samples: int = 201,
+    frame: XFrame = TABLE_3_2_FRAME,
+    centre=(2.5, 3.0),
+    radius: float = 0.5,
+    duration: float = 5.0,
+    phi_deg: float = 190.0,
+) -> xr.Dataset:
     """§3.3.3: the circle (3-33) at constant speed, fixed φ; reverse position and velocity analyses.
 
     Returns a Dataset over ``time`` [s] with the path of p and its velocity (Figure 3-5B),
@@ -109,5 +127,10 @@ def circle_example(n_samples: int = 201, frame: XFrame = TABLE_3_2_FRAME, centre
             "omega1": var(jr.omega1, "rad/s", "joint rate 0omega1"),
         },
         coords={"time": ("time", t, {"units": "s", "long_name": "time"})},
-        attrs={"source": "thesis §3.3.3, Figures 3-5 and 3-6", "phi_deg": phi_deg, "radius": radius, "duration": duration},
+        attrs={
+            "source": "thesis §3.3.3, Figures 3-5 and 3-6",
+            "phi_deg": phi_deg,
+            "radius": radius,
+            "duration": duration,
+        },
     )

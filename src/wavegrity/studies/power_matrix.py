@@ -52,24 +52,55 @@ def read_scatter(path: str | Path) -> xr.DataArray:
     return xr.DataArray(
         occ / occ.sum(),
         dims=("hm0", "te"),
-        coords={"hm0": ("hm0", hm0, {"units": "m", "long_name": "significant wave height H_m0"}), "te": ("te", te, {"units": "s", "long_name": "energy period T_e"})},
+        coords={
+            "hm0": ("hm0", hm0, {"units": "m", "long_name": "significant wave height H_m0"}),
+            "te": ("te", te, {"units": "s", "long_name": "energy period T_e"}),
+        },
         name="probability",
         attrs={"units": "1", "long_name": "probability of occurrence", "source": str(path)},
     )
 
 
 #: Per-bin variables of the power matrix, from :func:`wavegrity.dynamics.batch.run_batch`.
-BIN_VARIABLES = ("mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "mean_electrical_power", "capture_width",
-                 "budal_bound", "point_absorber_limit", "relative_heave_amplitude", "max_stroke", "settled", "failed")
+BIN_VARIABLES = (
+    "mean_excitation_power",
+    "mean_dissipated_power",
+    "mean_absorbed_power",
+    "mean_electrical_power",
+    "capture_width",
+    "budal_bound",
+    "point_absorber_limit",
+    "relative_heave_amplitude",
+    "max_stroke",
+    "settled",
+    "failed",
+)
 #: Per-bin variables present when the batch reports them: the large-motion quantities
 #: (docs/large-motions.md; ties for the tensegrity, volumes with a body-exact model) and the
 #: achieved accuracy (docs/integrators.md).
-OPTIONAL_BIN_VARIABLES = ("max_tension_a", "max_tension_b", "break_time_a", "break_time_b", "max_end_stop_force", "end_stop_contact_time",
-                          "end_stop_impacts", "mean_end_stop_loss", "emergence_time", "full_emergence_time", "full_submersion_time",
-                          "min_submerged_volume", "max_submerged_volume", "energy_balance_residual", "power_error", "tolerance")
+OPTIONAL_BIN_VARIABLES = (
+    "max_tension_a",
+    "max_tension_b",
+    "break_time_a",
+    "break_time_b",
+    "max_end_stop_force",
+    "end_stop_contact_time",
+    "end_stop_impacts",
+    "mean_end_stop_loss",
+    "emergence_time",
+    "full_emergence_time",
+    "full_submersion_time",
+    "min_submerged_volume",
+    "max_submerged_volume",
+    "energy_balance_residual",
+    "power_error",
+    "tolerance",
+)
 
 
-def power_matrix(case: Case, scatter: xr.DataArray, progress=None, only_occurring: bool = True, chunk: int = 4) -> xr.Dataset:
+def power_matrix(
+    case: Case, scatter: xr.DataArray, progress=None, only_occurring: bool = True, chunk: int = 4
+) -> xr.Dataset:
     """Mean powers, capture width and validity flags over the scatter diagram's bins, and the AEP.
 
     Every bin is one configuration of :func:`wavegrity.dynamics.batch.run_batch`, in batches of
@@ -87,7 +118,9 @@ def power_matrix(case: Case, scatter: xr.DataArray, progress=None, only_occurrin
     from ..flags import cf_attrs
 
     if case["wave"]["type"] not in ("jonswap", "pierson_moskowitz"):
-        raise InputError(f"power-matrix needs a case with a parametric sea (wave.type jonswap or pierson_moskowitz), got {case['wave']['type']!r}")
+        raise InputError(
+            f"power-matrix needs a case with a parametric sea (wave.type jonswap or pierson_moskowitz), got {case['wave']['type']!r}"
+        )
     hm0, te = scatter.hm0.values, scatter.te.values
     shape = (hm0.size, te.size)
     values = {k: np.full(shape, np.nan) for k in BIN_VARIABLES + OPTIONAL_BIN_VARIABLES + ("incident_wave_power",)}
@@ -111,20 +144,37 @@ def power_matrix(case: Case, scatter: xr.DataArray, progress=None, only_occurrin
             done += len(part)
             if progress:
                 progress(done, len(cells))
-    data = {k: (("hm0", "te"), values[k], attrs.get(k, {})) for k in BIN_VARIABLES + tuple(k for k in OPTIONAL_BIN_VARIABLES if k in present)}
+    data = {
+        k: (("hm0", "te"), values[k], attrs.get(k, {}))
+        for k in BIN_VARIABLES + tuple(k for k in OPTIONAL_BIN_VARIABLES if k in present)
+    }
     for k in ("settled", "failed"):  # bins not run: false
         data[k] = (("hm0", "te"), np.nan_to_num(values[k], nan=0.0).astype(bool), attrs.get(k, {}))
     out = xr.Dataset(
         {
             **data,
-            "energy_flux": (("hm0", "te"), values["incident_wave_power"], {"units": "W/m", "long_name": "energy flux of the sea per metre of crest"}),
+            "energy_flux": (
+                ("hm0", "te"),
+                values["incident_wave_power"],
+                {"units": "W/m", "long_name": "energy flux of the sea per metre of crest"},
+            ),
             "flags": (("hm0", "te"), flags, cf_attrs("validity flags of the bin (bit field; 0 for bins not run)")),
             "probability": scatter,
         },
         coords={"hm0": scatter.hm0, "te": scatter.te},
-        attrs={"system": case.system, "case": case.source, "scatter": scatter.attrs.get("source", ""), "seed": case["wave"]["seed"], "hours_per_year": HOURS_PER_YEAR},
+        attrs={
+            "system": case.system,
+            "case": case.source,
+            "scatter": scatter.attrs.get("source", ""),
+            "seed": case["wave"]["seed"],
+            "hours_per_year": HOURS_PER_YEAR,
+        },
     )
-    out["annual_energy"] = ((), annual_energy(out), {"units": "Wh", "long_name": "annual energy production Σ P p 8766 h"})
+    out["annual_energy"] = (
+        (),
+        annual_energy(out),
+        {"units": "Wh", "long_name": "annual energy production Σ P p 8766 h"},
+    )
     out["capture_width_ratio"] = out.capture_width / case["float"]["beam"]
     out["capture_width_ratio"].attrs = {"units": "1", "long_name": "capture width over the float's beam"}
     return out

@@ -50,7 +50,9 @@ def _examples_dir() -> Path:
     for folder in (Path(__file__).resolve().parents[1] / "examples", EXAMPLES_DIR):
         if (folder / "thesis_heave.toml").exists():
             return folder
-    raise FileNotFoundError(f"the shipped thesis cases are not found in {EXAMPLES_DIR}; install wavegrity from its repository (make install)")
+    raise FileNotFoundError(
+        f"the shipped thesis cases are not found in {EXAMPLES_DIR}; install wavegrity from its repository (make install)"
+    )
 
 
 def thesis_case(name: str, overrides: dict | None = None) -> Case:
@@ -81,6 +83,7 @@ def _quiet(fn, *args, **kwargs):
 
 # --------------------------------------------------------------------------- sections
 
+
 def _excitation(ds):
     """Mean power of the wave forces [W] of a run or sweep (4-2)."""
     return ds["mean_excitation_power"]
@@ -101,16 +104,26 @@ def _electrical(r) -> float:
     return float(r.mean_electrical_power if hasattr(r, "mean_electrical_power") else r.electrical_power)
 
 
-
-
 def _chapter_2(out: Path) -> list[Section]:
     from ..plots.waves import figure_2_4, figure_4_2
 
     save_figure(figure_2_4(), out, "figure_2-4", ("png",))
     save_figure(figure_4_2(), out, "figure_4-2", ("png",))
     return [
-        Section("section_2_5", "§2.5 Wave mechanics numerical example", "h = 10 m, T = 3 s, H = 2 m; energy and power per metre of crest from (2-43) and (2-48) as the thesis does.", section_2_5(), ["figure_2-4"]),
-        Section("section_4_2_1", "§4.2.1 Wave power and kinematic properties at Isla Fuerte", "h = 30 m, H = 0.6 m, T = 6 s. Figure 4-2 uses (2-48).", section_4_2_1(), ["figure_4-2"]),
+        Section(
+            "section_2_5",
+            "§2.5 Wave mechanics numerical example",
+            "h = 10 m, T = 3 s, H = 2 m; energy and power per metre of crest from (2-43) and (2-48) as the thesis does.",
+            section_2_5(),
+            ["figure_2-4"],
+        ),
+        Section(
+            "section_4_2_1",
+            "§4.2.1 Wave power and kinematic properties at Isla Fuerte",
+            "h = 30 m, H = 0.6 m, T = 6 s. Figure 4-2 uses (2-48).",
+            section_4_2_1(),
+            ["figure_4-2"],
+        ),
     ]
 
 
@@ -129,8 +142,15 @@ def _chapter_3(out: Path) -> Section:
         f"0θ1 {float(circle.theta1.min()):.2f}°–{float(circle.theta1.max()):.2f}°, |0ω1| ≤ {float(abs(circle.omega1).max()):.3f} rad/s. "
         "The axis ticks of the thesis's Figure 3-6 (3.5–5.5 m, 35°–50°) suggest a slightly different range for 1S2 and 0θ1; without the figure's data we cannot say more."
     )
-    return Section("table_3_2", "Table 3-2 and §3.3.3: position and velocity analysis of the X-frame", text, table_3_2(), ["figure_3-4", "figure_3-5", "figure_3-6"],
-                   matrix=_table_3_2_matrix(), show_rows=False)
+    return Section(
+        "table_3_2",
+        "Table 3-2 and §3.3.3: position and velocity analysis of the X-frame",
+        text,
+        table_3_2(),
+        ["figure_3-4", "figure_3-5", "figure_3-6"],
+        matrix=_table_3_2_matrix(),
+        show_rows=False,
+    )
 
 
 def _table_4_2() -> list[dict]:
@@ -152,8 +172,22 @@ def _table_4_2() -> list[dict]:
     return [
         compare("mass (2-54)", "m", "kg", "515", c["mass"]),
         compare("surge added mass (3-37)", "a_wx", "kg", "50.56", c["added_mass_surge"]),
-        compare("heave added mass (2-56)", "a_wz", "kg", "1.09e3", c["added_mass_heave"], "Km = 0.6737 is set to reproduce this value (an input, not a check)"),
-        compare("pitch added inertia (2-57)", "A_w", "kg·m²", "240.45", c["added_inertia_pitch"], "KI = 0.07431 is set to reproduce this value; the thesis prints the unit as kg"),
+        compare(
+            "heave added mass (2-56)",
+            "a_wz",
+            "kg",
+            "1.09e3",
+            c["added_mass_heave"],
+            "Km = 0.6737 is set to reproduce this value (an input, not a check)",
+        ),
+        compare(
+            "pitch added inertia (2-57)",
+            "A_w",
+            "kg·m²",
+            "240.45",
+            c["added_inertia_pitch"],
+            "KI = 0.07431 is set to reproduce this value; the thesis prints the unit as kg",
+        ),
         compare("pitch inertia (3-37)", "I_y", "kg·m²", "182.4", c["pitch_inertia"]),
         compare("pitch restoring constant (3-44)", "C", "N·m/rad", "7.15e3", c["restoring_pitch"]),
         compare("free length of tie A", "L_A0", "m", "4.32", n["free_length_a"], free_note),
@@ -182,7 +216,15 @@ def _runs(out: Path, quick: bool):
         for name, fig in run_figures(ds, 12.0, free_lengths=free).items():
             save_figure(fig, out, name, ("png",))
     # One wave period of the tensegrity run as a short GIF (about 50 frames: a few seconds of the report's run time).
-    save_animation(tens12, thesis_case("thesis_tensegrity", {**fine, "simulation.duration": 12.0}), out / "animation_tensegrity.gif", t_start=6.0, t_end=12.0, fps=8.0, dpi=60.0)
+    save_animation(
+        tens12,
+        thesis_case("thesis_tensegrity", {**fine, "simulation.duration": 12.0}),
+        out / "animation_tensegrity.gif",
+        t_start=6.0,
+        t_end=12.0,
+        fps=8.0,
+        dpi=60.0,
+    )
     heave_long = _quiet(simulate, thesis_case("thesis_heave", {"simulation.duration": 120.0}))
     tens_long = _quiet(simulate, thesis_case("thesis_tensegrity", {"simulation.duration": 120.0}))
     return heave12, tens12, heave_long, tens_long
@@ -222,11 +264,38 @@ def _power_results(heave12, tens12, heave_long, tens_long) -> Section:
         compare("heaving float: power available for take-off (4-3)", "P_pz", "kW", "1.3", (pw - p_h) / 1e3, follows_h),
         compare("heaving float: share available", "P_pz/P", "%", "61.4", 100 * (pw - p_h) / pw, follows_h),
         compare("tensegrity: mean power over one period (4-2)", "P_ave", "kW", "0.6231", p_t / 1e3, tens_note),
-        compare("tensegrity: share of wave power dissipated", "P_ave/P", "%", "29.31", 100 * p_t / pw, "follows from the tensegrity's mean power above"),
-        compare("tensegrity: power available for take-off", "P_pz", "kW", "1.5", (pw - p_t) / 1e3, "follows from the tensegrity's mean power above"),
-        compare("tensegrity: share available", "P_pz/P", "%", "70.69", 100 * (pw - p_t) / pw, "follows from the tensegrity's mean power above"),
-        compare("advantage of the tensegrity, share available (points)", "Δ", "points of P", f"{adv_pub:.2f}", adv,
-                f"the thesis's 70.69 − 61.4 = {adv_pub:.2f} points, 'about 10 %' in §4.5; ours, from the same 12-s window: {adv:.2f} points. Whether any advantage survives consistent hydrodynamics: see the audit"),
+        compare(
+            "tensegrity: share of wave power dissipated",
+            "P_ave/P",
+            "%",
+            "29.31",
+            100 * p_t / pw,
+            "follows from the tensegrity's mean power above",
+        ),
+        compare(
+            "tensegrity: power available for take-off",
+            "P_pz",
+            "kW",
+            "1.5",
+            (pw - p_t) / 1e3,
+            "follows from the tensegrity's mean power above",
+        ),
+        compare(
+            "tensegrity: share available",
+            "P_pz/P",
+            "%",
+            "70.69",
+            100 * (pw - p_t) / pw,
+            "follows from the tensegrity's mean power above",
+        ),
+        compare(
+            "advantage of the tensegrity, share available (points)",
+            "Δ",
+            "points of P",
+            f"{adv_pub:.2f}",
+            adv,
+            f"the thesis's 70.69 − 61.4 = {adv_pub:.2f} points, 'about 10 %' in §4.5; ours, from the same 12-s window: {adv:.2f} points. Whether any advantage survives consistent hydrodynamics: see the audit",
+        ),
     ]
     text = (
         f"The wave power is P = {pw / 1e3:.4f} kW per metre of crest from (2-48), as §4.3 uses it (2.125 kW); the float's beam is 1 m. "
@@ -234,7 +303,13 @@ def _power_results(heave12, tens12, heave_long, tens_long) -> Section:
         "viscous damping once the motion is periodic, and 'available for take-off' is the wave power minus it (4-3). Both runs start at rest with the waves on at t = 0 "
         "(docs/conventions.md); the figures show the thesis's 12-s window."
     )
-    return Section("power_results", "§4.3–4.5 Power results", text, rows, ["figure_4-3", "figure_4-4", "figure_4-5", "figure_4-6", "figure_4-7", "figure_4-8", "animation_tensegrity"])
+    return Section(
+        "power_results",
+        "§4.3–4.5 Power results",
+        text,
+        rows,
+        ["figure_4-3", "figure_4-4", "figure_4-5", "figure_4-6", "figure_4-7", "figure_4-8", "animation_tensegrity"],
+    )
 
 
 def _figure_4_9(out: Path, quick: bool) -> Section:
@@ -257,7 +332,11 @@ def _figure_4_9(out: Path, quick: bool) -> Section:
         ax.plot(ds[key], 100 * _excitation(ds) / pw, "o-", label="last period of a 12-s run (the thesis's window)")
         ax.plot(ds_long[key], 100 * _excitation(ds_long) / pw, "s--", label="last period of a 120-s run")
         ax.axhspan(*pub, color="0.9", label="range of the thesis's axis")
-        ax.set(xlabel=label, ylabel="$P_{ave}$ (%)", title=f"{name.replace('figure_', 'Figure ')}. Variation of $P_{{ave}}$ with {label.split(' (')[0]}")
+        ax.set(
+            xlabel=label,
+            ylabel="$P_{ave}$ (%)",
+            title=f"{name.replace('figure_', 'Figure ')}. Variation of $P_{{ave}}$ with {label.split(' (')[0]}",
+        )
         ax.grid(True, lw=0.3)
         ax.legend(fontsize=7)
         save_figure(fig, out, name, ("png",))
@@ -269,7 +348,13 @@ def _figure_4_9(out: Path, quick: bool) -> Section:
         "Our level is lower, as for the single run of §4.4 (20.4 % against 29.31 %), and the trend with the tie stiffness has the opposite sign: "
         "stiffer ties lower the dissipated share here, where the thesis's axis rises to 36 %. The 120-s values differ little from the 12-s ones except where surge grows."
     )
-    return Section("figure_4_9", "Figure 4-9: dissipated share against mechanism parameters", text, None, ["figure_4-9A", "figure_4-9B"])
+    return Section(
+        "figure_4_9",
+        "Figure 4-9: dissipated share against mechanism parameters",
+        text,
+        None,
+        ["figure_4-9A", "figure_4-9B"],
+    )
 
 
 def _iterate_linearised(case_name: str, base: dict, duration: float, iterations: int):
@@ -320,20 +405,63 @@ def _audit(out: Path, quick: bool, heave_long, tens_long, pto: dict) -> Section:
     rows = []
     for label, h, t in variants:
         ph, pt = float(_excitation(h)), float(_excitation(t))
-        rows.append(compare(f"{label}: heaving float dissipated", "P_ave", "% of P", None, 100 * ph / pw, f"settled: {bool(h.settled)}"))
-        rows.append(compare(f"{label}: tensegrity dissipated", "P_ave", "% of P", None, 100 * pt / pw, f"settled: {bool(t.settled)}"))
-        rows.append(compare(f"{label}: tensegrity advantage in share available", "Δ", "points", None, 100 * (ph - pt) / pw, ""))
-    rows.append(compare("tensegrity b_vz from (2-61) at its own heave amplitude", "b_vz", "N·s/m", None, bz_t, f"{len(hist)} iterations of {dur:g}-s runs"))
-    rows.append(compare("tensegrity b_vx from (2-61) at its own surge amplitude (frontal area B·d)", "b_vx", "N·s/m", None, bx_t, "the published 6.95 N·s/m is 1/100 of the heave value"))
+        rows.append(
+            compare(
+                f"{label}: heaving float dissipated",
+                "P_ave",
+                "% of P",
+                None,
+                100 * ph / pw,
+                f"settled: {bool(h.settled)}",
+            )
+        )
+        rows.append(
+            compare(
+                f"{label}: tensegrity dissipated", "P_ave", "% of P", None, 100 * pt / pw, f"settled: {bool(t.settled)}"
+            )
+        )
+        rows.append(
+            compare(f"{label}: tensegrity advantage in share available", "Δ", "points", None, 100 * (ph - pt) / pw, "")
+        )
+    rows.append(
+        compare(
+            "tensegrity b_vz from (2-61) at its own heave amplitude",
+            "b_vz",
+            "N·s/m",
+            None,
+            bz_t,
+            f"{len(hist)} iterations of {dur:g}-s runs",
+        )
+    )
+    rows.append(
+        compare(
+            "tensegrity b_vx from (2-61) at its own surge amplitude (frontal area B·d)",
+            "b_vx",
+            "N·s/m",
+            None,
+            bx_t,
+            "the published 6.95 N·s/m is 1/100 of the heave value",
+        )
+    )
 
     best_h = _absorbed(pto["heave"])
     best_t = max(_absorbed(pto["tensegrity"]), _absorbed(pto["tensegrity_per_generator"]))
     fig = Figure(figsize=(7, 4))
     ax = fig.add_subplot()
-    for label, ds, style in (("heave, as published", heave_long, "-"), ("tensegrity, as published", tens_long, "-"), ("heave, quadratic drag", heave_q, "--"), ("tensegrity, quadratic drag", tens_q, "--")):
+    for label, ds, style in (
+        ("heave, as published", heave_long, "-"),
+        ("tensegrity, as published", tens_long, "-"),
+        ("heave, quadratic drag", heave_q, "--"),
+        ("tensegrity, quadratic drag", tens_q, "--"),
+    ):
         k = ds.period_index.values + 1
         ax.plot(k * 6.0, 100 * _per_period(ds) / pw, style, label=label)
-    ax.set(xlabel="end of wave period (s)", ylabel="dissipated, % of wave power", ylim=(0, 60), title="Per-period mean power of the wave forces")
+    ax.set(
+        xlabel="end of wave period (s)",
+        ylabel="dissipated, % of wave power",
+        ylim=(0, 60),
+        title="Per-period mean power of the wave forces",
+    )
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=7)
     save_figure(fig, out, "audit_settling", ("png",))
@@ -348,7 +476,8 @@ def _audit(out: Path, quick: bool, heave_long, tens_long, pto: dict) -> Section:
     settle_note = (
         f" At {dur:g} s the tensegrity runs of variants 2 and 3 are still flagged not settled (a slow change of the surge excursion), but their per-period mean power "
         f"changes by only {drift(variants[1][2]):.2f} % and {drift(variants[2][2]):.2f} % over the last ten periods, so the figures below stand to that precision."
-        if unsettled else ""
+        if unsettled
+        else ""
     )
     if adv[1] > 0.5 and adv[2] > 0.5 and max(adv[1], adv[2]) < 0.5 * adv[0]:
         verdict_core = "The thesis's conclusion survives in direction but not in size: most of its advantage came from the different viscous damping."
@@ -363,7 +492,8 @@ def _audit(out: Path, quick: bool, heave_long, tens_long, pto: dict) -> Section:
     a_h, a_t = pw - float(_excitation(heave_q)), pw - float(_excitation(tens_q))
     ranking = (
         f"With a PTO the ranking reverses: the heaving float absorbs more than the tensegrity ({best_h:.0f} W against {best_t:.0f} W)."
-        if best_h > best_t else f"With a PTO the tensegrity absorbs more ({best_t:.0f} W against {best_h:.0f} W)."
+        if best_h > best_t
+        else f"With a PTO the tensegrity absorbs more ({best_t:.0f} W against {best_h:.0f} W)."
     )
     text = f"""The thesis compares the two systems with different viscous damping: b_vz = 695.09 N·s/m for the heaving float and 6.95 N·s/m (in heave and surge) for the tensegrity, although both come from (2-61) for the same float in the same sea. Most of the 'advantage' of §4.5 is this hundredfold difference: the tensegrity's heave damping is b_rz + 6.95 ≈ 2045 N·s/m against ≈ 2740 N·s/m. We rerun the comparison with the same hydrodynamics for both, long enough to be past the start-up transient ({dur:g} s; the tensegrity with the published 6.95 N·s/m never settles, its surge growing by parametric resonance, docs/tensegrity-settling.md):
 
@@ -374,10 +504,16 @@ def _audit(out: Path, quick: bool, heave_long, tens_long, pto: dict) -> Section:
 {verdict}
 
 **What 'dissipated' and 'available for take-off' mean here.** With no PTO, the mean power of the wave forces on the float is exactly what the float returns to the water as radiated waves (b_rz, b_rθ) and as viscous losses; in steady state nothing is stored. It is not a loss taken from a budget that a generator could otherwise have: a floating body absorbs wave power only by moving, and the motion, its radiation and its viscous losses all change when a PTO is added. 'Available for take-off' = wave power − dissipated power (4-3) is therefore not the power a generator can take. The next section shows it (same quadratic-drag model, each system with its optimal PTO): the best absorbed power is {best_h:.0f} W for the heaving float and {best_t:.0f} W for the tensegrity (the better of one common and one damping per generator), against 'available' estimates of {a_h:.0f} W and {a_t:.0f} W, so the estimate neither bounds nor predicts what a generator takes. {ranking} The inference of §4.3, that 61.4 % of the wave power can be harvested because 38.6 % is dissipated, does not hold, and the comparison of §4.5 has to be made on absorbed power with the PTO in the equations of motion, as the next section does, with the physical bounds of absorption. Note too that (2-63), as printed, tends to twice the Froude–Krylov force in long waves (docs/thesis-audit.md), which inflates every absorbed power of this model."""
-    return Section("audit", "Consistency audit: the §4.5 comparison with the same hydrodynamics", text, rows, ["audit_settling"])
+    return Section(
+        "audit", "Consistency audit: the §4.5 comparison with the same hydrodynamics", text, rows, ["audit_settling"]
+    )
 
 
-QUADRATIC = {"float.viscous": "quadratic", "coefficients.viscous_damping_heave": 0.0, "coefficients.viscous_damping_surge": 0.0}
+QUADRATIC = {
+    "float.viscous": "quadratic",
+    "coefficients.viscous_damping_heave": 0.0,
+    "coefficients.viscous_damping_surge": 0.0,
+}
 
 
 def _optimal_ptos(quick: bool) -> dict:
@@ -387,9 +523,19 @@ def _optimal_ptos(quick: bool) -> dict:
     dur = 120.0 if quick else 240.0
     n = 9 if quick else 17
     return {
-        "heave": _quiet(optimize_pto, thesis_case("thesis_heave", {**QUADRATIC, "simulation.duration": dur}), "common", None, n),
-        "tensegrity": _quiet(optimize_pto, thesis_case("thesis_tensegrity", {**QUADRATIC, "simulation.duration": dur}), "common", None, n),
-        "tensegrity_per_generator": _quiet(optimize_pto, thesis_case("thesis_tensegrity", {**QUADRATIC, "simulation.duration": dur}), "per_generator", None, n),
+        "heave": _quiet(
+            optimize_pto, thesis_case("thesis_heave", {**QUADRATIC, "simulation.duration": dur}), "common", None, n
+        ),
+        "tensegrity": _quiet(
+            optimize_pto, thesis_case("thesis_tensegrity", {**QUADRATIC, "simulation.duration": dur}), "common", None, n
+        ),
+        "tensegrity_per_generator": _quiet(
+            optimize_pto,
+            thesis_case("thesis_tensegrity", {**QUADRATIC, "simulation.duration": dur}),
+            "per_generator",
+            None,
+            n,
+        ),
     }
 
 
@@ -422,24 +568,47 @@ def _absorbed_figure(pto: dict, labels: dict):
         ax.semilogx(d[order], p[order], "-", color=color, lw=1.5, label=labels[key])
         ax.semilogx(r.curve_damping, r.curve_power, "o", color=color, ms=3.5)
         flag = " (at the search bound)" if _search_bound_note([od], key) else ""
-        ax.semilogx([od], [_absorbed(r)], "*", color=color, mec="k", ms=14, zorder=5, label=f"optimum: {od:.4g} N·s/m, {_absorbed(r):.0f} W{flag}")
+        ax.semilogx(
+            [od],
+            [_absorbed(r)],
+            "*",
+            color=color,
+            mec="k",
+            ms=14,
+            zorder=5,
+            label=f"optimum: {od:.4g} N·s/m, {_absorbed(r):.0f} W{flag}",
+        )
     r = pto["tensegrity_per_generator"]
     c2, c5 = (float(x) for x in r.optimal_damping)
     flag = " (at the search bound)" if _search_bound_note([c2, c5], "tensegrity_per_generator") else ""
-    ax.axhline(_absorbed(r), color="tab:green", ls=":", lw=1.5,
-               label=f"{labels['tensegrity_per_generator']}: optimum c₂ = {c2:.3g}, c₅ = {c5:.3g} N·s/m, {_absorbed(r):.0f} W{flag}")
+    ax.axhline(
+        _absorbed(r),
+        color="tab:green",
+        ls=":",
+        lw=1.5,
+        label=f"{labels['tensegrity_per_generator']}: optimum c₂ = {c2:.3g}, c₅ = {c5:.3g} N·s/m, {_absorbed(r):.0f} W{flag}",
+    )
     b = pto["heave"].bounds
     ax.axhline(b.budal, color="tab:red", ls="--", lw=1, label=f"Budal's upper bound ({b.budal:.0f} W)")
-    ax.set(xlabel="PTO damping (N·s/m)", ylabel="mean absorbed power (W)", title="Absorbed power against PTO damping (same hydrodynamics)")
+    ax.set(
+        xlabel="PTO damping (N·s/m)",
+        ylabel="mean absorbed power (W)",
+        title="Absorbed power against PTO damping (same hydrodynamics)",
+    )
     ax.grid(True, lw=0.3)
-    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncols=2, fontsize=8, frameon=False)  # off the curves
+    fig.legend(
+        *ax.get_legend_handles_labels(), loc="outside lower center", ncols=2, fontsize=8, frameon=False
+    )  # off the curves
     return fig
 
 
 def _absorbed_comparison(out: Path, pto: dict) -> Section:
-    from matplotlib.figure import Figure
 
-    labels = {"heave": "heaving float (b_pz)", "tensegrity": "tensegrity, one damping on both generators", "tensegrity_per_generator": "tensegrity, one damping per generator"}
+    labels = {
+        "heave": "heaving float (b_pz)",
+        "tensegrity": "tensegrity, one damping on both generators",
+        "tensegrity_per_generator": "tensegrity, one damping per generator",
+    }
     rows = []
     for key, r in pto.items():
         lab = labels[key]
@@ -448,15 +617,50 @@ def _absorbed_comparison(out: Path, pto: dict) -> Section:
         bound = _search_bound_note(values, key)
         if not bound and getattr(r, "at_search_bound", False):  # optimize_pto's own flag (its tolerance may differ)
             bound = f"at a bound of the search range {DAMPING_RANGE[0]:g}–{DAMPING_RANGE[1]:g} N·s/m; the optimum may lie beyond it"
-        rows.append(compare(f"{lab}: optimal PTO damping", "b_opt", "N·s/m", None, values[0], f"{damping} N·s/m" + (f"; AT SEARCH BOUND: {bound}" if bound else "")))
-        rows.append(compare(f"{lab}: mean absorbed power", "P_pto", "W", None, _absorbed(r), "; ".join(r.bounds.flags) or "no flag"))
+        rows.append(
+            compare(
+                f"{lab}: optimal PTO damping",
+                "b_opt",
+                "N·s/m",
+                None,
+                values[0],
+                f"{damping} N·s/m" + (f"; AT SEARCH BOUND: {bound}" if bound else ""),
+            )
+        )
+        rows.append(
+            compare(
+                f"{lab}: mean absorbed power", "P_pto", "W", None, _absorbed(r), "; ".join(r.bounds.flags) or "no flag"
+            )
+        )
         rows.append(compare(f"{lab}: electrical power (efficiency 0.8)", "P_el", "W", None, _electrical(r)))
-        rows.append(compare(f"{lab}: capture width", "P/J", "m", None, r.bounds.capture_width, f"capture-width ratio {r.bounds.capture_width_ratio:.3f} (beam 1 m)"))
-        rows.append(compare(f"{lab}: largest generator stroke", "stroke", "m", None, max(r.strokes.values()), ", ".join(f"{k} {v:.3g} m" for k, v in r.strokes.items())))
+        rows.append(
+            compare(
+                f"{lab}: capture width",
+                "P/J",
+                "m",
+                None,
+                r.bounds.capture_width,
+                f"capture-width ratio {r.bounds.capture_width_ratio:.3f} (beam 1 m)",
+            )
+        )
+        rows.append(
+            compare(
+                f"{lab}: largest generator stroke",
+                "stroke",
+                "m",
+                None,
+                max(r.strokes.values()),
+                ", ".join(f"{k} {v:.3g} m" for k, v in r.strokes.items()),
+            )
+        )
     b = pto["heave"].bounds
     rows.append(compare("incident wave power per metre of crest (2-47)", "J", "W/m", None, b.incident_wave_power))
     rows.append(compare("point-absorber limit, heave (J λ/2π)", "P_max", "W", None, b.point_absorber_heave))
-    rows.append(compare("point-absorber limit, heave + surge + pitch (3 J λ/2π)", "P_max", "W", None, b.point_absorber_all_modes))
+    rows.append(
+        compare(
+            "point-absorber limit, heave + surge + pitch (3 J λ/2π)", "P_max", "W", None, b.point_absorber_all_modes
+        )
+    )
     rows.append(compare("Budal's upper bound, (π/4) ρ g H V / T, V = L·B·Z", "P_B", "W", None, b.budal))
     save_figure(_absorbed_figure(pto, labels), out, "absorbed_power_vs_damping", ("png",))
     h, t, tp = _absorbed(pto["heave"]), _absorbed(pto["tensegrity"]), _absorbed(pto["tensegrity_per_generator"])
@@ -465,15 +669,38 @@ def _absorbed_comparison(out: Path, pto: dict) -> Section:
         "(H = 0.6 m, T = 6 s, h = 30 m) and with the same hydrodynamics (quadratic drag, C_d = 1.2, as in the audit), the PTO in the equations of motion "
         "(a damper b_pz on the heaving float; dampers on the generator joints 1S2 and 4S5 of the tensegrity, through the mechanism's Jacobian). "
         f"The heaving float absorbs {h:.0f} W; the tensegrity {t:.0f} W with one damping on both generators and {tp:.0f} W with one each. "
-        + "".join(f"**{labels[k].capitalize()}: optimum at the search bound ({note})** (the search stopped there, so its power is a lower estimate of the optimum). "
-                  for k, note in ((k, _search_bound_note([r.optimal_damping] if isinstance(r.optimal_damping, float) else [float(x) for x in r.optimal_damping], k))
-                                  for k, r in pto.items()) if note)
-        + ("The tensegrity does not beat the heaving float. " if max(t, tp) < h else "The tensegrity absorbs more than the heaving float. ")
+        + "".join(
+            f"**{labels[k].capitalize()}: optimum at the search bound ({note})** (the search stopped there, so its power is a lower estimate of the optimum). "
+            for k, note in (
+                (
+                    k,
+                    _search_bound_note(
+                        [r.optimal_damping]
+                        if isinstance(r.optimal_damping, float)
+                        else [float(x) for x in r.optimal_damping],
+                        k,
+                    ),
+                )
+                for k, r in pto.items()
+            )
+            if note
+        )
+        + (
+            "The tensegrity does not beat the heaving float. "
+            if max(t, tp) < h
+            else "The tensegrity absorbs more than the heaving float. "
+        )
         + f"Every one of these results is flagged: each exceeds Budal's upper bound for a body of the float's volume ({b.budal:.0f} W), and the float's motion "
         "relative to the wave exceeds its draft and freeboard, so the linear model is outside its validity. Both point to the excitation (2-63), which in long waves is "
         "twice the Froude–Krylov force, and to a float too small for this sea; the ranking is a statement about this model, not yet about the devices."
     )
-    return Section("absorbed_power", "§4.5 redone on absorbed power: both systems with their optimal PTO", text, rows, ["absorbed_power_vs_damping"])
+    return Section(
+        "absorbed_power",
+        "§4.5 redone on absorbed power: both systems with their optimal PTO",
+        text,
+        rows,
+        ["absorbed_power_vs_damping"],
+    )
 
 
 # --------------------------------------------------------------------------- writing
@@ -502,7 +729,9 @@ def _rows_markdown(rows: list[dict]) -> str:
     for r in rows:
         rel = "" if r["relative_difference"] is None else f"{r['relative_difference']:+.2%}"
         note = (r["note"] or "").replace("|", "/")
-        body.append(f"| {r['quantity']} | {r['symbol']} | {r['unit']} | {_cell(r['published'])} | {_cell(r['computed'])} | {rel} | {r['status']} | {note} |")
+        body.append(
+            f"| {r['quantity']} | {r['symbol']} | {r['unit']} | {_cell(r['published'])} | {_cell(r['computed'])} | {rel} | {r['status']} | {note} |"
+        )
     return head + "\n".join(body) + "\n"
 
 
@@ -514,7 +743,15 @@ def _fmt(v) -> str:
 
 def _table_markdown(rows: list[dict]) -> str:
     cols = list(rows[0])
-    return "| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n" + "\n".join("| " + " | ".join(_fmt(r[c]).replace("|", "/") for c in cols) + " |" for r in rows) + "\n"
+    return (
+        "| "
+        + " | ".join(cols)
+        + " |\n|"
+        + "---|" * len(cols)
+        + "\n"
+        + "\n".join("| " + " | ".join(_fmt(r[c]).replace("|", "/") for c in cols) + " |" for r in rows)
+        + "\n"
+    )
 
 
 def _hydro_vs_bem(out: Path, quick: bool) -> list[Section]:
@@ -541,7 +778,14 @@ def _hydro_vs_bem(out: Path, quick: bool) -> list[Section]:
         f"3-D source. The pitch stiffness (3-44), g·I_y/d, is {cp:.3f} times the hydrostatic ρg(I_wp + V z_B) − m g z_G. The thesis has no surge excitation, "
         "which BEM finds of the order of the pitch moment per metre. Ratios are thesis / BEM."
     )
-    s1 = Section("thesis_vs_bem", "The thesis's hydrodynamics against BEM", text1, None, ["thesis_vs_bem_coefficients"], table=rows)
+    s1 = Section(
+        "thesis_vs_bem",
+        "The thesis's hydrodynamics against BEM",
+        text1,
+        None,
+        ["thesis_vs_bem_coefficients"],
+        table=rows,
+    )
     prow = hc.power_table(th, tt, bh, bt, 120.0 if quick else 240.0)
     get = {r["quantity"]: r for r in prow}
     hb = get["heaving float: optimal mean absorbed power (frequency domain)"]
@@ -563,23 +807,71 @@ _MARKDOWN = MarkdownIt("commonmark", {"html": False, "typographer": False}).enab
 #: Each figure of the report: (label, caption). The caption says what the figure shows and which
 #: figure of the thesis it corresponds to; the label is the thesis's number where there is one.
 FIGURE_CAPTIONS = {
-    "figure_2-4": ("Figure 2-4.", "Water particles of the §2.5 wave (H = 2 m, T = 3 s, h = 10 m) displaced from their rest positions at t = 0 by (2-36), and the closed orbit of one surface particle. The thesis's Figure 2-4, 'example water particles motion'."),
-    "figure_4-2": ("Figure 4-2.", "Wave power per metre of crest (2-48) over wave heights 0.4–0.6 m and periods 4–6 s at the Isla Fuerte site (9.408° N, 76.180° W, h = 30 m). The thesis's Figure 4-2."),
-    "figure_3-4": ("Figure 3-4.", "The X-frame (L = 3 m, L0 = 4.5 m, Lpxz = 1.5 m) in the last pose of the straight path of Table 3-2, with the desired path and the points the forward analysis returns from the reverse analysis's joint variables. The thesis's Figure 3-4."),
-    "figure_3-5": ("Figure 3-5.", "The circle of §3.3.3 (radius 0.5 m about (2.5, 3) m, travelled in 5 s at φ = 190°): (A) the mechanism and the path of p; (B) the position and velocity of p along x and z. The thesis's Figure 3-5."),
-    "figure_3-6": ("Figure 3-6.", "Along the same circle, the joint variables from the reverse position and screw-theory velocity analyses: (A) the generator lengths 1S2, 4S5 and their rates; (B) the angle 0θ1 and its rate 0ω1. The thesis's Figure 3-6."),
-    "figure_4-3": ("Figure 4-3.", "Heaving float, first 12 s: the wave-induced heave force F_z(t) (2-62). The thesis's Figure 4-3."),
-    "figure_4-4": ("Figure 4-4.", "Heaving float, first 12 s from rest: (A) heave displacement and velocity; (B) instantaneous power of the wave force (4-1). The thesis's Figure 4-4."),
-    "figure_4-5": ("Figure 4-5.", "Tensegrity, first 12 s: the wave-induced heave force F_z(t) and pitch moment M_θ(t) (2-62, 2-64). The thesis's Figure 4-5."),
-    "figure_4-6": ("Figure 4-6.", "Tensegrity, first 12 s from the rest pose: (A) surge, (B) heave and (C) pitch of the float, with their rates. The thesis's Figure 4-6."),
-    "figure_4-7": ("Figure 4-7.", "Tensegrity, first 12 s: the instantaneous power of the wave forces (4-1), which the thesis calls 'instant dissipated power'. The thesis's Figure 4-7."),
-    "figure_4-8": ("Figure 4-8.", "Tensegrity, first 12 s: (A) the generator lengths 1S2, 4S5 and their rates; (B) the tie lengths LA, LB with their free lengths LA0, LB0 (dashed); a tie shorter than its free length is slack. The thesis's Figure 4-8, 'motion in generators and springs'."),
-    "figure_4-9A": ("Figure 4-9A.", "Mean power of the wave forces as a share of the wave power against the base length L0, over the thesis's 12-s window and after 120 s, with the range of the thesis's axis shaded. The thesis's Figure 4-9A."),
+    "figure_2-4": (
+        "Figure 2-4.",
+        "Water particles of the §2.5 wave (H = 2 m, T = 3 s, h = 10 m) displaced from their rest positions at t = 0 by (2-36), and the closed orbit of one surface particle. The thesis's Figure 2-4, 'example water particles motion'.",
+    ),
+    "figure_4-2": (
+        "Figure 4-2.",
+        "Wave power per metre of crest (2-48) over wave heights 0.4–0.6 m and periods 4–6 s at the Isla Fuerte site (9.408° N, 76.180° W, h = 30 m). The thesis's Figure 4-2.",
+    ),
+    "figure_3-4": (
+        "Figure 3-4.",
+        "The X-frame (L = 3 m, L0 = 4.5 m, Lpxz = 1.5 m) in the last pose of the straight path of Table 3-2, with the desired path and the points the forward analysis returns from the reverse analysis's joint variables. The thesis's Figure 3-4.",
+    ),
+    "figure_3-5": (
+        "Figure 3-5.",
+        "The circle of §3.3.3 (radius 0.5 m about (2.5, 3) m, travelled in 5 s at φ = 190°): (A) the mechanism and the path of p; (B) the position and velocity of p along x and z. The thesis's Figure 3-5.",
+    ),
+    "figure_3-6": (
+        "Figure 3-6.",
+        "Along the same circle, the joint variables from the reverse position and screw-theory velocity analyses: (A) the generator lengths 1S2, 4S5 and their rates; (B) the angle 0θ1 and its rate 0ω1. The thesis's Figure 3-6.",
+    ),
+    "figure_4-3": (
+        "Figure 4-3.",
+        "Heaving float, first 12 s: the wave-induced heave force F_z(t) (2-62). The thesis's Figure 4-3.",
+    ),
+    "figure_4-4": (
+        "Figure 4-4.",
+        "Heaving float, first 12 s from rest: (A) heave displacement and velocity; (B) instantaneous power of the wave force (4-1). The thesis's Figure 4-4.",
+    ),
+    "figure_4-5": (
+        "Figure 4-5.",
+        "Tensegrity, first 12 s: the wave-induced heave force F_z(t) and pitch moment M_θ(t) (2-62, 2-64). The thesis's Figure 4-5.",
+    ),
+    "figure_4-6": (
+        "Figure 4-6.",
+        "Tensegrity, first 12 s from the rest pose: (A) surge, (B) heave and (C) pitch of the float, with their rates. The thesis's Figure 4-6.",
+    ),
+    "figure_4-7": (
+        "Figure 4-7.",
+        "Tensegrity, first 12 s: the instantaneous power of the wave forces (4-1), which the thesis calls 'instant dissipated power'. The thesis's Figure 4-7.",
+    ),
+    "figure_4-8": (
+        "Figure 4-8.",
+        "Tensegrity, first 12 s: (A) the generator lengths 1S2, 4S5 and their rates; (B) the tie lengths LA, LB with their free lengths LA0, LB0 (dashed); a tie shorter than its free length is slack. The thesis's Figure 4-8, 'motion in generators and springs'.",
+    ),
+    "figure_4-9A": (
+        "Figure 4-9A.",
+        "Mean power of the wave forces as a share of the wave power against the base length L0, over the thesis's 12-s window and after 120 s, with the range of the thesis's axis shaded. The thesis's Figure 4-9A.",
+    ),
     "figure_4-9B": ("Figure 4-9B.", "The same share against the tie stiffness kA = kB. The thesis's Figure 4-9B."),
-    "audit_settling": ("Audit figure.", "Per-period mean power of the wave forces (4-2) as a share of the wave power, heaving float and tensegrity, with the published viscous damping and with quadratic drag in both: whether and when each run settles. No counterpart in the thesis."),
-    "absorbed_power_vs_damping": ("Absorbed-power figure.", "Mean power absorbed by the PTO against its damping (one damping on both generators for the tensegrity), in the same quadratic-drag hydrodynamics, with each optimum marked on its curve and Budal's upper bound. No counterpart in the thesis (§4.5 compares dissipated powers)."),
-    "thesis_vs_bem_coefficients": ("BEM figure.", "The thesis's hydrodynamic coefficients of the float (§2.6, §3.4) against a Capytaine boundary-element solution of the same box, over wave periods 3–10 s. No counterpart in the thesis."),
-    "animation_tensegrity": ("Animation.", "The thesis's tensegrity harvester over one wave period, 6–12 s after starting from rest: the X-frame (base, generators 1S2 and 4S5 as prismatic joints, platform), the float, the free surface of the incident wave and the ties (dashed red when slack), with the time and the instantaneous power of the wave forces. Made by `wavegrity animate`; no counterpart in the thesis."),
+    "audit_settling": (
+        "Audit figure.",
+        "Per-period mean power of the wave forces (4-2) as a share of the wave power, heaving float and tensegrity, with the published viscous damping and with quadratic drag in both: whether and when each run settles. No counterpart in the thesis.",
+    ),
+    "absorbed_power_vs_damping": (
+        "Absorbed-power figure.",
+        "Mean power absorbed by the PTO against its damping (one damping on both generators for the tensegrity), in the same quadratic-drag hydrodynamics, with each optimum marked on its curve and Budal's upper bound. No counterpart in the thesis (§4.5 compares dissipated powers).",
+    ),
+    "thesis_vs_bem_coefficients": (
+        "BEM figure.",
+        "The thesis's hydrodynamic coefficients of the float (§2.6, §3.4) against a Capytaine boundary-element solution of the same box, over wave periods 3–10 s. No counterpart in the thesis.",
+    ),
+    "animation_tensegrity": (
+        "Animation.",
+        "The thesis's tensegrity harvester over one wave period, 6–12 s after starting from rest: the X-frame (base, generators 1S2 and 4S5 as prismatic joints, platform), the float, the free surface of the incident wave and the ties (dashed red when slack), with the time and the instantaneous power of the wave forces. Made by `wavegrity animate`; no counterpart in the thesis.",
+    ),
 }
 
 #: The shipped cases the report is computed from.
@@ -610,34 +902,89 @@ def _rel(r) -> str:
 
 
 def _row_view(r: dict) -> dict:
-    return dict(quantity=r["quantity"], symbol=r["symbol"], unit=r["unit"], published=_cell(r["published"]), computed=_cell(r["computed"]),
-                rel=_rel(r), status=r["status"], note=r["note"] or "")
+    return dict(
+        quantity=r["quantity"],
+        symbol=r["symbol"],
+        unit=r["unit"],
+        published=_cell(r["published"]),
+        computed=_cell(r["computed"]),
+        rel=_rel(r),
+        status=r["status"],
+        note=r["note"] or "",
+    )
 
 
 def _table_3_2_matrix() -> dict:
     """Table 3-2 laid out as in the thesis: one row per point of the path, with the original
     path, the reverse kinematics (1S2, 4S5, 0θ1) and the forward kinematics (xm, zm, φ)."""
     ds = table_3_2_data()
-    groups = [{"title": "Original path", "span": 3}, {"title": "Reverse kinematics", "span": 3}, {"title": "Forward kinematics", "span": 3}]
+    groups = [
+        {"title": "Original path", "span": 3},
+        {"title": "Reverse kinematics", "span": 3},
+        {"title": "Forward kinematics", "span": 3},
+    ]
     columns = ["xmd (m)", "zmd (m)", "φd (deg)", "1S2 (m)", "4S5 (m)", "0θ1 (deg)", "xm (m)", "zm (m)", "φ (deg)"]
     rows, md_rows, n_diff = [], [], 0
     for i, (xd, zd, phid) in enumerate(TABLE_3_2_PATH):
-        cells = [{"text": f"{xd:.2f}", "status": "", "title": "", "published": ""}, {"text": f"{zd:.2f}", "status": "", "title": "", "published": ""},
-                 {"text": f"{phid:.0f}", "status": "", "title": "", "published": ""}]
+        cells = [
+            {"text": f"{xd:.2f}", "status": "", "title": "", "published": ""},
+            {"text": f"{zd:.2f}", "status": "", "title": "", "published": ""},
+            {"text": f"{phid:.0f}", "status": "", "title": "", "published": ""},
+        ]
         published = [*TABLE_3_2_PUBLISHED[i], f"{xd:.4f}", f"{zd:.4f}", f"{phid:.4f}"]
-        computed = [float(ds.s2[i]), float(ds.s5[i]), float(ds.theta1[i]), float(ds.x[i]), float(ds.z[i]), float(ds.phi[i])]
+        computed = [
+            float(ds.s2[i]),
+            float(ds.s5[i]),
+            float(ds.theta1[i]),
+            float(ds.x[i]),
+            float(ds.z[i]),
+            float(ds.phi[i]),
+        ]
         for pub, val in zip(published, computed):
             status = compare("Table 3-2 cell", "", "", pub, val, "see table_3_2.csv")["status"]
             n_diff += status == "differs"
-            cells.append({"text": f"{val:.4f}", "status": status, "title": f"thesis: {pub}", "published": pub if status == "differs" else ""})
+            cells.append(
+                {
+                    "text": f"{val:.4f}",
+                    "status": status,
+                    "title": f"thesis: {pub}",
+                    "published": pub if status == "differs" else "",
+                }
+            )
         rows.append(cells)
-        md_rows.append("| " + " | ".join(c["text"] + (f" (thesis {c['published']})" if c["published"] else "") for c in cells) + " |")
-    note = ("Every computed value equals the thesis's at its printed precision (four decimals)." if n_diff == 0
-            else f"{n_diff} computed values differ from the thesis's at its printed precision; the thesis's value is given with each.")
-    head = [f"{g['title']}: {c}" if j == 0 else c for k, g in enumerate(groups) for j, c in enumerate(columns[3 * k:3 * k + 3])]
+        md_rows.append(
+            "| "
+            + " | ".join(c["text"] + (f" (thesis {c['published']})" if c["published"] else "") for c in cells)
+            + " |"
+        )
+    note = (
+        "Every computed value equals the thesis's at its printed precision (four decimals)."
+        if n_diff == 0
+        else f"{n_diff} computed values differ from the thesis's at its printed precision; the thesis's value is given with each."
+    )
+    head = [
+        f"{g['title']}: {c}" if j == 0 else c
+        for k, g in enumerate(groups)
+        for j, c in enumerate(columns[3 * k : 3 * k + 3])
+    ]
     caption = "Table 3-2. Position analysis numerical example results, computed"
-    markdown = f"{caption}.\n\n| " + " | ".join(head) + " |\n|" + "---:|" * len(columns) + "\n" + "\n".join(md_rows) + f"\n\n{note}"
-    return {"caption": caption + " (hover a cell for the thesis's value)", "groups": groups, "columns": columns, "rows": rows, "note": note, "markdown": markdown}
+    markdown = (
+        f"{caption}.\n\n| "
+        + " | ".join(head)
+        + " |\n|"
+        + "---:|" * len(columns)
+        + "\n"
+        + "\n".join(md_rows)
+        + f"\n\n{note}"
+    )
+    return {
+        "caption": caption + " (hover a cell for the thesis's value)",
+        "groups": groups,
+        "columns": columns,
+        "rows": rows,
+        "note": note,
+        "markdown": markdown,
+    }
 
 
 def _image_size(path: Path) -> tuple[int, int] | None:
@@ -658,9 +1005,14 @@ def _figure_view(out: Path, name: str) -> dict:
     mime = "image/gif" if path.suffix == ".gif" else "image/png"
     size = _image_size(path)
     return {
-        "id": name, "file": path.name, "label": label, "caption": caption, "alt": f"{label} {caption.split(': ')[0].split('. ')[0]}",
+        "id": name,
+        "file": path.name,
+        "label": label,
+        "caption": caption,
+        "alt": f"{label} {caption.split(': ')[0].split('. ')[0]}",
         "src": f"data:{mime};base64," + base64.b64encode(path.read_bytes()).decode("ascii"),
-        "width": size[0] if size else None, "height": size[1] if size else None,
+        "width": size[0] if size else None,
+        "height": size[1] if size else None,
     }
 
 
@@ -668,11 +1020,20 @@ def _git_commit() -> str:
     """The commit of the checkout wavegrity runs from, or 'unknown' (an installed wheel, no git)."""
     here = Path(__file__).resolve().parent
     try:
-        sha = subprocess.run(["git", "-C", str(here), "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True, timeout=10)
+        sha = subprocess.run(
+            ["git", "-C", str(here), "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True, timeout=10
+        )
         if sha.returncode != 0 or not sha.stdout.strip():
             return "unknown"
-        dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True, timeout=10)
-        return sha.stdout.strip() + (" (with uncommitted changes)" if dirty.returncode == 0 and dirty.stdout.strip() else "")
+        dirty = subprocess.run(
+            ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
+        return sha.stdout.strip() + (
+            " (with uncommitted changes)" if dirty.returncode == 0 and dirty.stdout.strip() else ""
+        )
     except (OSError, subprocess.SubprocessError):
         return "unknown"
 
@@ -688,8 +1049,10 @@ def _footer(elapsed: float, quick: bool) -> list[tuple[str, str]]:
         path = _examples_dir() / f"{name}.toml"
         digest = hashlib.sha256(path.read_bytes()).hexdigest()[:12] if path.exists() else "missing"
         cases.append(f"{path.name} (sha256 {digest})")
-    machine = (f"{platform.node() or 'unknown host'}: {platform.system()} {platform.release()} {platform.machine()}, "
-               f"{os.cpu_count()} CPUs, Python {platform.python_version()}")
+    machine = (
+        f"{platform.node() or 'unknown host'}: {platform.system()} {platform.release()} {platform.machine()}, "
+        f"{os.cpu_count()} CPUs, Python {platform.python_version()}"
+    )
     return [
         ("wavegrity", version),
         ("commit", _git_commit()),
@@ -708,20 +1071,44 @@ def _write_report(out: Path, sections: list[Section], header: str, elapsed: floa
         if s.table:
             _write_csv(out / f"{s.key}_table.csv", s.table, list(s.table[0]))
             cols = list(s.table[0])
-            table = {"columns": cols, "rows": [[_fmt(r[c]) for c in cols] for r in s.table], "markdown": _table_markdown(s.table)}
-        views.append({
-            "key": s.key, "title": s.title, "text": s.text.strip(), "html": _markdown_html(s.text),
-            "rows": [_row_view(r) for r in s.rows] if s.rows else None, "show_rows": s.show_rows,
-            "rows_markdown": _rows_markdown(s.rows) if s.rows else "", "table": table, "matrix": s.matrix,
-            "csvs": ([f"{s.key}.csv"] if s.rows else []) + ([f"{s.key}_table.csv"] if s.table else []),
-            "figures": [_figure_view(out, f) for f in s.figures],
-        })
+            table = {
+                "columns": cols,
+                "rows": [[_fmt(r[c]) for c in cols] for r in s.table],
+                "markdown": _table_markdown(s.table),
+            }
+        views.append(
+            {
+                "key": s.key,
+                "title": s.title,
+                "text": s.text.strip(),
+                "html": _markdown_html(s.text),
+                "rows": [_row_view(r) for r in s.rows] if s.rows else None,
+                "show_rows": s.show_rows,
+                "rows_markdown": _rows_markdown(s.rows) if s.rows else "",
+                "table": table,
+                "matrix": s.matrix,
+                "csvs": ([f"{s.key}.csv"] if s.rows else []) + ([f"{s.key}_table.csv"] if s.table else []),
+                "figures": [_figure_view(out, f) for f in s.figures],
+            }
+        )
     title = "wavegrity: reproduction of the thesis"
     footer = _footer(elapsed, quick)
-    env = jinja2.Environment(loader=jinja2.PackageLoader("wavegrity.studies", "templates"), autoescape=jinja2.select_autoescape(["html.j2"]),
-                             keep_trailing_newline=True, trim_blocks=True, lstrip_blocks=True, undefined=jinja2.StrictUndefined)
-    page = env.get_template("report.html.j2").render(title=title, header_html=_markdown_html(header), sections=views, footer=footer,
-                                                      css=Markup(_CSS), row_columns=_ROW_COLUMNS)
+    env = jinja2.Environment(
+        loader=jinja2.PackageLoader("wavegrity.studies", "templates"),
+        autoescape=jinja2.select_autoescape(["html.j2"]),
+        keep_trailing_newline=True,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        undefined=jinja2.StrictUndefined,
+    )
+    page = env.get_template("report.html.j2").render(
+        title=title,
+        header_html=_markdown_html(header),
+        sections=views,
+        footer=footer,
+        css=Markup(_CSS),
+        row_columns=_ROW_COLUMNS,
+    )
     md = env.get_template("report.md.j2").render(title=title, header=header.strip(), sections=views, footer=footer)
     (out / "report.html").write_text(page)
     (out / "report.md").write_text(re.sub(r"\n{3,}", "\n\n", md))
@@ -748,8 +1135,22 @@ def reproduce(out_dir: str | Path = "reproduction", quick: bool = False, progres
     tick(1, "chapter 3: mechanism")
     sections.append(_chapter_3(out))
     tick(2, "tables 4-1 and 4-2")
-    sections.append(Section("table_4_1", "Table 4-1: the direct-drive heaving float", "Km = 0.6737 from a_wz = 1.09e3 kg through (2-56); everything else computed.", table_4_1()))
-    sections.append(Section("table_4_2", "Table 4-2: the tensegrity harvester", "The coefficients of (3-55) for the float of §4.3 on the X-frame (L0 = 6 m, Lpxz = L/2, hm = 6 m).", _table_4_2()))
+    sections.append(
+        Section(
+            "table_4_1",
+            "Table 4-1: the direct-drive heaving float",
+            "Km = 0.6737 from a_wz = 1.09e3 kg through (2-56); everything else computed.",
+            table_4_1(),
+        )
+    )
+    sections.append(
+        Section(
+            "table_4_2",
+            "Table 4-2: the tensegrity harvester",
+            "The coefficients of (3-55) for the float of §4.3 on the X-frame (L0 = 6 m, Lpxz = L/2, hm = 6 m).",
+            _table_4_2(),
+        )
+    )
     tick(3, "simulations of §4.3 and §4.4")
     runs = _runs(out, quick)
     sections.append(_power_results(*runs))

@@ -78,7 +78,10 @@ _STUDY_KEYS = {
     "description": (str, "free text"),
     "scatter": (str, "a scatter diagram CSV (header hm0, period bin centres), relative to the study file"),
     "scatter_period": (str, "the scatter diagram's period: 'te' (energy period, default) or 'tp' (peak period)"),
-    "scatter_units": (str, "'probability' (occurrences, normalised, x 8766 h; default) or 'hours' (hours per year as given)"),
+    "scatter_units": (
+        str,
+        "'probability' (occurrences, normalised, x 8766 h; default) or 'hours' (hours per year as given)",
+    ),
     "table": (str, "a CSV table of cases: one row a case, one column a dotted case key"),
     "chunk_size": (int, "configurations per chunk (one run_batch call)"),
 }
@@ -169,8 +172,34 @@ class SeaStates:
         other = "tp" if self.period_key == "te" else "te"
         long = "energy period T_e" if self.period_key == "te" else "peak period T_p"
         return [
-            Factor("hm0", tuple({"wave.hm0": float(h)} for h in self.hm0), {"hm0": (self.hm0, {"units": "m", "long_name": "significant wave height H_m0 (scatter diagram bin centre)", "case_key": "wave.hm0"})}),
-            Factor(self.period_key, tuple({f"wave.{self.period_key}": float(t), f"wave.{other}": None} for t in self.period), {self.period_key: (self.period, {"units": "s", "long_name": f"{long} (scatter diagram bin centre)", "case_key": f"wave.{self.period_key}"})}),
+            Factor(
+                "hm0",
+                tuple({"wave.hm0": float(h)} for h in self.hm0),
+                {
+                    "hm0": (
+                        self.hm0,
+                        {
+                            "units": "m",
+                            "long_name": "significant wave height H_m0 (scatter diagram bin centre)",
+                            "case_key": "wave.hm0",
+                        },
+                    )
+                },
+            ),
+            Factor(
+                self.period_key,
+                tuple({f"wave.{self.period_key}": float(t), f"wave.{other}": None} for t in self.period),
+                {
+                    self.period_key: (
+                        self.period,
+                        {
+                            "units": "s",
+                            "long_name": f"{long} (scatter diagram bin centre)",
+                            "case_key": f"wave.{self.period_key}",
+                        },
+                    )
+                },
+            ),
         ]
 
 
@@ -197,7 +226,11 @@ class Study:
     def fingerprint(self) -> str:
         """A hash of everything that determines the results (the base case and every configuration's overrides)."""
         g = self.grid
-        doc = {"format": STORE_FORMAT, "case": self.case.data, "factors": [(f.dim, list(f.overrides)) for f in g.factors]}
+        doc = {
+            "format": STORE_FORMAT,
+            "case": self.case.data,
+            "factors": [(f.dim, list(f.overrides)) for f in g.factors],
+        }
         text = json.dumps(doc, sort_keys=True, default=_py)
         return hashlib.sha256(text.encode()).hexdigest()
 
@@ -267,10 +300,14 @@ def parse_axis(key: str, spec, where: str = "[vary]") -> Factor:
     else:
         unknown = set(spec) - {"start", "stop", "num", "spacing"}
         if unknown:
-            raise InputError(f"{label}: unknown field {sorted(unknown)[0]!r} (use start, stop, num and spacing, or values)")
+            raise InputError(
+                f"{label}: unknown field {sorted(unknown)[0]!r} (use start, stop, num and spacing, or values)"
+            )
         missing = [k for k in ("start", "stop", "num") if k not in spec]
         if missing:
-            raise InputError(f"{label}: missing {', '.join(missing)} (a range is {{start, stop, num}}; a list is {{values = [...]}})")
+            raise InputError(
+                f"{label}: missing {', '.join(missing)} (a range is {{start, stop, num}}; a list is {{values = [...]}})"
+            )
         if typ not in (float, int):
             raise InputError(f"{label}: {key} is not a number; give values = [...]")
         start, stop, num = spec["start"], spec["stop"], spec["num"]
@@ -297,7 +334,9 @@ def parse_axis(key: str, spec, where: str = "[vary]") -> Factor:
             rounded = np.round(grid)
             bad = np.abs(grid - rounded) > 1e-9 * np.maximum(1.0, np.abs(grid))
             if bad.any():
-                raise InputError(f"{label}: {key} is an integer key but the range gives {grid[bad][0]:.6g}; choose num so the steps are whole, or give values")
+                raise InputError(
+                    f"{label}: {key} is an integer key but the range gives {grid[bad][0]:.6g}; choose num so the steps are whole, or give values"
+                )
             values = [int(v) for v in rounded]
         else:
             values = [float(v) for v in grid]
@@ -360,7 +399,12 @@ def read_table(path: str | Path) -> Factor:
             columns[j].append(v)
             over[f"{section}.{name}"] = v
         overrides.append(over)
-    coords = {"case": (np.arange(len(overrides), dtype=np.int64), {"long_name": f"row of the table of cases {path.name} (0 = first row)", "units": "1"})}
+    coords = {
+        "case": (
+            np.arange(len(overrides), dtype=np.int64),
+            {"long_name": f"row of the table of cases {path.name} (0 = first row)", "units": "1"},
+        )
+    }
     for h, (section, name), col in zip(header, keys, columns):
         coords[h.replace(".", "_")] = (_as_array(col, SCHEMA[section][name][0]), _coord_attrs(h))
     return Factor("case", tuple(overrides), coords)
@@ -386,7 +430,9 @@ def read_sea_states(path: str | Path, period_key: str = "te", units: str = "prob
                 except ValueError:
                     continue  # read_scatter names it
                 if value < 0:
-                    raise InputError(f"scatter diagram {path}: {what} at hm0 = {r[0].strip()} m, {period_key} = {head.strip()} s must be >= 0, got {cell.strip()}")
+                    raise InputError(
+                        f"scatter diagram {path}: {what} at hm0 = {r[0].strip()} m, {period_key} = {head.strip()} s must be >= 0, got {cell.strip()}"
+                    )
     sc = read_scatter(path)
     prob = sc.values.astype(float)
     if units == "hours":
@@ -418,10 +464,12 @@ def parse_study(raw: dict, path: str | Path, chunk_size: int | None = None, requ
     path = Path(path)
     for section in raw:
         if section not in _SECTIONS:
-            raise InputError(f"study {path.name}: unknown section [{section}] (known: {', '.join(f'[{s}]' for s in _SECTIONS)})")
+            raise InputError(
+                f"study {path.name}: unknown section [{section}] (known: {', '.join(f'[{s}]' for s in _SECTIONS)})"
+            )
     st = raw.get("study")
     if not isinstance(st, dict):
-        raise InputError(f"study {path.name}: missing [study] section with case = \"CASE.toml\"")
+        raise InputError(f'study {path.name}: missing [study] section with case = "CASE.toml"')
     for key, value in st.items():
         if key not in _STUDY_KEYS:
             raise InputError(f"unknown key study.{key} (known in [study]: {', '.join(_STUDY_KEYS)})")
@@ -435,28 +483,34 @@ def parse_study(raw: dict, path: str | Path, chunk_size: int | None = None, requ
     here = path.resolve().parent
     sets = raw.get("set", {})
     if not isinstance(sets, dict):
-        raise InputError(f"[set] must be a table of \"section.key\" = value, got {sets!r}")
+        raise InputError(f'[set] must be a table of "section.key" = value, got {sets!r}')
     for key in sets:
         _split_key(key, "[set]")
     case = load_case(here / st["case"], dict(sets))
     vary = raw.get("vary", {})
     if not isinstance(vary, dict):
-        raise InputError(f"[vary] must be a table of \"section.key\" = range, got {vary!r}")
+        raise InputError(f'[vary] must be a table of "section.key" = range, got {vary!r}')
     factors = [parse_axis(k, v) for k, v in vary.items()]
     if st.get("table"):
         factors.append(read_table(here / st["table"]))
     sea = None
     if st.get("scatter"):
-        sea = read_sea_states(here / st["scatter"], st.get("scatter_period", "te"), st.get("scatter_units", "probability"))
+        sea = read_sea_states(
+            here / st["scatter"], st.get("scatter_period", "te"), st.get("scatter_units", "probability")
+        )
         if case["wave"]["type"] not in ("jonswap", "pierson_moskowitz"):
-            raise InputError(f"study.scatter needs a case with a parametric sea (wave.type jonswap or pierson_moskowitz), got wave.type = {case['wave']['type']!r}")
+            raise InputError(
+                f"study.scatter needs a case with a parametric sea (wave.type jonswap or pierson_moskowitz), got wave.type = {case['wave']['type']!r}"
+            )
     elif "scatter_period" in st or "scatter_units" in st:
         raise InputError("study.scatter_period and study.scatter_units need study.scatter")
     # One key, one dimension: a key may not be set by two factors.
     owner: dict[str, str] = {}
     for f in factors + (sea.factors() if sea else []):
         for key in {k for over in f.overrides for k in over}:
-            if key in owner and not (key in _SEA_KEYS and owner[key] in ("hm0", "te", "tp") and f.dim in ("hm0", "te", "tp")):
+            if key in owner and not (
+                key in _SEA_KEYS and owner[key] in ("hm0", "te", "tp") and f.dim in ("hm0", "te", "tp")
+            ):
                 raise InputError(f"{key} is set by two dimensions ({owner[key]} and {f.dim}); vary each key once")
             owner.setdefault(key, f.dim)
     dims = [f.dim for f in factors] + (["hm0", sea.period_key] if sea else [])
@@ -522,7 +576,12 @@ def schema_of(ds) -> dict:
         if var.dims[:1] != ("configuration",):
             continue
         attrs = {k: _py(v) for k, v in var.attrs.items()}
-        out[name] = {"kind": _kind(var.dtype), "extra_dims": list(var.dims[1:]), "extra_shape": list(var.shape[1:]), "attrs": attrs}
+        out[name] = {
+            "kind": _kind(var.dtype),
+            "extra_dims": list(var.dims[1:]),
+            "extra_shape": list(var.shape[1:]),
+            "attrs": attrs,
+        }
     return out
 
 
@@ -651,7 +710,14 @@ class Executor:
     as each task finishes.
     """
 
-    def __init__(self, workers: int | None = None, scheduler: str | None = None, threads_per_worker: int = 1, connect_timeout: float = CONNECT_TIMEOUT, quiet: bool = True):
+    def __init__(
+        self,
+        workers: int | None = None,
+        scheduler: str | None = None,
+        threads_per_worker: int = 1,
+        connect_timeout: float = CONNECT_TIMEOUT,
+        quiet: bool = True,
+    ):
         if workers is not None and scheduler is not None:
             raise InputError("give --workers N or --scheduler ADDRESS, not both")
         if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
@@ -687,12 +753,18 @@ class Executor:
                     warnings.simplefilter("ignore")
                     self.client = Client(address, timeout=self.connect_timeout, set_as_default=False)
             except (OSError, TimeoutError, ValueError) as exc:
-                raise InputError(f"cannot reach the Dask scheduler at {address} within {self.connect_timeout:g} s: {exc}") from None
+                raise InputError(
+                    f"cannot reach the Dask scheduler at {address} within {self.connect_timeout:g} s: {exc}"
+                ) from None
             return self
         env = {"NUMBA_NUM_THREADS": str(self.threads)}
         self.cluster = LocalCluster(
-            n_workers=self.workers, threads_per_worker=self.threads, processes=True, dashboard_address=None,
-            silence_logs=logging.ERROR if self.quiet else logging.WARNING, env=env,
+            n_workers=self.workers,
+            threads_per_worker=self.threads,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR if self.quiet else logging.WARNING,
+            env=env,
         )
         self.client = Client(self.cluster, set_as_default=False)
         return self
@@ -730,14 +802,18 @@ class Executor:
 
         token = uuid.uuid4().hex[:8]
         [shared_f] = self.client.scatter([shared], broadcast=True, hash=False)
-        futures = {self.client.submit(fn, shared_f, item, key=f"wavegrity-{token}-{item}", pure=False): item for item in items}
+        futures = {
+            self.client.submit(fn, shared_f, item, key=f"wavegrity-{token}-{item}", pure=False): item for item in items
+        }
         try:
             for fut in as_completed(futures, loop=self.client.loop):
                 item = futures[fut]
                 try:
                     result = fut.result()
                 except KilledWorker as exc:
-                    raise SolutionError(f"task {item} killed every worker it ran on, {exc}; completed work is kept (rerun with --resume)") from None
+                    raise SolutionError(
+                        f"task {item} killed every worker it ran on, {exc}; completed work is kept (rerun with --resume)"
+                    ) from None
                 fut.release()
                 yield item, result
         finally:
@@ -776,17 +852,35 @@ def _template(study: Study, schema: dict, batch_attrs: dict, cshape: tuple[int, 
             attrs["flag_masks"] = np.asarray(attrs["flag_masks"], dtype=np.int64)
         data[name] = (dims + tuple(s["extra_dims"]), arr, attrs)
     n_chunks = int(np.prod(chunk_grid(shape, cshape)))
-    data["completed"] = (("chunk",), da.zeros(n_chunks, dtype=bool, chunks=n_chunks), {"units": "1", "long_name": "chunk written (C order over the chunk grid of chunk_shape)"})
+    data["completed"] = (
+        ("chunk",),
+        da.zeros(n_chunks, dtype=bool, chunks=n_chunks),
+        {"units": "1", "long_name": "chunk written (C order over the chunk grid of chunk_shape)"},
+    )
     if study.sea is not None:
         sd = ("hm0", study.sea.period_key)
-        data["probability"] = (sd, study.sea.probability, {"units": "1", "long_name": "probability of occurrence of the sea state"})
+        data["probability"] = (
+            sd,
+            study.sea.probability,
+            {"units": "1", "long_name": "probability of occurrence of the sea state"},
+        )
         data["hours"] = (sd, study.sea.hours, {"units": "h", "long_name": "hours per year in the sea state"})
         ddims = study.design_dims
         dshape = tuple(f.size for f in study.factors)
         dchunks = cshape[: len(ddims)]
-        for name, source, what in (("annual_energy", "mean_absorbed_power", "absorbed"), ("annual_electrical_energy", "mean_electrical_power", "electrical")):
+        for name, source, what in (
+            ("annual_energy", "mean_absorbed_power", "absorbed"),
+            ("annual_electrical_energy", "mean_electrical_power", "electrical"),
+        ):
             if source in schema:
-                data[name] = (ddims, da.full(dshape, np.nan, chunks=dchunks), {"units": "Wh", "long_name": f"annual {what} energy, sum over sea states of {source} x hours (NaN: a sea state that occurs failed)"})
+                data[name] = (
+                    ddims,
+                    da.full(dshape, np.nan, chunks=dchunks),
+                    {
+                        "units": "Wh",
+                        "long_name": f"annual {what} energy, sum over sea states of {source} x hours (NaN: a sea state that occurs failed)",
+                    },
+                )
     c = study.case
     attrs = {
         "title": f"wavegrity study {study.name or study.path.stem}",
@@ -882,7 +976,12 @@ class _Store:
         out = {}
         for name, arr in self.arrays.items():
             dn = list(arr.metadata.dimension_names)
-            out[name] = {"kind": _kind(arr.dtype), "extra_dims": dn[len(dims):], "extra_shape": list(arr.shape[len(dims):]), "attrs": {}}
+            out[name] = {
+                "kind": _kind(arr.dtype),
+                "extra_dims": dn[len(dims) :],
+                "extra_shape": list(arr.shape[len(dims) :]),
+                "attrs": {},
+            }
         return out
 
     def write(self, k: int, block: tuple[slice, ...], result: dict) -> None:
@@ -959,7 +1058,9 @@ def run_study(
         if existing:
             store = _Store(out)
             if store.attrs.get("study_fingerprint") != study.fingerprint():
-                raise InputError(f"{out} holds a different study (its case or design space differ from {study.path.name}); use another --out or --overwrite")
+                raise InputError(
+                    f"{out} holds a different study (its case or design space differ from {study.path.name}); use another --out or --overwrite"
+                )
             _clean_partials(out)
         with executor:
             if store is None:
@@ -987,7 +1088,13 @@ def run_study(
                     progress(done, total)
             _finalize(study, out, store)
         summary = summarize(out, study)
-        summary.update(chunks=n_chunks, chunks_run=ran, elapsed_s=time.perf_counter() - start, executor=executor.description, out=str(out))
+        summary.update(
+            chunks=n_chunks,
+            chunks_run=ran,
+            elapsed_s=time.perf_counter() - start,
+            executor=executor.description,
+            out=str(out),
+        )
         return summary
     finally:
         lock.close()
@@ -1000,7 +1107,10 @@ def _finalize(study: Study, out: Path, store: _Store) -> None:
     if study.sea is None or not store.completed.all():
         return
     hours = study.sea.hours
-    for name, source in (("annual_energy", "mean_absorbed_power"), ("annual_electrical_energy", "mean_electrical_power")):
+    for name, source in (
+        ("annual_energy", "mean_absorbed_power"),
+        ("annual_electrical_energy", "mean_electrical_power"),
+    ):
         if name not in store.group or source not in store.arrays:
             continue
         p = np.asarray(store.arrays[source][...], dtype=float)
@@ -1055,10 +1165,19 @@ def summarize(out: str | Path, study: Study | None = None, max_failures: int = 2
                     where.update(f.label(int(i)))
             else:
                 where = {d: int(i) for d, i in zip(dims, index)}
-            result["best"] = {"variable": target, "value": float(values[index]), "units": dict(g[target].attrs).get("units", ""), "configuration": where}
+            result["best"] = {
+                "variable": target,
+                "value": float(values[index]),
+                "units": dict(g[target].attrs).get("units", ""),
+                "configuration": where,
+            }
     if "flags" in g:
         from ..dynamics.batch import FLAGS
 
         flags = np.asarray(g["flags"][...])
-        result["flag_counts"] = {name: int(((flags & bit) != 0)[mask].sum()) for name, bit in FLAGS.items() if ((flags & bit) != 0)[mask].any()}
+        result["flag_counts"] = {
+            name: int(((flags & bit) != 0)[mask].sum())
+            for name, bit in FLAGS.items()
+            if ((flags & bit) != 0)[mask].any()
+        }
     return result

@@ -13,14 +13,41 @@ from ..cli import cli, emit, json_option
 
 def dask_options(f):
     """--workers, --scheduler, --threads-per-worker, --chunk-size, shared by study and optimize."""
-    f = click.option("--chunk-size", type=int, default=None, help="Configurations per chunk, one batched-kernel call each (default: study.chunk_size, else 1000).")(f)
-    f = click.option("--threads-per-worker", type=int, default=1, show_default=True, help="Threads of each local worker (numba threads too).")(f)
-    f = click.option("--scheduler", default=None, metavar="ADDRESS", help="Run on an existing Dask cluster, e.g. tcp://host:8786 (dask-jobqueue, Kubernetes, ...).")(f)
-    f = click.option("--workers", type=int, default=None, metavar="N", help="Run on a dask.distributed.LocalCluster of N worker processes (default: in-process).")(f)
+    f = click.option(
+        "--chunk-size",
+        type=int,
+        default=None,
+        help="Configurations per chunk, one batched-kernel call each (default: study.chunk_size, else 1000).",
+    )(f)
+    f = click.option(
+        "--threads-per-worker",
+        type=int,
+        default=1,
+        show_default=True,
+        help="Threads of each local worker (numba threads too).",
+    )(f)
+    f = click.option(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="Run on an existing Dask cluster, e.g. tcp://host:8786 (dask-jobqueue, Kubernetes, ...).",
+    )(f)
+    f = click.option(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="Run on a dask.distributed.LocalCluster of N worker processes (default: in-process).",
+    )(f)
     return f
 
 
-progress_option = click.option("--progress/--no-progress", "show_progress", default=None, help="Progress bar on stderr (default: when stderr is a terminal).")
+progress_option = click.option(
+    "--progress/--no-progress",
+    "show_progress",
+    default=None,
+    help="Progress bar on stderr (default: when stderr is a terminal).",
+)
 
 
 class _Bar:
@@ -36,7 +63,17 @@ class _Bar:
         from tqdm import tqdm
 
         if self.bar is None:
-            self.bar = tqdm(total=total, initial=done, desc=self.desc, unit=self.unit, unit_scale=True, file=sys.stderr, disable=not self.show, dynamic_ncols=True, smoothing=0.2)
+            self.bar = tqdm(
+                total=total,
+                initial=done,
+                desc=self.desc,
+                unit=self.unit,
+                unit_scale=True,
+                file=sys.stderr,
+                disable=not self.show,
+                dynamic_ncols=True,
+                smoothing=0.2,
+            )
             self.last = done
             return
         if total != self.bar.total:
@@ -69,13 +106,21 @@ def _sigterm_as_interrupt():
 
 @cli.command()
 @click.argument("study_path", metavar="STUDY.toml", type=click.Path(dir_okay=False))
-@click.option("--out", "out_path", type=click.Path(), required=True, help="The Zarr store to write (a folder, e.g. results.zarr).")
-@click.option("--resume", is_flag=True, help="Continue the study in --out: keep its completed chunks, run the rest (starts it if --out does not exist).")
+@click.option(
+    "--out", "out_path", type=click.Path(), required=True, help="The Zarr store to write (a folder, e.g. results.zarr)."
+)
+@click.option(
+    "--resume",
+    is_flag=True,
+    help="Continue the study in --out: keep its completed chunks, run the rest (starts it if --out does not exist).",
+)
 @click.option("--overwrite", is_flag=True, help="Replace an existing store at --out.")
 @dask_options
 @progress_option
 @json_option
-def study(study_path, out_path, resume, overwrite, workers, scheduler, threads_per_worker, chunk_size, show_progress, as_json):
+def study(
+    study_path, out_path, resume, overwrite, workers, scheduler, threads_per_worker, chunk_size, show_progress, as_json
+):
     """Run a design study (a case x ranges, a table of cases, a scatter diagram) into a Zarr store.
 
     Every configuration is one run of the batched kernel, in chunks scheduled
@@ -92,7 +137,16 @@ def study(study_path, out_path, resume, overwrite, workers, scheduler, threads_p
     bar = _Bar("study", "config", show_progress)
     try:
         with _sigterm_as_interrupt():
-            summary = run_study(st, out_path, resume=resume, overwrite=overwrite, workers=workers, scheduler=scheduler, threads_per_worker=threads_per_worker, progress=bar)
+            summary = run_study(
+                st,
+                out_path,
+                resume=resume,
+                overwrite=overwrite,
+                workers=workers,
+                scheduler=scheduler,
+                threads_per_worker=threads_per_worker,
+                progress=bar,
+            )
     finally:
         bar.close()
     if as_json:
@@ -110,7 +164,13 @@ def study(study_path, out_path, resume, overwrite, workers, scheduler, threads_p
             "elapsed_s": summary["elapsed_s"],
             "executor": summary["executor"],
             "flags": "; ".join(f"{k} {v}" for k, v in summary.get("flag_counts", {}).items()) or "none",
-            **({"best": f"{summary['best']['variable']} {summary['best']['value']:.6g} {summary['best']['units']} at {summary['best']['configuration']}"} if "best" in summary else {}),
+            **(
+                {
+                    "best": f"{summary['best']['variable']} {summary['best']['value']:.6g} {summary['best']['units']} at {summary['best']['configuration']}"
+                }
+                if "best" in summary
+                else {}
+            ),
         },
         False,
         {"elapsed_s": "s"},
@@ -119,19 +179,39 @@ def study(study_path, out_path, resume, overwrite, workers, scheduler, threads_p
     for f in shown:
         click.echo(f"  failed: {f['configuration']}: {f['cause']}")
     if summary["failed"] > len(shown):
-        click.echo(f"  ... and {summary['failed'] - len(shown)} more (--json lists 20; the store's `failed` and `failure` variables hold them all)")
+        click.echo(
+            f"  ... and {summary['failed'] - len(shown)} more (--json lists 20; the store's `failed` and `failure` variables hold them all)"
+        )
 
 
 @cli.command()
 @click.argument("study_path", metavar="STUDY.toml", type=click.Path(dir_okay=False))
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None, help="Write result.json, evaluations.csv and the convergence figure (PNG, SVG) to this folder.")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Write result.json, evaluations.csv and the convergence figure (PNG, SVG) to this folder.",
+)
 @click.option("--seed", type=int, default=None, help="Seed of the optimiser (overrides optimize.seed).")
 @click.option("--maxiter", type=int, default=None, help="Generations at most (overrides optimize.maxiter).")
 @click.option("--popsize", type=int, default=None, help="Population size multiplier (overrides optimize.popsize).")
 @dask_options
 @progress_option
 @json_option
-def optimize(study_path, out_dir, seed, maxiter, popsize, workers, scheduler, threads_per_worker, chunk_size, show_progress, as_json):
+def optimize(
+    study_path,
+    out_dir,
+    seed,
+    maxiter,
+    popsize,
+    workers,
+    scheduler,
+    threads_per_worker,
+    chunk_size,
+    show_progress,
+    as_json,
+):
     """Maximise mean absorbed power (one sea state) or annual energy (a scatter diagram) over [optimize] design keys.
 
     Differential evolution (scipy, vectorised: each generation one batch
@@ -148,7 +228,9 @@ def optimize(study_path, out_dir, seed, maxiter, popsize, workers, scheduler, th
     bar = _Bar("optimize", "config", show_progress)
     try:
         with _sigterm_as_interrupt():
-            result = run(problem, workers=workers, scheduler=scheduler, threads_per_worker=threads_per_worker, progress=bar)
+            result = run(
+                problem, workers=workers, scheduler=scheduler, threads_per_worker=threads_per_worker, progress=bar
+            )
     finally:
         bar.close()
     written = write_outputs(result, out_dir) if out_dir else []
@@ -162,13 +244,21 @@ def optimize(study_path, out_dir, seed, maxiter, popsize, workers, scheduler, th
         click.echo(f"    {k} = {v:.6g}" if isinstance(v, float) else f"    {k} = {v}")
     for name, c in payload["constraints"].items():
         state = "active" if c["active"] else "inactive"
-        click.echo(f"  constraint {name}: {'satisfied' if c['satisfied'] else 'VIOLATED'}, {state}" + (f" ({c['note']})" if c.get("note") else ""))
+        click.echo(
+            f"  constraint {name}: {'satisfied' if c['satisfied'] else 'VIOLATED'}, {state}"
+            + (f" ({c['note']})" if c.get("note") else "")
+        )
     hist = [h for h in payload["history"] if h.get("best_objective") is not None]
     step = max(1, len(hist) // 8)
     shown = hist[::step] + ([hist[-1]] if hist and (len(hist) - 1) % step else [])
     if shown:
-        click.echo("  convergence (best feasible per generation): " + ", ".join(f"{h['generation']}: {h['best_objective']:.6g}" for h in shown))
-    click.echo(f"  generations {payload['generations']}, designs evaluated {payload['evaluations']}, configurations run {payload['configurations_run']}, {payload['elapsed_s']:.1f} s")
+        click.echo(
+            "  convergence (best feasible per generation): "
+            + ", ".join(f"{h['generation']}: {h['best_objective']:.6g}" for h in shown)
+        )
+    click.echo(
+        f"  generations {payload['generations']}, designs evaluated {payload['evaluations']}, configurations run {payload['configurations_run']}, {payload['elapsed_s']:.1f} s"
+    )
     click.echo(f"  {payload['message']}")
     for p in written:
         click.echo(f"  wrote {p}")

@@ -105,13 +105,17 @@ def wavenumber(omega, depth, g: float = GRAVITY):
     k = k_deep.copy()
     if not np.all(np.isfinite(k_deep) & (k_deep > 0)):
         bad = float(np.asarray(omega)[~(np.isfinite(k_deep) & (k_deep > 0))].flat[0])
-        raise InputError(f"omega = {bad:.6g} rad/s is out of range: ω²/g is not a finite positive number (overflow or underflow)")
+        raise InputError(
+            f"omega = {bad:.6g} rad/s is out of range: ω²/g is not a finite positive number (overflow or underflow)"
+        )
     if np.any(finite):
         with np.errstate(over="ignore", under="ignore"):
             y = k_deep[finite] * depth_arr[finite]  # ω²h/g
         if not np.all(np.isfinite(y) & (y > 0)):
             i = ~(np.isfinite(y) & (y > 0))
-            raise InputError(f"depth = {float(depth_arr[finite][i].flat[0]):.6g} m with omega = {float(omega[finite][i].flat[0]):.6g} rad/s is out of range: ω²h/g is not a finite positive number (overflow or underflow)")
+            raise InputError(
+                f"depth = {float(depth_arr[finite][i].flat[0]):.6g} m with omega = {float(omega[finite][i].flat[0]):.6g} rad/s is out of range: ω²h/g is not a finite positive number (overflow or underflow)"
+            )
         k[finite] = _solve_kh(y) / depth_arr[finite]  # (2-24)
     return float(k) if k.ndim == 0 else k
 

@@ -22,7 +22,14 @@ from ..constants import GRAVITY, RHO_SEAWATER
 from ..errors import BreakingWaveWarning, InputError
 from . import dispersion
 
-__all__ = ["RegularWave", "check_breaking", "check_sea_breaking", "MAX_STEEPNESS", "MAX_HEIGHT_TO_DEPTH", "SEA_MAX_TO_HM0"]
+__all__ = [
+    "RegularWave",
+    "check_breaking",
+    "check_sea_breaking",
+    "MAX_STEEPNESS",
+    "MAX_HEIGHT_TO_DEPTH",
+    "SEA_MAX_TO_HM0",
+]
 
 #: Limiting steepness H/λ of a progressive wave (Michell 1893).
 MAX_STEEPNESS = 1.0 / 7.0
@@ -74,9 +81,13 @@ def check_sea_breaking(hm0: float, tp: float, depth: float, g: float = GRAVITY, 
     hmax = SEA_MAX_TO_HM0 * hm0
     problems = []
     if hmax / wavelength > MAX_STEEPNESS:
-        problems.append(f"the sea's largest wave (1.86 H_m0 = {hmax:.4g} m) is steeper than the breaking limit 1/7 at the peak wavelength {wavelength:.4g} m (hm0 {hm0:g} m, tp {tp:g} s)")
+        problems.append(
+            f"the sea's largest wave (1.86 H_m0 = {hmax:.4g} m) is steeper than the breaking limit 1/7 at the peak wavelength {wavelength:.4g} m (hm0 {hm0:g} m, tp {tp:g} s)"
+        )
     if math.isfinite(depth) and hmax > MAX_HEIGHT_TO_DEPTH * depth:
-        problems.append(f"hm0 must be <= 0.78·depth/1.86 = {MAX_HEIGHT_TO_DEPTH * depth / SEA_MAX_TO_HM0:.4g} m (depth-induced breaking of the largest waves), got {hm0:g} m")
+        problems.append(
+            f"hm0 must be <= 0.78·depth/1.86 = {MAX_HEIGHT_TO_DEPTH * depth / SEA_MAX_TO_HM0:.4g} m (depth-induced breaking of the largest waves), got {hm0:g} m"
+        )
     if not problems:
         return
     message = "; ".join(problems)

@@ -72,7 +72,9 @@ def check_gamma(gamma, name: str = "gamma") -> float:
     """γ as a float, or InputError unless 1 ≤ γ ≤ :data:`GAMMA_MAX`."""
     gamma = positive(name, gamma)
     if not 1.0 <= gamma <= GAMMA_MAX:
-        raise InputError(f"{name} must be between 1 and {GAMMA_MAX:g} (the JONSWAP peak enhancement; DNV-RP-C205), got {gamma:g}")
+        raise InputError(
+            f"{name} must be between 1 and {GAMMA_MAX:g} (the JONSWAP peak enhancement; DNV-RP-C205), got {gamma:g}"
+        )
     return float(gamma)
 
 
@@ -108,7 +110,10 @@ def _integral(fun) -> float:
 @lru_cache(maxsize=64)
 def _shape_m0(gamma: float) -> float:
     fp = 1.0
-    f = lambda x: float(_shape(np.array([x]), fp, gamma)[0])  # noqa: E731
+
+    def f(x):
+        return float(_shape(np.array([x]), fp, gamma)[0])
+
     return _integral(f)
 
 
@@ -150,7 +155,10 @@ def _scaled(factor, shape, name, value):
 def energy_to_peak_ratio(gamma: float = 1.0) -> float:
     """α(γ) = T_e / T_p of the spectral shape, by quadrature (0.8571 for Pierson–Moskowitz)."""
     fp = 1.0
-    f = lambda x: float(_shape(np.array([x]), fp, gamma)[0])  # noqa: E731
+
+    def f(x):
+        return float(_shape(np.array([x]), fp, gamma)[0])
+
     return _integral(lambda x: f(x) / x) / _integral(f) * fp
 
 
@@ -191,7 +199,9 @@ def read_spectrum_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 def _bin_widths(frequency):
     f = np.asarray(frequency, float)
     if f.size == 1:
-        raise InputError("a one-line spectrum needs its bin width: use a uniform grid of at least two frequencies, or pass df")
+        raise InputError(
+            "a one-line spectrum needs its bin width: use a uniform grid of at least two frequencies, or pass df"
+        )
     edges = np.concatenate([[f[0] - 0.5 * (f[1] - f[0])], 0.5 * (f[1:] + f[:-1]), [f[-1] + 0.5 * (f[-1] - f[-2])]])
     return np.diff(edges)
 
@@ -212,7 +222,9 @@ def energy_period(frequency, density):
     m0 = spectral_moment(frequency, density, 0)
     if not m0 > 0:
         f = np.asarray(frequency, float)
-        raise InputError(f"the spectrum is zero on its whole frequency grid ({f.min():.4g} to {f.max():.4g} Hz): its peak lies outside the grid or H_m0 underflows")
+        raise InputError(
+            f"the spectrum is zero on its whole frequency grid ({f.min():.4g} to {f.max():.4g} Hz): its peak lies outside the grid or H_m0 underflows"
+        )
     return spectral_moment(frequency, density, -1) / m0
 
 
@@ -230,7 +242,9 @@ def energy_flux(frequency, density, depth, rho=RHO_SEAWATER, g=GRAVITY):
     with np.errstate(over="ignore", invalid="ignore"):
         j = float(rho * g * np.sum(np.asarray(density, float) * cg * _bin_widths(f)))
     if not np.isfinite(j):
-        raise InputError(f"the energy flux overflows (rho = {rho:g} kg/m^3, g = {g:g} m/s^2, H_m0 = {4 * np.sqrt(max(spectral_moment(f, density, 0), 0)):.4g} m)")
+        raise InputError(
+            f"the energy flux overflows (rho = {rho:g} kg/m^3, g = {g:g} m/s^2, H_m0 = {4 * np.sqrt(max(spectral_moment(f, density, 0), 0)):.4g} m)"
+        )
     return j
 
 
