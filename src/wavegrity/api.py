@@ -32,7 +32,7 @@ import xarray as xr
 from . import cases as _cases
 from . import flags as _flags
 from .cases import Case
-from .errors import InputError
+from .errors import InputError, Terminated
 
 __all__ = [
     "load_case",
@@ -280,9 +280,7 @@ def run_chunked(cases: Sequence[Case], progress: Progress | None = None, chunk: 
             if progress:
                 progress(min(start + chunk, n), n)
     except BaseException as exc:  # Ctrl-C or SIGTERM between chunks: keep what was completed
-        if parts and (
-            isinstance(exc, KeyboardInterrupt) or type(exc).__name__ == "Terminated"
-        ):  # cli.Terminated: SIGTERM
+        if parts and isinstance(exc, (KeyboardInterrupt, Terminated)):  # Terminated: SIGTERM
             done = sum(p.sizes["configuration"] for p in parts)
             part = xr.concat(parts, dim="configuration") if len(parts) > 1 else parts[0]
             part = part.assign_coords(configuration=np.arange(done))

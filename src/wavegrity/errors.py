@@ -28,3 +28,7 @@ class SingularConfigurationError(SolutionError):
 
 class BreakingWaveWarning(UserWarning):
     """A wave past the breaking limits was accepted because the user asked for it."""
+
+
+class Terminated(BaseException):
+    """SIGTERM received: unwinds the stack (so that files being written are cleaned up) like Ctrl-C."""

@@ -5,7 +5,7 @@
 - :mod:`.compute`: what a change computes (simulation views, the live sweep);
 - :mod:`.app`: the Panel application (one :class:`~.app.Explorer` per session);
 - :mod:`.server`: :func:`~.server.serve`, on 127.0.0.1, local resources only;
-- :mod:`.cli`: the ``wavegrity explore`` command.
+- the ``wavegrity explore`` command is in :mod:`wavegrity.cli.explore`.
 
 Panel and Bokeh are imported only by :mod:`.app` and :mod:`.server`.
 """

@@ -50,6 +50,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .._json import jsonable
 from ..cases import SCHEMA, _check_value
 from ..errors import InputError, SolutionError
 from .study import (
@@ -764,13 +765,12 @@ def convergence_figure(result: OptimizationResult):
 
 def write_outputs(result: OptimizationResult, out_dir: str | Path) -> list[Path]:
     """result.json, evaluations.csv (every design evaluated) and convergence.png/.svg in ``out_dir``."""
-    from ..cli import _jsonable
     from ..plots import save_figure
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "result.json", out / "evaluations.csv"]
-    (out / "result.json").write_text(json.dumps(_jsonable(result.as_dict()), indent=2))
+    (out / "result.json").write_text(json.dumps(jsonable(result.as_dict()), indent=2))
     rows = result.evaluations
     with (out / "evaluations.csv").open("w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))

@@ -1,13 +1,13 @@
-"""`wavegrity explore [CASE] [--port N]` (registered on import)."""
+"""`wavegrity explore [CASE] [--port N]`."""
 
 from __future__ import annotations
 
 import click
 
-from ..cli import cli
+from ..explore.server import serve
 
 
-@cli.command()
+@click.command()
 @click.argument("case_path", metavar="[CASE.toml]", required=False, type=click.Path(dir_okay=False))
 @click.option(
     "--port", type=click.IntRange(0, 65535), default=0, show_default=True, help="Port on 127.0.0.1 (0: a free port)."
@@ -20,6 +20,5 @@ def explore(case_path, port):
     CASE it opens the thesis tensegrity case (examples/thesis_tensegrity.toml).
     Stop it with Ctrl-C. Works offline: every resource is served locally.
     """
-    from .server import serve
 
     serve(case_path, port=port, echo=lambda msg: click.echo(msg))

@@ -1,4 +1,4 @@
-"""`wavegrity xframe …`: position and velocity analysis at the command line (registered on import).
+"""`wavegrity xframe …`: position and velocity analysis at the command line.
 
 Angles in degrees here, radians in the API; φ from +x toward +z (thesis §3.2).
 """
@@ -6,13 +6,14 @@ Angles in degrees here, radians in the API; φ from +x toward +z (thesis §3.2).
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import click
 
-from ..cli import cli, emit, json_option
-from .position import forward_position, reverse_position
-from .velocity import forward_velocity, joint_state_from_joints, reverse_velocity
-from .xframe import XFrame
+from ..mechanism.position import forward_position, reverse_position
+from ..mechanism.velocity import forward_velocity, joint_state_from_joints, reverse_velocity
+from ..mechanism.xframe import XFrame
+from ._common import emit, json_option
 
 UNITS = {
     "s2": "m",
@@ -76,7 +77,7 @@ def _deg(a: float) -> float:
     return math.degrees(float(a))
 
 
-@cli.group()
+@click.group()
 def xframe():
     """The X-frame tensegrity mechanism (thesis chapter 3): position and velocity analysis.
 
@@ -168,13 +169,12 @@ def forward_velocity_cmd(platform_length, base_length, point_offset, s2, s5, the
 )
 def examples(out_dir):
     """Write the ch. 3 examples: Table 3-2 (CSV, NetCDF), the §3.3.3 circle (NetCDF) and Figures 3-4, 3-5, 3-6 (PNG, SVG)."""
-    from pathlib import Path
-
+    # heavy optional dependencies: matplotlib (the figures) and xarray (the files), for `xframe examples`
+    # only; the position and velocity commands start without them.
+    from ..io import check_output_dir, write_dataframe_csv, write_netcdf
     from ..plots import save_figure
     from ..plots.mechanism import figure_3_4, figure_3_5, figure_3_6
     from ..studies.mechanism_examples import circle_example, table_3_2_data
-
-    from ..io import check_output_dir, write_dataframe_csv, write_netcdf
 
     out = check_output_dir(Path(out_dir))  # before computing
     table = table_3_2_data()

@@ -1,15 +1,19 @@
-"""`wavegrity optimize-pto` (registered on import)."""
+"""`wavegrity optimize-pto`."""
 
 from __future__ import annotations
 
 import sys
 
 import click
+from tqdm import tqdm
 
-from ..cli import cli, emit, json_option
+from ..api import load_case
+from ..cases import parse_override
+from ..harvest.optimal import optimize_pto
+from ._common import emit, json_option
 
 
-@cli.command("optimize-pto")
+@click.command("optimize-pto")
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
 @click.option(
     "--per-generator", is_flag=True, help="Tensegrity: one damping per generator (default: one common damping)."
@@ -29,11 +33,6 @@ def optimize_pto_cmd(case_path, per_generator, overrides, as_json):
     generator strokes above pto.stroke_limit, an unsettled run, an optimum at
     a bound of the search range 10 to 2e5 N·s/m).
     """
-    from tqdm import tqdm
-
-    from ..api import load_case
-    from ..cases import parse_override
-    from .optimal import optimize_pto
 
     case = load_case(case_path, dict(parse_override(o) for o in overrides))
     bar = tqdm(total=1, desc="optimize-pto", unit="run", disable=not sys.stderr.isatty(), file=sys.stderr)

@@ -1,16 +1,20 @@
-"""`wavegrity animate RUN.nc --out run.gif|run.mp4` (registered on import, see wavegrity.cli.LAZY_COMMANDS)."""
+"""`wavegrity plot` (the figures of a run, a sweep or a power matrix) and `wavegrity animate RUN.nc --out run.gif|run.mp4`."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import click
+import numpy as np
 
 from ..cases import load_case
-from ..cli import cli, emit, json_option
 from ..errors import InputError
-from ..io import read_netcdf
-from .animation import save_animation
+from ..io import check_output_dir, read_netcdf, result_kind
+from ..plots import save_figure
+from ..plots.animation import save_animation
+from ..plots.dynamics import run_figures, settling_figure, sweep_figures
+from ..plots.seas import elevation_figure, power_matrix_figure, spectrum_figure
+from ._common import emit, json_option
 
 UNITS = {"frames": "", "width": "px", "height": "px", "fps": "1/s", "t_start": "s", "t_end": "s", "path": ""}
 
@@ -31,7 +35,7 @@ def _run_case(ds, run_path: Path, case_path: str | None):
     )
 
 
-@cli.command()
+@click.command()
 @click.argument("run", metavar="RUN.nc", type=click.Path(dir_okay=False))
 @click.option(
     "--out",
@@ -77,3 +81,53 @@ def animate(run, out, case_path, fps, t_start, t_end, dpi, as_json):
     case = _run_case(ds, run_path, case_path)
     info = save_animation(ds, case, out, t_start=t_start, t_end=t_end, fps=fps, dpi=dpi)
     emit(info, as_json, UNITS, title=f"wrote {info['path']}")
+
+
+@click.command()
+@click.argument("path", metavar="RUN.nc|SWEEP.nc", type=click.Path(dir_okay=False))
+@click.option(
+    "--out", "out_dir", type=click.Path(file_okay=False), default="figures", show_default=True, help="Output folder."
+)
+@click.option(
+    "--t-max",
+    type=float,
+    default=12.0,
+    show_default=True,
+    help="Time window of the run figures [s], as the thesis shows 12 s; 0 for the whole run.",
+)
+def plot(path, out_dir, t_max):
+    """Figures 4-3 to 4-8 from a run (and its settling; for an irregular sea also its spectrum and elevation),
+    power against the swept keys of a sweep (Figure 4-9 style), or the matrices of a power matrix; PNG and SVG."""
+
+    if not (np.isfinite(t_max) and t_max >= 0):
+        raise InputError(f"--t-max must be >= 0 s (0 for the whole run), got {t_max:g}")
+    ds = read_netcdf(path)
+    kind = result_kind(ds, path)  # one line naming what is missing, for a file from elsewhere
+    if kind == "run" and t_max and ds.time.size > 1 and t_max < float(ds.time.values[1]):
+        raise InputError(
+            f"--t-max = {t_max:g} s leaves less than two samples of the run (spacing {float(ds.time.values[1] - ds.time.values[0]):g} s)"
+        )
+    check_output_dir(out_dir)
+    written = []
+    if kind == "power_matrix":
+        written += save_figure(power_matrix_figure(ds), out_dir, "power_matrix")
+    elif kind == "run":
+        if "eta" in ds:
+            written += save_figure(
+                spectrum_figure(
+                    ds.frequency.values,
+                    ds.spectrum.values,
+                    f"{ds.attrs.get('wave_type')} spectrum, seed {ds.attrs.get('seed')}",
+                ),
+                out_dir,
+                "spectrum",
+            )
+            written += save_figure(elevation_figure(ds.time.values, ds.eta.values), out_dir, "elevation")
+        for name, fig in run_figures(ds, t_max or None).items():
+            written += save_figure(fig, out_dir, name)
+        written += save_figure(settling_figure(ds), out_dir, "settling")
+    else:
+        for name, fig in sweep_figures(ds).items():
+            written += save_figure(fig, out_dir, name)
+    for p in written:
+        click.echo(str(p))

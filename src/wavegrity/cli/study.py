@@ -1,4 +1,4 @@
-"""`wavegrity study` and `wavegrity optimize` (registered on import)."""
+"""`wavegrity study` and `wavegrity optimize`."""
 
 from __future__ import annotations
 
@@ -7,8 +7,12 @@ import signal
 import sys
 
 import click
+from tqdm import tqdm
 
-from ..cli import cli, emit, json_option
+from ..studies.design_optimization import load_optimization, write_outputs
+from ..studies.design_optimization import optimize as optimize_design
+from ..studies.study import load_study, run_study
+from ._common import emit, json_option
 
 
 def dask_options(f):
@@ -60,7 +64,6 @@ class _Bar:
         self.last = 0
 
     def __call__(self, done: int, total: int) -> None:
-        from tqdm import tqdm
 
         if self.bar is None:
             self.bar = tqdm(
@@ -104,7 +107,7 @@ def _sigterm_as_interrupt():
         signal.signal(signal.SIGTERM, previous)
 
 
-@cli.command()
+@click.command()
 @click.argument("study_path", metavar="STUDY.toml", type=click.Path(dir_okay=False))
 @click.option(
     "--out", "out_path", type=click.Path(), required=True, help="The Zarr store to write (a folder, e.g. results.zarr)."
@@ -131,7 +134,6 @@ def study(
     Interrupted studies resume with --resume. --json prints configurations,
     completed, failed, elapsed_s (and the failures with their cause).
     """
-    from .study import load_study, run_study
 
     st = load_study(study_path, chunk_size)
     bar = _Bar("study", "config", show_progress)
@@ -184,7 +186,7 @@ def study(
         )
 
 
-@cli.command()
+@click.command()
 @click.argument("study_path", metavar="STUDY.toml", type=click.Path(dir_okay=False))
 @click.option(
     "--out",
@@ -222,13 +224,12 @@ def optimize(
     each constraint (active: it excluded a better design), and the
     convergence history; --out also writes the convergence figure.
     """
-    from .design_optimization import load_optimization, optimize as run, write_outputs
 
     problem = load_optimization(study_path, chunk_size=chunk_size, seed=seed, maxiter=maxiter, popsize=popsize)
     bar = _Bar("optimize", "config", show_progress)
     try:
         with _sigterm_as_interrupt():
-            result = run(
+            result = optimize_design(
                 problem, workers=workers, scheduler=scheduler, threads_per_worker=threads_per_worker, progress=bar
             )
     finally:

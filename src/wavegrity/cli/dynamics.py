@@ -1,15 +1,29 @@
-"""`wavegrity simulate`, `wavegrity sweep`, `wavegrity plot` (registered on import)."""
+"""`wavegrity simulate`, `wavegrity sweep`, `wavegrity hydro` and `wavegrity rao`."""
 
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 import warnings
+from pathlib import Path
 
 import click
 import numpy as np
+from tqdm import tqdm
 
-from ..cli import cli, emit, json_option
+from ..api import _attach_flags, flag_lists, load_case, parse_vary, run_flags
+from ..api import sweep as sweep_cases
+from ..cases import parse_override, vary_values
+from ..dynamics.frequency_domain import optimal_linear_pto, response
+from ..dynamics.model import case_hydro_dataset
+from ..dynamics.simulate import NotSettledWarning, SimulationError
+from ..dynamics.simulate import simulate as simulate_case
+from ..errors import InputError
+from ..harvest.bounds import budal_upper_bound, point_absorber_limit, run_bounds
+from ..hydro.dataset import coefficients_at, to_netcdf_layout
+from ..io import check_output_file, write_netcdf
+from ..resources import check_case
+from ..waves import RegularWave, wave_power
+from ._common import emit, json_option
 
 set_option = click.option(
     "--set",
@@ -21,8 +35,6 @@ set_option = click.option(
 
 
 def _load(case_path, overrides, duration):
-    from ..api import load_case
-    from ..cases import parse_override
 
     over = dict(parse_override(o) for o in overrides)
     if duration is not None:
@@ -56,7 +68,7 @@ def _finite_or_none(x):
     return x if np.isfinite(x) else None
 
 
-@cli.command()
+@click.command()
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
 @click.option("--duration", type=float, default=None, help="Simulated time [s] (overrides simulation.duration).")
 @set_option
@@ -94,11 +106,6 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     that cannot meet its tolerance is refused (exit 2, the reason on stderr,
     the partial result in --out).
     """
-    from ..api import _attach_flags, run_flags
-    from ..dynamics.simulate import NotSettledWarning, SimulationError, simulate as run
-    from ..harvest.bounds import run_bounds
-    from ..io import check_output_file, write_netcdf
-    from ..resources import check_case
 
     check_output_file(out_path, (".nc",))  # before computing
     case = _load(case_path, overrides, duration)
@@ -106,7 +113,7 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", NotSettledWarning)
-            ds = run(case)
+            ds = simulate_case(case)
     except SimulationError as exc:
         if out_path and exc.partial is not None:
             write_netcdf(exc.partial, out_path)
@@ -279,7 +286,7 @@ def _large_motion_text(result: dict) -> None:
         )
 
 
-@cli.command()
+@click.command()
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
 @click.option(
     "--vary",
@@ -307,12 +314,6 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
     max_end_stop_force [N], end_stop_contact_time [s], emergence_time [s]}.
     The table adds the tie tensions and end-stop contact when present.
     """
-    from tqdm import tqdm
-
-    from ..api import flag_lists, parse_vary, sweep as run
-    from ..cases import vary_values
-    from ..io import check_output_file, write_netcdf
-    from ..resources import check_case
 
     check_output_file(out_path, (".nc",))  # before computing
     case = _load(case_path, overrides, duration)
@@ -326,7 +327,7 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
         bar.refresh()
 
     try:
-        ds = run(case, grid, progress=progress)
+        ds = sweep_cases(case, grid, progress=progress)
     except BaseException as exc:  # interrupted between chunks: the completed configurations are kept
         part = getattr(exc, "partial", None)
         if out_path and part is not None:
@@ -431,66 +432,7 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
     click.echo("  flags: see docs/conventions.md; --json gives each configuration's messages")
 
 
-@cli.command()
-@click.argument("path", metavar="RUN.nc|SWEEP.nc", type=click.Path(dir_okay=False))
-@click.option(
-    "--out", "out_dir", type=click.Path(file_okay=False), default="figures", show_default=True, help="Output folder."
-)
-@click.option(
-    "--t-max",
-    type=float,
-    default=12.0,
-    show_default=True,
-    help="Time window of the run figures [s], as the thesis shows 12 s; 0 for the whole run.",
-)
-def plot(path, out_dir, t_max):
-    """Figures 4-3 to 4-8 from a run (and its settling; for an irregular sea also its spectrum and elevation),
-    power against the swept keys of a sweep (Figure 4-9 style), or the matrices of a power matrix; PNG and SVG."""
-    from ..errors import InputError
-    from ..io import check_output_dir, read_netcdf, result_kind
-    from ..plots import save_figure
-    from ..plots.dynamics import run_figures, settling_figure, sweep_figures
-
-    if not (np.isfinite(t_max) and t_max >= 0):
-        raise InputError(f"--t-max must be >= 0 s (0 for the whole run), got {t_max:g}")
-    ds = read_netcdf(path)
-    kind = result_kind(ds, path)  # one line naming what is missing, for a file from elsewhere
-    if kind == "run" and t_max and ds.time.size > 1 and t_max < float(ds.time.values[1]):
-        raise InputError(
-            f"--t-max = {t_max:g} s leaves less than two samples of the run (spacing {float(ds.time.values[1] - ds.time.values[0]):g} s)"
-        )
-    check_output_dir(out_dir)
-    written = []
-    if kind == "power_matrix":
-        from ..plots.seas import power_matrix_figure
-
-        written += save_figure(power_matrix_figure(ds), out_dir, "power_matrix")
-    elif kind == "run":
-        if "eta" in ds:
-            from ..plots.seas import elevation_figure, spectrum_figure
-
-            written += save_figure(
-                spectrum_figure(
-                    ds.frequency.values,
-                    ds.spectrum.values,
-                    f"{ds.attrs.get('wave_type')} spectrum, seed {ds.attrs.get('seed')}",
-                ),
-                out_dir,
-                "spectrum",
-            )
-            written += save_figure(elevation_figure(ds.time.values, ds.eta.values), out_dir, "elevation")
-        for name, fig in run_figures(ds, t_max or None).items():
-            written += save_figure(fig, out_dir, name)
-        written += save_figure(settling_figure(ds), out_dir, "settling")
-    else:
-        for name, fig in sweep_figures(ds).items():
-            written += save_figure(fig, out_dir, name)
-    for p in written:
-        click.echo(str(p))
-
-
 def _periods(text: str) -> list[float]:
-    from ..errors import InputError
 
     try:
         values = [float(x) for x in text.split(",") if x.strip()]
@@ -523,8 +465,6 @@ HYDRO_UNITS = {
 
 def hydro_table(case, periods: list[float] | None) -> tuple[dict, object]:
     """Per-period coefficients of the case's hydrodynamic model, and the dataset they come from."""
-    from ..dynamics.model import case_hydro_dataset
-    from ..hydro.dataset import coefficients_at
 
     omega = None if periods is None else 2 * np.pi / np.asarray(periods, float)
     ds = case_hydro_dataset(case, None if omega is None else np.unique(omega))
@@ -554,7 +494,7 @@ def hydro_table(case, periods: list[float] | None) -> tuple[dict, object]:
     return out, ds
 
 
-@cli.command()
+@click.command()
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
 @click.option("--periods", default=None, help="Comma-separated wave periods [s] (default: the model's frequency grid).")
 @set_option
@@ -575,10 +515,6 @@ def hydro(case_path, periods, overrides, out_path, as_json):
     metre of wave amplitude [N/m, N·m/m] with their phases [rad]. Capytaine's
     convention: pitch about +y (the +x end down), time dependence e^{−iωt}.
     """
-    from ..io import write_netcdf
-
-    from ..hydro.dataset import to_netcdf_layout
-    from ..io import check_output_file
 
     check_output_file(out_path, (".nc",))  # before computing
     case = _load(case_path, overrides, None)
@@ -609,7 +545,7 @@ def hydro(case_path, periods, overrides, out_path, as_json):
         click.echo(f"  {col:<24} " + "  ".join(f"{float(v):10.4g}" for v in vals) + f"  {HYDRO_UNITS[col]}")
 
 
-@cli.command()
+@click.command()
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
 @click.option("--periods", default=None, help="Comma-separated wave periods [s] (default: the case's wave period).")
 @click.option(
@@ -631,9 +567,6 @@ def rao(case_path, periods, optimal, per_generator, overrides, as_json):
     amplitude, from the linear(ised) equations of motion; the tensegrity is
     linearised about its rest pose.
     """
-    from ..dynamics.frequency_domain import optimal_linear_pto, response
-    from ..harvest.bounds import budal_upper_bound, point_absorber_limit
-    from ..waves import RegularWave, wave_power
 
     case = _load(case_path, overrides, None)
     om = None if periods is None else 2 * np.pi / np.asarray(_periods(periods))

@@ -1,109 +1,26 @@
-"""`wavegrity spectrum` and `wavegrity power-matrix` (registered on import)."""
+"""`wavegrity demo`, `wavegrity reproduce` and `wavegrity power-matrix`: the thesis and the scatter diagram."""
 
 from __future__ import annotations
 
+import json
 import sys
+import time
+from pathlib import Path
 
 import click
 import numpy as np
+from tqdm import tqdm
 
-from ..cli import cli, emit, json_option
-from ..constants import GRAVITY, RHO_SEAWATER
-
-
-@cli.command()
-@click.option(
-    "--type",
-    "kind",
-    type=click.Choice(["jonswap", "pierson-moskowitz"]),
-    required=True,
-    help="Spectral form (IEC TS 62600-2).",
-)
-@click.option("--hm0", type=float, required=True, help="Significant wave height H_m0 [m].")
-@click.option("--tp", type=float, default=None, help="Peak period T_p [s] (or --te).")
-@click.option("--te", type=float, default=None, help="Energy period T_e [s] (instead of --tp).")
-@click.option("--gamma", type=float, default=3.3, show_default=True, help="JONSWAP peak enhancement γ [-].")
-@click.option("--fmin", type=float, required=True, help="Lowest frequency [Hz].")
-@click.option("--fmax", type=float, required=True, help="Highest frequency [Hz].")
-@click.option("--n", "n", type=int, required=True, help="Number of frequencies (uniform grid).")
-@click.option("--depth", type=float, default=None, help="Water depth h [m] for the energy flux (default: deep water).")
-@click.option("--rho", type=float, default=RHO_SEAWATER, show_default=True, help="Water density [kg/m³].")
-@click.option("--g", "g", type=float, default=GRAVITY, show_default=True, help="Gravitational acceleration [m/s²].")
-@click.option(
-    "--plot",
-    "plot_path",
-    type=click.Path(dir_okay=False),
-    default=None,
-    help="Also draw the spectrum to this PNG/SVG file.",
-)
-@json_option
-def spectrum(kind, hm0, tp, te, gamma, fmin, fmax, n, depth, rho, g, plot_path, as_json):
-    """A wave spectrum and its parameters: frequency [Hz], density [m²/Hz], hm0 [m], te, tp [s], energy_flux [W/m]."""
-    from .._validation import positive
-    from ..errors import InputError
-    from ..io import check_output_file
-    from ..resources import check_spectrum
-    from ..waves import spectra
-
-    check_output_file(plot_path, option="--plot", figure=True)  # before computing anything
-    if (tp is None) == (te is None):
-        raise InputError("give exactly one of --tp and --te")
-    if n < 2:
-        raise InputError(f"--n must be >= 2, got {n}")
-    for name, value in (("--fmin", fmin), ("--fmax", fmax), ("--hm0", hm0), ("--rho", rho), ("--g", g)) + (
-        (("--depth", depth),) if depth is not None else ()
-    ):
-        positive(name, value, {"--rho": "kg/m^3", "--g": "m/s^2", "--fmin": "Hz", "--fmax": "Hz"}.get(name, "m"))
-    if not fmin < fmax:
-        raise InputError(f"--fmin must be < --fmax, got {fmin:g} and {fmax:g} Hz")
-    check_spectrum(n)
-    gam = gamma if kind == "jonswap" else 1.0
-    spectra.check_gamma(gam, "--gamma")
-    tp = tp if tp is not None else float(spectra.peak_period_from_energy_period(te, gam))
-    f = np.linspace(fmin, fmax, n)
-    s = spectra.jonswap(f, hm0, tp, gam) if kind == "jonswap" else spectra.pierson_moskowitz(f, hm0, tp)
-    h = np.inf if depth is None else depth
-    result = {
-        "frequency": f,
-        "density": s,
-        "hm0": spectra.significant_height(f, s),
-        "te": spectra.energy_period(f, s),
-        "tp": spectra.peak_period(f, s),
-        "energy_flux": spectra.energy_flux(f, s, h, rho, g),
-        "energy_flux_depth": "deep water" if depth is None else depth,
-    }
-    from ..cli import require_finite
-
-    require_finite(result)
-    if plot_path:
-        from ..plots import save_figure
-        from ..plots.seas import spectrum_figure
-        from pathlib import Path
-
-        p = Path(plot_path)
-        save_figure(
-            spectrum_figure(f, s, f"{kind}, H_m0 = {hm0:g} m, T_p = {tp:.3g} s"),
-            p.parent,
-            p.stem,
-            (p.suffix.lstrip(".") or "png",),
-        )
-    units = {
-        "frequency": "Hz",
-        "density": "m^2/Hz",
-        "hm0": "m",
-        "te": "s",
-        "tp": "s",
-        "energy_flux": "W/m",
-        "energy_flux_depth": "m",
-    }
-    if not as_json:
-        result["frequency"] = f"{n} values, {fmin:g} to {fmax:g}"
-        result["density"] = f"peak {float(np.max(s)):.4g} at {f[int(np.argmax(s))]:.4g} Hz"
-        units = {**units, "density": "m^2/Hz"}
-    emit(result, as_json, units)
+from .._json import jsonable
+from ..api import flag_lists, load_case
+from ..cases import parse_override
+from ..io import check_output_file, read_text, write_netcdf
+from ..studies.examples import all_examples
+from ..studies.power_matrix import OPTIONAL_BIN_VARIABLES, power_matrix, read_scatter
+from ._common import emit, json_option
 
 
-@cli.command("power-matrix")
+@click.command("power-matrix")
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
 @click.option(
     "--scatter",
@@ -138,14 +55,6 @@ def power_matrix_cmd(case_path, scatter_path, overrides, out_path, plot_path, as
     [W], emergence_time, full_emergence_time, full_submersion_time [s], min/max_submerged_volume
     [m³]) and the achieved accuracy (energy_balance_residual, power_error, tolerance).
     """
-    from tqdm import tqdm
-
-    from ..api import flag_lists, load_case
-    from ..cases import parse_override
-    from ..io import write_netcdf
-    from .power_matrix import OPTIONAL_BIN_VARIABLES, power_matrix, read_scatter
-
-    from ..io import check_output_file, read_text
 
     check_output_file(out_path, (".nc",))  # before computing
     check_output_file(plot_path, option="--plot", figure=True)
@@ -169,8 +78,7 @@ def power_matrix_cmd(case_path, scatter_path, overrides, out_path, plot_path, as
     if out_path:
         write_netcdf(ds, out_path)
     if plot_path:
-        from pathlib import Path
-
+        # heavy optional dependency: matplotlib, only with --plot
         from ..plots import save_figure
         from ..plots.seas import power_matrix_figure
 
@@ -249,3 +157,72 @@ def power_matrix_cmd(case_path, scatter_path, overrides, out_path, plot_path, as
             f"  end stops: in contact in {int(np.sum(ds.end_stop_contact_time.values > 0))} bins, peak force {float(np.nanmax(ds.max_end_stop_force.values)):.4g} N"
         )
     click.echo(f"  annual energy production: {float(ds.annual_energy) / 1e6:.4g} MWh (illustrative if the scatter is)")
+
+
+# ----------------------------------------------------------------- demo
+
+
+@click.command()
+@json_option
+def demo(as_json):
+    """Run the thesis's worked examples and print them beside the published numbers.
+
+    §2.5 (h = 10 m, T = 3 s, H = 2 m), §4.2.1 (h = 30 m, T = 6 s, H = 0.6 m),
+    Table 4-1 (the heaving float) and, where the mechanism layer is present,
+    Table 3-2.
+    """
+
+    tables = all_examples()
+    if as_json:
+        click.echo(json.dumps(jsonable({name: rows for name, rows in tables.items()}), indent=2))
+        return
+    for name, rows in tables.items():
+        click.echo(f"\n{name}")
+        click.echo(f"  {'quantity':<44} {'unit':<8} {'published':>12} {'computed':>12} {'rel. diff':>9}  status")
+        for r in rows:
+            pub = "" if r["published"] is None else f"{r['published']:.6g}"
+            rel = "" if r["relative_difference"] is None else f"{r['relative_difference']:+.2%}"
+            click.echo(f"  {r['quantity']:<44} {r['unit']:<8} {pub:>12} {r['computed']:>12.6g} {rel:>9}  {r['status']}")
+
+
+# ----------------------------------------------------------------- reproduce
+
+
+@click.command()
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default="reproduction",
+    show_default=True,
+    help="Output folder.",
+)
+@click.option(
+    "--quick", is_flag=True, help="Coarser sweeps and shorter audit runs (every row and figure still written)."
+)
+def reproduce(out_dir, quick):
+    """Regenerate the whole thesis and compare it number by number.
+
+    Writes report.html (self-contained), report.md, every data figure of
+    chapters 2-4 (PNG) and every published number as CSV with the columns
+    quantity, symbol, unit, published, computed, relative_difference,
+    status, note.
+    """
+    # heavy optional dependency: the report's stack (matplotlib, Jinja2, markdown-it, the BEM), for `reproduce` only
+    from ..studies.reproduce import reproduce as run
+
+    bar = tqdm(total=7, desc="reproduce", unit="step", disable=not sys.stderr.isatty(), file=sys.stderr)
+
+    def progress(name, i, n):
+        bar.set_description(name)
+        bar.n = i
+        bar.refresh()
+
+    start = time.perf_counter()
+    sections = run(out_dir, quick=quick, progress=progress)
+    bar.close()
+    rows = [r for s in sections if s.rows for r in s.rows]
+    n_match = sum(r["status"] == "match" for r in rows)
+    n_diff = sum(r["status"] == "differs" for r in rows)
+    click.echo(f"wrote {out_dir}/report.html and {out_dir}/report.md in {time.perf_counter() - start:.1f} s")
+    click.echo(f"published numbers: {n_match} match, {n_diff} differ (each with a note); see {out_dir}/all_numbers.csv")

@@ -1,0 +1,290 @@
+"""`wavegrity wave`, `wavegrity float` and `wavegrity spectrum`: the sea and the float, no time integration."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+from .._validation import positive
+from ..constants import GRAVITY, RHO_SEAWATER
+from ..dynamics import heave_steady_state
+from ..errors import InputError
+from ..hydro import RectangularFloat, float_coefficients
+from ..hydro.coefficients import UNITS
+from ..io import check_output_file
+from ..resources import check_spectrum
+from ..waves import (
+    RegularWave,
+    deep_water_wavelength,
+    spectra,
+    wave_energy,
+    wave_energy_deep,
+    wave_power,
+    wave_power_deep,
+)
+from ._common import emit, json_option, physics_options, require_finite
+
+# ----------------------------------------------------------------- wave
+
+WAVE_UNITS = {
+    "height": "m",
+    "period": "s",
+    "depth": "m",
+    "wavelength": "m",
+    "wavelength_deep": "m",
+    "wavenumber": "rad/m",
+    "celerity": "m/s",
+    "angular_frequency": "rad/s",
+    "group_velocity": "m/s",
+    "depth_to_wavelength": "-",
+    "regime": "",
+    "steepness": "-",
+    "energy": "J/m",
+    "energy_deep": "J/m",
+    "power": "W/m",
+    "power_deep": "W/m",
+}
+
+
+def wave_summary(
+    height: float, period: float, depth: float, rho: float, g: float, allow_breaking: bool
+) -> dict[str, Any]:
+    """Everything `wavegrity wave` reports, as a dict of SI values."""
+
+    w = RegularWave(height, period, depth, rho, g, allow_breaking=allow_breaking)
+    return {
+        "height": w.height,
+        "period": w.period,
+        "depth": w.depth,
+        "wavelength": w.wavelength,
+        "wavelength_deep": float(deep_water_wavelength(period, g)),
+        "wavenumber": w.wavenumber,
+        "celerity": w.celerity,
+        "angular_frequency": w.angular_frequency,
+        "group_velocity": w.group_velocity,
+        "depth_to_wavelength": w.depth / w.wavelength,
+        "regime": w.regime,
+        "steepness": w.steepness,
+        "energy": float(wave_energy(height, w.wavelength, rho, g)),
+        "energy_deep": float(wave_energy_deep(height, period, rho, g)),
+        "power": float(wave_power(height, period, depth, rho, g)),
+        "power_deep": float(wave_power_deep(height, period, rho, g)),
+    }
+
+
+@click.command()
+@click.option("--height", type=float, required=True, help="Wave height H, trough to crest [m].")
+@click.option("--period", type=float, required=True, help="Wave period T [s].")
+@click.option("--depth", type=float, required=True, help="Water depth h [m].")
+@physics_options
+@json_option
+def wave(height, period, depth, rho, g, allow_breaking, as_json):
+    """Properties of a regular Airy wave (thesis chapter 2).
+
+    Wavelength, wavenumber, celerity from the exact dispersion relation
+    (2-24, 2-25); the regime by h/λ; energy per metre of crest in one
+    wavelength (2-42 exact, 2-43 deep) [J/m]; power per metre of crest
+    (2-47 exact, 2-48 deep) [W/m].
+    """
+    emit(wave_summary(height, period, depth, rho, g, allow_breaking), as_json, WAVE_UNITS, finite=True)
+
+
+# ----------------------------------------------------------------- float
+
+
+def _float_units() -> dict[str, str]:
+
+    return {
+        **{k: ("-" if v == "1" else v) for k, v in UNITS.items()},
+        "viscous_damping_heave": "N*s/m",
+        "natural_frequency_heave": "rad/s",
+        "critical_damping_heave": "N*s/m",
+        "phase_heave": "rad",
+        "heave_amplitude": "m",
+        "pto_damping": "N*s/m",
+        "mean_excitation_power": "W",
+        "mean_radiated_power": "W",
+        "mean_viscous_power": "W",
+        "mean_dissipated_power": "W",
+        "mean_absorbed_power": "W",
+        "wave_power": "W",
+        "wave_power_deep": "W",
+        "available_power": "W",
+        "max_pto_damping": "N*s/m",
+    }
+
+
+def float_summary(
+    length,
+    beam,
+    height,
+    draft,
+    wave_height,
+    period,
+    depth,
+    km=None,
+    ki=None,
+    pto_damping=0.0,
+    rho=RHO_SEAWATER,
+    g=GRAVITY,
+    allow_breaking=False,
+) -> dict[str, Any]:
+    """Everything `wavegrity float` reports, as a dict of SI values."""
+
+    body = RectangularFloat(length, beam, height, draft)
+    if not body.draft < depth:
+        raise InputError(
+            f"draft must be < depth = {depth:g} m (the float cannot stand on the sea floor), got {body.draft:g} m"
+        )
+    w = RegularWave(wave_height, period, depth, rho, g, allow_breaking=allow_breaking)
+    c = float_coefficients(body, w, km=km, ki=ki)
+    s = heave_steady_state(c, wave_height, depth, beam, pto_damping=pto_damping, rho=rho, g=g)
+    out = {k: v for k, v in c.as_dict().items() if k not in ("omega",)}
+    out.update(
+        viscous_damping_heave=s.viscous_damping,
+        natural_frequency_heave=s.natural_frequency,
+        critical_damping_heave=s.critical_damping,
+        phase_heave=s.phase,
+        heave_amplitude=s.amplitude,
+        pto_damping=s.pto_damping,
+        mean_excitation_power=s.power_input,
+        mean_radiated_power=s.power_radiated,
+        mean_viscous_power=s.power_viscous,
+        mean_dissipated_power=s.power_dissipated,
+        mean_absorbed_power=s.power_pto,
+        wave_power=s.wave_power,
+        wave_power_deep=s.wave_power_deep,
+        available_power=s.available_power,
+        max_pto_damping=s.max_pto_damping,
+    )
+    return out
+
+
+@click.command("float")
+@click.option("--length", type=float, required=True, help="Float length L, along the wave [m].")
+@click.option("--beam", type=float, required=True, help="Float beam B, along the crest [m].")
+@click.option("--height", type=float, required=True, help="Float height Z [m].")
+@click.option("--draft", type=float, required=True, help="Float draft d [m].")
+@click.option("--wave-height", type=float, required=True, help="Wave height H [m].")
+@click.option("--period", type=float, required=True, help="Wave period T [s].")
+@click.option("--depth", type=float, required=True, help="Water depth h [m].")
+@click.option(
+    "--km", type=float, default=None, help="Heave added-mass coefficient Km [-] (default: table of Fig. 2-8A)."
+)
+@click.option(
+    "--ki", type=float, default=None, help="Pitch added-inertia coefficient KI [-] (default: table of Fig. 2-8B)."
+)
+@click.option("--pto-damping", type=float, default=0.0, show_default=True, help="Linear PTO damping b_pz [N·s/m].")
+@physics_options
+@json_option
+def float_(
+    length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking, as_json
+):
+    """Coefficients and heave steady state of a rectangular float (thesis §2.6, §4.3).
+
+    Mass (2-54), added masses (2-56, 3-37, 2-57), radiation damping (2-58,
+    3-53), viscous damping linearised at the solved amplitude (2-60, 2-61),
+    excitation (2-63, 2-65), and the steady heave (2-66 to 2-70).
+    mean_excitation_power [W] is the mean power of the wave force on the float,
+    equal to mean_dissipated_power (mean_radiated_power + mean_viscous_power)
+    + mean_absorbed_power (absorbed by b_pz); docs/conventions.md.
+    """
+    emit(
+        float_summary(
+            length, beam, height, draft, wave_height, period, depth, km, ki, pto_damping, rho, g, allow_breaking
+        ),
+        as_json,
+        _float_units(),
+        finite=True,
+    )
+
+
+# ----------------------------------------------------------------- spectrum
+
+
+@click.command()
+@click.option(
+    "--type",
+    "kind",
+    type=click.Choice(["jonswap", "pierson-moskowitz"]),
+    required=True,
+    help="Spectral form (IEC TS 62600-2).",
+)
+@click.option("--hm0", type=float, required=True, help="Significant wave height H_m0 [m].")
+@click.option("--tp", type=float, default=None, help="Peak period T_p [s] (or --te).")
+@click.option("--te", type=float, default=None, help="Energy period T_e [s] (instead of --tp).")
+@click.option("--gamma", type=float, default=3.3, show_default=True, help="JONSWAP peak enhancement γ [-].")
+@click.option("--fmin", type=float, required=True, help="Lowest frequency [Hz].")
+@click.option("--fmax", type=float, required=True, help="Highest frequency [Hz].")
+@click.option("--n", "n", type=int, required=True, help="Number of frequencies (uniform grid).")
+@click.option("--depth", type=float, default=None, help="Water depth h [m] for the energy flux (default: deep water).")
+@click.option("--rho", type=float, default=RHO_SEAWATER, show_default=True, help="Water density [kg/m³].")
+@click.option("--g", "g", type=float, default=GRAVITY, show_default=True, help="Gravitational acceleration [m/s²].")
+@click.option(
+    "--plot",
+    "plot_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Also draw the spectrum to this PNG/SVG file.",
+)
+@json_option
+def spectrum(kind, hm0, tp, te, gamma, fmin, fmax, n, depth, rho, g, plot_path, as_json):
+    """A wave spectrum and its parameters: frequency [Hz], density [m²/Hz], hm0 [m], te, tp [s], energy_flux [W/m]."""
+
+    check_output_file(plot_path, option="--plot", figure=True)  # before computing anything
+    if (tp is None) == (te is None):
+        raise InputError("give exactly one of --tp and --te")
+    if n < 2:
+        raise InputError(f"--n must be >= 2, got {n}")
+    for name, value in (("--fmin", fmin), ("--fmax", fmax), ("--hm0", hm0), ("--rho", rho), ("--g", g)) + (
+        (("--depth", depth),) if depth is not None else ()
+    ):
+        positive(name, value, {"--rho": "kg/m^3", "--g": "m/s^2", "--fmin": "Hz", "--fmax": "Hz"}.get(name, "m"))
+    if not fmin < fmax:
+        raise InputError(f"--fmin must be < --fmax, got {fmin:g} and {fmax:g} Hz")
+    check_spectrum(n)
+    gam = gamma if kind == "jonswap" else 1.0
+    spectra.check_gamma(gam, "--gamma")
+    tp = tp if tp is not None else float(spectra.peak_period_from_energy_period(te, gam))
+    f = np.linspace(fmin, fmax, n)
+    s = spectra.jonswap(f, hm0, tp, gam) if kind == "jonswap" else spectra.pierson_moskowitz(f, hm0, tp)
+    h = np.inf if depth is None else depth
+    result = {
+        "frequency": f,
+        "density": s,
+        "hm0": spectra.significant_height(f, s),
+        "te": spectra.energy_period(f, s),
+        "tp": spectra.peak_period(f, s),
+        "energy_flux": spectra.energy_flux(f, s, h, rho, g),
+        "energy_flux_depth": "deep water" if depth is None else depth,
+    }
+    require_finite(result)
+    if plot_path:
+        # heavy optional dependency: matplotlib, only with --plot
+        from ..plots import save_figure
+        from ..plots.seas import spectrum_figure
+
+        p = Path(plot_path)
+        save_figure(
+            spectrum_figure(f, s, f"{kind}, H_m0 = {hm0:g} m, T_p = {tp:.3g} s"),
+            p.parent,
+            p.stem,
+            (p.suffix.lstrip(".") or "png",),
+        )
+    units = {
+        "frequency": "Hz",
+        "density": "m^2/Hz",
+        "hm0": "m",
+        "te": "s",
+        "tp": "s",
+        "energy_flux": "W/m",
+        "energy_flux_depth": "m",
+    }
+    if not as_json:
+        result["frequency"] = f"{n} values, {fmin:g} to {fmax:g}"
+        result["density"] = f"peak {float(np.max(s)):.4g} at {f[int(np.argmax(s))]:.4g} Hz"
+        units = {**units, "density": "m^2/Hz"}
+    emit(result, as_json, units)
