@@ -32,7 +32,14 @@ import xarray as xr
 from . import cases as _cases
 from . import flags as _flags
 from .cases import Case
+from .dynamics import simulate as _simulate
+from .dynamics.batch import run_batch
+from .dynamics.simulate import case_is_int
 from .errors import InputError, Terminated
+from .harvest import optimal as _optimal
+from .harvest.bounds import run_bounds
+from .studies import power_matrix as _power_matrix
+from .studies.power_matrix import read_scatter
 
 __all__ = [
     "load_case",
@@ -131,7 +138,6 @@ def load_case(source: str | Path | Mapping | Case, overrides: Mapping[str, Any] 
 
 def run_flags(ds: xr.Dataset, case: Case, bounds=None) -> list[dict]:
     """The validity flags of a run of :func:`simulate` (bounds, linear theory, settling, ties, end stops)."""
-    from .harvest.bounds import run_bounds
 
     bounds = bounds or run_bounds(ds, case)
     extra = []
@@ -193,14 +199,12 @@ def simulate(case, overrides: Mapping[str, Any] | None = None, duration: float |
     validity flags: ``flags`` (CF bit field) and the attributes ``flag_codes`` and
     ``flag_messages``. An unsettled run also warns (NotSettledWarning).
     """
-    from .dynamics.simulate import simulate as run
-    from .harvest.bounds import run_bounds
 
     over = dict(overrides or {})
     if duration is not None:
         over["simulation.duration"] = float(duration)
     case = load_case(case, over)
-    ds = run(case)
+    ds = _simulate.simulate(case)
     bounds = run_bounds(ds, case)
     ds["capture_width"] = (
         (),
@@ -215,9 +219,8 @@ def simulate(case, overrides: Mapping[str, Any] | None = None, duration: float |
 
 def parse_vary(text: str) -> tuple[str, np.ndarray]:
     """``section.key=START:STOP:N`` → (key, N values from START to STOP inclusive)."""
-    from .dynamics.simulate import parse_vary as parse
 
-    return parse(text)
+    return _simulate.parse_vary(text)
 
 
 def _messages(v: dict, i: int) -> dict[str, str]:
@@ -268,7 +271,6 @@ def flag_lists(ds: xr.Dataset) -> list[list[dict]]:
 def run_chunked(cases: Sequence[Case], progress: Progress | None = None, chunk: int | None = None) -> xr.Dataset:
     """:func:`~wavegrity.dynamics.batch.run_batch` over ``cases`` in chunks (one compiled batch each),
     calling ``progress(done, total)`` after every chunk; the results concatenated on ``configuration``."""
-    from .dynamics.batch import run_batch
 
     cases = list(cases)
     n = len(cases)
@@ -352,7 +354,6 @@ def sweep(
         ``[{"code", "message"}]`` list of each configuration) and the peaks of
         :func:`~wavegrity.dynamics.batch.run_batch`.
     """
-    from .dynamics.simulate import case_is_int
 
     over = dict(overrides or {})
     if duration is not None:
@@ -407,9 +408,8 @@ def optimize_pto(
     ``mean_absorbed_power``, ``mean_electrical_power`` [W], ``bounds``, ``flag_list()``
     (with ``optimum_at_search_bound`` when the optimum lies at a bound of the search range).
     """
-    from .harvest.optimal import optimize_pto as run
 
-    return run(load_case(case, overrides), mode, progress=progress)
+    return _optimal.optimize_pto(load_case(case, overrides), mode, progress=progress)
 
 
 def power_matrix(
@@ -421,7 +421,6 @@ def power_matrix(
     :func:`wavegrity.studies.power_matrix.read_scatter`. See
     :func:`wavegrity.studies.power_matrix.power_matrix`.
     """
-    from .studies.power_matrix import power_matrix as run, read_scatter
 
     if not isinstance(scatter, xr.DataArray):
         path = Path(scatter)
@@ -431,7 +430,7 @@ def power_matrix(
             except InputError:
                 pass
         scatter = read_scatter(path)
-    return run(load_case(case, overrides), scatter, progress=progress)
+    return _power_matrix.power_matrix(load_case(case, overrides), scatter, progress=progress)
 
 
 def reproduce(out_dir: str | Path = "reproduction", quick: bool = False, progress=None):
@@ -439,7 +438,7 @@ def reproduce(out_dir: str | Path = "reproduction", quick: bool = False, progres
 
     ``progress``: optional callable(step_name, i, n).
     """
-    from .studies import reproduce as rep
+    from .studies import reproduce as rep  # heavy optional dependency: the report's stack (matplotlib, Jinja2, BEM)
 
     # reproduce.py finds its cases at <checkout>/examples; from a wheel that folder does not
     # exist, so point it at the bundled copy (the same files).

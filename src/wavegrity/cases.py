@@ -18,6 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .errors import InputError
 from .waves.regular import check_sea_breaking
 from .waves.spectra import check_gamma, peak_period_from_energy_period
@@ -596,7 +598,6 @@ def vary_values(dotted: str, values):
     ``--vary mooring.lines=0:1:3`` would give 0.5 lines: refused (InputError) instead of truncated.
     Returns an int array for an integer key, the values unchanged otherwise.
     """
-    import numpy as np  # deferred: the case schema must import fast
 
     section, _, key = dotted.partition(".")
     spec = SCHEMA.get(section, {}).get(key)

@@ -65,7 +65,7 @@ RESULT_VARIABLES = {
 
 def figure_formats() -> tuple[str, ...]:
     """File formats matplotlib can write here (lower case, without the dot)."""
-    from matplotlib.backend_bases import FigureCanvasBase  # deferred: heavy, only for figures
+    from matplotlib.backend_bases import FigureCanvasBase  # heavy optional dependency: matplotlib, only for figures
 
     return tuple(sorted(FigureCanvasBase.get_supported_filetypes()))
 

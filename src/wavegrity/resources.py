@@ -91,7 +91,7 @@ def available_memory() -> float:
         except (ValueError, OSError, AttributeError):
             avail = 8e9
     try:
-        import resource  # POSIX only
+        import resource  # POSIX only: imported here so that the module loads on every platform
 
         soft, _hard = resource.getrlimit(resource.RLIMIT_AS)
         if soft not in (resource.RLIM_INFINITY, -1) and soft > 0:

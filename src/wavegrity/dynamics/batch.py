@@ -38,8 +38,8 @@ import xarray as xr
 
 from ..cases import Case
 from ..errors import InputError
-from ..resources import check_case
 from ..harvest.bounds import budal_upper_bound, point_absorber_limit
+from ..resources import check_case
 from ..waves import wave_power
 from .integrators import FAIL_STEP, PEAKS, PERIOD_STATS
 from .model import ACTIVE

@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .._validation import non_negative
+from ..constants import GRAVITY, RHO_SEAWATER
 from ..errors import SolutionError
 from ..hydro.coefficients import FloatCoefficients
 from ..waves.energy import wave_power, wave_power_deep
@@ -133,7 +134,6 @@ def heave_steady_state(
     SolutionError
         When no finite amplitude exists (undamped and at resonance).
     """
-    from ..constants import GRAVITY, RHO_SEAWATER
 
     rho = RHO_SEAWATER if rho is None else rho
     g = GRAVITY if g is None else g
@@ -169,7 +169,7 @@ def heave_steady_state(
                 f"heave amplitude has no finite solution: undamped float driven at resonance (omega = {omega:.6g} rad/s)"
             )
         upper = min(bounds)
-        from scipy.optimize import brentq  # deferred: scipy.optimize costs ~0.3 s of every CLI start
+        from scipy.optimize import brentq  # heavy optional dependency: scipy.optimize (~0.3 s), only for a PTO limit
 
         amplitude = (
             upper

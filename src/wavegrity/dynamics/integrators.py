@@ -693,7 +693,7 @@ def reference_solution(
     method: str = "DOP853",
 ):
     """One configuration by :func:`scipy.integrate.solve_ivp` at tight tolerance (the accuracy reference)."""
-    from scipy.integrate import solve_ivp
+    from scipy.integrate import solve_ivp  # heavy optional dependency: only for the accuracy reference
 
     sol = solve_ivp(
         plain_rhs(system, params, harmonics, modes),

@@ -36,16 +36,29 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
+import xarray as xr
 from scipy.optimize import fsolve
 
 from ..cases import Case
 from ..errors import InputError, SolutionError
 from ..hydro import RectangularFloat, float_coefficients
-from ..hydro.dataset import ModelMatrices, coefficients_at, model_matrices, thesis_dataset, THESIS_SIGN
+from ..hydro import bem
+from ..hydro.dataset import (
+    THESIS_SIGN,
+    ModelMatrices,
+    _interp_omega,
+    coefficients_at,
+    model_matrices,
+    read_hydro_file,
+    thesis_dataset,
+)
 from ..hydro.nonlinear import linear_froude_krylov, subdivisions
+from ..hydro.radiation import fit_radiation_modes
 from ..hydro.rectangular_float import drag_damping_coefficient, linearised_viscous_damping
 from ..mechanism import XFrame, reverse_position
-from ..waves import RegularWave
+from ..waves import RegularWave, spectra
+from ..waves.dispersion import group_velocity, wavenumber
+from ..waves.irregular import components_from_spectrum
 from . import equations as eq
 from .heave_steady_state import heave_steady_state
 
@@ -118,8 +131,6 @@ def sea_state(case: Case):
     """(wave, sea): the regular wave of the case, or for an irregular sea the equivalent regular wave
     (T = T_p, H = H_m0/√2, the regular wave of the same energy) at which the frequency-dependent
     coefficients are evaluated, and the :class:`IrregularSea`."""
-    from ..waves import spectra
-    from ..waves.irregular import components_from_spectrum
 
     w = case["wave"]
     if w["type"] == "regular":
@@ -160,7 +171,6 @@ def sea_state(case: Case):
     if not m0 > 0:
         raise InputError("the spectrum has no energy (all densities zero)")
     wave = RegularWave(hm0 / math.sqrt(2.0), tp, w["depth"], w["rho"], w["g"], allow_breaking=True)
-    from ..waves.dispersion import group_velocity
 
     flux = float(
         w["rho"] * w["g"] * np.sum(dens * group_velocity(comps.omega, w["depth"], w["g"])) * comps.df
@@ -258,7 +268,6 @@ def _with_frequency(case: Case, ds, omega: float):
     om = ds.omega.values
     if np.any(np.isclose(om, omega, rtol=1e-12)) or case["hydro"]["model"] != "capytaine" or not om[0] < omega < om[-1]:
         return ds
-    import xarray as xr
 
     one = case_hydro_dataset(case, [omega])
     keep = [v for v in ds.data_vars if "omega" in ds[v].dims]
@@ -288,8 +297,6 @@ def case_hydro_dataset(case: Case, omega=None):
     ds = _DATASETS.get(key)
     if ds is None:
         if model == "capytaine":
-            from ..hydro import bem
-
             mass = case["coefficients"]["mass"]
             iy = case["coefficients"]["pitch_inertia"]
             m = mass if mass is not None else w["rho"] * f["length"] * f["beam"] * f["draft"]
@@ -311,8 +318,6 @@ def case_hydro_dataset(case: Case, omega=None):
                 mesh_file=h["mesh_file"],
             )
         else:
-            from ..hydro.dataset import read_hydro_file
-
             ds = read_hydro_file(h["file"])
             for name, val in (("rho", w["rho"]), ("g", w["g"])):
                 have = float(ds.coords[name]) if name in ds.coords else float(ds.attrs.get(name, val))
@@ -353,8 +358,6 @@ def _radiation_modes(case: Case, ds, active: tuple) -> tuple[np.ndarray, dict]:
     """Fitted radiation modes in model coordinates for the active dofs, memoised per dataset."""
     key = (_geometry_key(case), active, case["hydro"]["memory_tolerance"])
     if key not in _FITS:
-        from ..hydro.radiation import fit_radiation_modes
-
         t = np.outer(THESIS_SIGN, THESIS_SIGN)
         om = ds.omega.values
         b = np.transpose(ds.radiation_damping.values, (0, 2, 1)) * t  # [ω, influenced, radiating], model signs
@@ -535,7 +538,6 @@ def _apply_overrides(mm: ModelMatrices, c: dict, over: tuple, wave) -> ModelMatr
 def _wavenumbers(case: Case, om) -> np.ndarray:
     """Wavenumbers [rad/m] of the angular frequencies ``om`` [rad/s] in the case's depth (2-22),
     memoised: a sweep over design keys asks for the same sea thousands of times."""
-    from ..waves.dispersion import wavenumber
 
     w = case["wave"]
     om = np.atleast_1d(np.asarray(om, float))
@@ -564,7 +566,6 @@ def _diffraction(case: Case, ds, om, x_model) -> np.ndarray:
             _wavenumbers(case, om), w["depth"], fl["length"], fl["beam"], fl["draft"], _center_x(case), w["rho"], w["g"]
         )
         return np.asarray(x_model, complex).reshape(om.size, 3) - fk
-    from ..hydro.dataset import _interp_omega
 
     model = ds.attrs.get("model", "?")
     if "diffraction_force" in ds:

@@ -30,10 +30,10 @@ from typing import NamedTuple
 import numpy as np
 import xarray as xr
 
-from ..cases import Case, vary_values
+from ..cases import SCHEMA, Case, vary_values
 from ..errors import InputError, SolutionError
-from ..resources import check_case
 from ..mechanism import XFrame, reverse_position, reverse_velocity
+from ..resources import check_case
 from ..waves import wave_power
 from . import equations as eq
 from . import tensegrity
@@ -1315,7 +1315,6 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
 
 
 def case_is_int(dotted: str) -> bool:
-    from ..cases import SCHEMA
 
     section, key = dotted.split(".") if dotted.count(".") == 1 else ("", "")
     return section in SCHEMA and key in SCHEMA[section] and SCHEMA[section][key][0] is int

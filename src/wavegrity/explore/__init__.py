@@ -15,6 +15,6 @@ __all__ = ["serve"]
 
 def serve(*args, **kwargs):
     """See :func:`wavegrity.explore.server.serve`."""
-    from .server import serve as _serve
+    from .server import serve as _serve  # heavy optional dependency: panel and bokeh, only to serve
 
     return _serve(*args, **kwargs)

@@ -38,13 +38,13 @@ from bokeh.layouts import column as bk_column
 from bokeh.layouts import row as bk_row
 from bokeh.models import ColumnDataSource, CustomJS, HoverTool, Label, Range1d, Slider, Span, Toggle
 from bokeh.plotting import figure
+from panel.io.state import set_curdoc
 
 from ..dynamics.batch import FLAGS
 from ..errors import WavegrityError
 from .compute import N_SWEEP, Superseded, simulate_views, sweep_views
 from .controls import PRIMARY, Control, controls, visible
 from .state import case_of, from_toml, to_toml
-from panel.io.state import set_curdoc
 
 __all__ = ["Explorer", "DEBOUNCE", "COMPUTE_LOCK"]
 

@@ -28,7 +28,13 @@ from typing import Callable
 import numpy as np
 
 from ..cases import Case, case_from_dict
+from ..dynamics.batch import flag_names, run_batch
+from ..dynamics.model import system_parameters
+from ..dynamics.simulate import simulate
 from ..errors import WavegrityError
+from ..harvest.bounds import run_bounds
+from ..mechanism import XFrame, reverse_position
+from ..waves.dispersion import wavenumber
 from .controls import Control, sweep_values
 
 __all__ = ["Superseded", "SweepResult", "simulate_views", "sweep_views", "MAX_FRAMES", "N_SURFACE", "N_SWEEP"]
@@ -67,7 +73,6 @@ def _surface(params, case: Case, x: np.ndarray, x0: float, t: np.ndarray) -> np.
     if params.sea is None:
         wave = params.wave
         return 0.5 * wave.height * np.cos(wave.wavenumber * (x[None, :] - x0) - wave.angular_frequency * t[:, None])
-    from ..waves.dispersion import wavenumber
 
     c = params.sea.components
     keep = c.amplitude > 0
@@ -83,9 +88,6 @@ def simulate_views(case: Case, check: Callable[[], None] = _noop) -> dict:
 
     Raises the library's errors (InputError, SimulationError) unchanged.
     """
-    from ..dynamics.model import system_parameters
-    from ..dynamics.simulate import simulate
-    from ..harvest.bounds import run_bounds
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -137,8 +139,6 @@ def simulate_views(case: Case, check: Callable[[], None] = _noop) -> dict:
     length = float(f["length"])
     valid = np.all(np.isfinite(q[idx]), axis=1)
     if mech:
-        from ..mechanism import XFrame, reverse_position
-
         lp = float(named.get("point_offset", case["mechanism"]["point_offset"] or 0.5 * length))
         frame = XFrame(float(named.get("platform_length", length)), l0, lp)
         p1 = np.full((idx.size, 2), np.nan)
@@ -302,7 +302,6 @@ def sweep_views(
     check: Callable[[], None] = _noop,
 ) -> SweepResult:
     """Mean absorbed power against ``control`` over [lo, hi] (``n`` points), one ``run_batch`` call."""
-    from ..dynamics.batch import flag_names, run_batch
 
     values = sweep_values(control, lo, hi, n)
     cases, where, refused = [], [], []

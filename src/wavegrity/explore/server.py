@@ -16,14 +16,17 @@ import sys
 import warnings
 from pathlib import Path
 
+from ..dynamics.batch import run_batch
 from ..errors import InputError
+from ..studies.reproduce import EXAMPLES_DIR
+from .compute import simulate_views
+from .state import case_of, load_raw
 
 __all__ = ["serve", "default_case_path", "free_port", "warm_up"]
 
 
 def default_case_path() -> Path:
     """The thesis tensegrity case shipped in the repository's examples/."""
-    from ..studies.reproduce import EXAMPLES_DIR
 
     path = EXAMPLES_DIR / "thesis_tensegrity.toml"
     if not path.exists():
@@ -52,9 +55,6 @@ def _available(address: str, port: int) -> bool:
 
 def warm_up(raw: dict, source: str) -> None:
     """Run the case once with a 2-configuration batch: loads the compiled kernels before the first page."""
-    from ..dynamics.batch import run_batch
-    from .compute import simulate_views
-    from .state import case_of
 
     case = case_of(raw, source)
     with warnings.catch_warnings():
@@ -81,10 +81,10 @@ def serve(
     Raises InputError for a bad case or a port in use.
     """
     os.environ.setdefault("BOKEH_RESOURCES", "server")
-    from .state import load_raw
 
     path = Path(case_path) if case_path is not None else default_case_path()
     raw, source = load_raw(path)
+    # heavy optional dependency: panel and bokeh, imported after BOKEH_RESOURCES is set above
     import panel as pn
 
     from .app import Explorer

@@ -29,6 +29,9 @@ from dataclasses import asdict, dataclass, field
 
 from .._validation import non_negative, positive
 from ..constants import GRAVITY, RHO_SEAWATER
+from ..dynamics.model import sea_state
+from ..flags import merge
+from ..waves import wave_power
 
 __all__ = ["PowerBounds", "capture_width", "point_absorber_limit", "budal_upper_bound", "check_power", "run_bounds"]
 
@@ -84,7 +87,6 @@ class PowerBounds:
 
     def flag_list(self) -> list[dict]:
         """The flags as ``[{"code", "message"}]`` (wavegrity.flags)."""
-        from ..flags import merge
 
         return merge([{"code": c, "message": m} for c, m in zip(self.flag_codes, self.flags)])
 
@@ -138,7 +140,6 @@ def check_power(
     incident_wave_power : float, optional
         J [W/m] if not that of ``wave`` by (2-47) (an irregular sea's energy flux).
     """
-    from ..waves import wave_power
 
     j = (
         float(wave_power(wave.height, wave.period, wave.depth, wave.rho, wave.g))
@@ -208,7 +209,6 @@ def run_bounds(ds, case) -> PowerBounds:
     For an irregular sea, J is the sea's energy flux, and the point-absorber
     limits and Budal's bound use its equivalent regular wave (T_p, H_m0/√2).
     """
-    from ..dynamics.model import sea_state
 
     wave, sea = sea_state(case)
     f = case["float"]

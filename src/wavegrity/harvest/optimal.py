@@ -24,8 +24,13 @@ import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 
 from ..cases import Case
+from ..dynamics.frequency_domain import optimal_linear_pto
+from ..dynamics.heave_steady_state import heave_steady_state
+from ..dynamics.model import system_parameters
+from ..dynamics.simulate import NotSettledWarning, simulate, stable_time_step, sweep
 from ..errors import InputError, SolutionError
-from ..hydro import FloatCoefficients
+from ..hydro import FloatCoefficients, RectangularFloat
+from ..waves import RegularWave
 from .bounds import PowerBounds, check_power
 
 __all__ = ["OptimalPTO", "optimal_heave_damping", "optimize_pto", "DAMPING_RANGE"]
@@ -51,7 +56,6 @@ def optimal_heave_damping(
     Returns ``(b_pz, HeaveSteadyState)`` at the optimum. ``viscous_damping``
     imposes a constant b_vz (no iteration needed).
     """
-    from ..dynamics.heave_steady_state import heave_steady_state
 
     omega = coeffs.omega
     inertia = coeffs.mass + coeffs.added_mass_heave
@@ -155,8 +159,6 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
     n_grid : int
         Points of the initial log-spaced sweep.
     """
-    from ..dynamics.simulate import NotSettledWarning, simulate, stable_time_step, sweep
-    from ..hydro import RectangularFloat
 
     if mode not in ("common", "per_generator"):
         raise InputError(f"mode must be 'common' or 'per_generator', got {mode!r}")
@@ -222,7 +224,6 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
             best = list(np.exp(np.clip(res.x, np.log(lo), np.log(hi))))
         ds = run(best)
     f = case["float"]
-    from ..waves import RegularWave
 
     w = case["wave"]
     wave = RegularWave(w["height"], w["period"], w["depth"], w["rho"], w["g"], allow_breaking=w["allow_breaking"])
@@ -267,13 +268,9 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
         )
         result.bounds.flag_codes.append("optimum_at_search_bound")
     if case.system == "heave" and f["viscous"] == "linearised" and case["hydro"]["model"] != "thesis":
-        from ..dynamics.frequency_domain import optimal_linear_pto
-
         opt = optimal_linear_pto(base)  # |Z(ω)| on the BEM coefficients
         result.closed_form_damping, result.closed_form_power = opt.damping[0], opt.mean_absorbed_power
     elif case.system == "heave" and f["viscous"] == "linearised":
-        from ..dynamics.model import system_parameters
-
         c = system_parameters(base).coefficients
         fc = FloatCoefficients(**{k: c[k] for k in FloatCoefficients.__dataclass_fields__})
         imposed = case["coefficients"]["viscous_damping_heave"]

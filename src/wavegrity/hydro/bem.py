@@ -20,9 +20,9 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-import sys
 import math
 import os
+import sys
 import tempfile
 from importlib import metadata
 from pathlib import Path
@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ..errors import InputError
+from ..errors import InputError, SolutionError
+from ..waves.dispersion import wavenumber
 from .dataset import DOFS, box_hydrostatics, check_hydro_dataset, hydro_dataset, read_hydro_file, to_netcdf_layout
 
 __all__ = [
@@ -96,8 +97,6 @@ def _check_omega(omega, depth: float, g: float) -> np.ndarray:
         i = int(np.flatnonzero(np.diff(om) <= 0)[0])
         raise InputError(f"omega must be strictly increasing, got {om[i]!r} then {om[i + 1]!r} rad/s")
     if math.isfinite(depth):
-        from ..waves.dispersion import wavenumber
-
         kh = float(wavenumber(om[0], depth, g)) * depth
         if kh <= _MIN_KH:
             raise InputError(
@@ -141,7 +140,7 @@ def _capytaine():
     if cpt_log.level == logging.NOTSET:
         cpt_log.setLevel(logging.WARNING)
     had_handlers = bool(logging.root.handlers)
-    import capytaine as cpt
+    import capytaine as cpt  # heavy optional dependency: capytaine (seconds to import), only to solve a BEM
 
     if not had_handlers:  # undo the Rich handler Capytaine put on the root logger
         for h in list(logging.root.handlers):
@@ -345,8 +344,6 @@ def _solve(hull, lid_mesh, omega: np.ndarray, depth: float, rho: float, g: float
         + np.sum(~np.isfinite(a_inf))
     )
     if n_bad:
-        from ..errors import SolutionError
-
         raise SolutionError(f"Capytaine returned {n_bad} NaN or infinite coefficient(s); see its log above")
     return a, b, fk, dif, a_inf
 

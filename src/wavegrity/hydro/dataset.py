@@ -42,16 +42,16 @@ from ..errors import InputError
 from ..waves.dispersion import wavenumber
 from .rectangular_float import (
     float_mass,
+    heave_added_mass,
     heave_excitation_amplitude,
+    heave_restoring_constant,
+    pitch_added_inertia,
     pitch_excitation_amplitude,
+    pitch_inertia,
+    pitch_restoring_constant,
     radiation_damping_heave,
     radiation_damping_pitch,
     surge_added_mass,
-    heave_added_mass,
-    pitch_added_inertia,
-    pitch_inertia,
-    pitch_restoring_constant,
-    heave_restoring_constant,
 )
 
 __all__ = [
@@ -523,7 +523,7 @@ def _interp_omega(ds: xr.Dataset, name: str, omega: float, model: str):
         return (1 - w) * vals[j - 1] + w * vals[j]
     # Monotone cubic (PCHIP) between grid points: no overshoot, and far closer than a straight
     # line where B(ω) and |X(ω)| bend (low frequencies).
-    from scipy.interpolate import PchipInterpolator  # deferred: only for off-grid frequencies
+    from scipy.interpolate import PchipInterpolator  # heavy optional dependency: only for off-grid frequencies
 
     if np.iscomplexobj(vals):
         return PchipInterpolator(om, vals.real, axis=0)(omega) + 1j * PchipInterpolator(om, vals.imag, axis=0)(omega)

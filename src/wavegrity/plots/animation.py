@@ -355,7 +355,7 @@ def animate_run(
 def ffmpeg_executable() -> str | None:
     """Path of an ffmpeg: imageio-ffmpeg's bundled binary if installed, else one on PATH; None if neither."""
     try:  # optional: imageio-ffmpeg ships an ffmpeg binary
-        import imageio_ffmpeg
+        import imageio_ffmpeg  # heavy optional dependency: only to find an ffmpeg binary for MP4
 
         return imageio_ffmpeg.get_ffmpeg_exe()
     except (ImportError, RuntimeError):

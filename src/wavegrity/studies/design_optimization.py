@@ -49,9 +49,11 @@ from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
+from scipy.optimize import NonlinearConstraint, differential_evolution
 
 from .._json import jsonable
 from ..cases import SCHEMA, _check_value
+from ..dynamics.batch import FLAGS, flag_names
 from ..errors import InputError, SolutionError
 from .study import (
     Executor,
@@ -63,8 +65,8 @@ from .study import (
     _py,
     _split_key,
     chunk_block,
-    chunk_shape,
     chunk_grid,
+    chunk_shape,
     load_study,
 )
 
@@ -268,7 +270,6 @@ def parse_optimization(
         raise InputError(f"[optimize.constraints] must be a table, got {cons!r}")
     constraints: dict = {}
     clear: tuple = ()
-    from ..dynamics.batch import FLAGS
 
     for name, value in cons.items():
         if name == "clear_flags":
@@ -399,7 +400,6 @@ class _Evaluator:
         self.sea = problem.sea_factor()
         self.hours = self.sea.coords["hours"][0] if self.sea else None
         self.names = ["runs", *problem.constraints, *(f"clear_{f}" for f in problem.clear_flags)]
-        from ..dynamics.batch import FLAGS
 
         self.flags = FLAGS
 
@@ -513,7 +513,6 @@ class OptimizationResult:
 
     def as_dict(self) -> dict:
         p = self.problem
-        from ..dynamics.batch import flag_names
 
         res = self.record.results
         at = {}
@@ -558,7 +557,6 @@ def optimize(
     executor: Executor | None = None,
 ) -> OptimizationResult:
     """Run the differential evolution of ``problem``; see the module docstring."""
-    from scipy.optimize import NonlinearConstraint, differential_evolution
 
     start = time.perf_counter()
     own = executor is None
@@ -581,7 +579,6 @@ def optimize(
         )
         schema, _attrs = ex.run(_probe_task, first)
         flags_attr = schema.get("flags", {}).get("attrs", {}).get("flags_evaluated")
-        from ..dynamics.batch import FLAGS
 
         # run_batch evaluates every flag unless its flags variable says otherwise (a flags_evaluated attribute).
         evaluated = set(flags_attr.split() if isinstance(flags_attr, str) else (flags_attr or FLAGS))
@@ -737,7 +734,7 @@ def optimize(
 
 def convergence_figure(result: OptimizationResult):
     """Best feasible objective and population median per generation; the population's relative spread."""
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # heavy optional dependency: matplotlib, only for the figure
 
     p = result.problem
     h = [e for e in result.history if e.get("best_objective") is not None]
@@ -765,7 +762,7 @@ def convergence_figure(result: OptimizationResult):
 
 def write_outputs(result: OptimizationResult, out_dir: str | Path) -> list[Path]:
     """result.json, evaluations.csv (every design evaluated) and convergence.png/.svg in ``out_dir``."""
-    from ..plots import save_figure
+    from ..plots import save_figure  # heavy optional dependency: matplotlib, only with --out
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

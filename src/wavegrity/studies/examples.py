@@ -14,6 +14,7 @@ from ..dynamics import heave_steady_state
 from ..hydro import RectangularFloat, float_coefficients
 from ..waves import RegularWave, deep_water_wavelength, wave_energy_deep, wave_power_deep
 from .comparison import compare
+from .mechanism_examples import table_3_2
 
 __all__ = [
     "section_2_5",
@@ -135,9 +136,5 @@ def all_examples() -> dict[str, list[dict]]:
         "§4.2.1 Isla Fuerte sea state (h = 30 m, T = 6 s, H = 0.6 m)": section_4_2_1(),
         "Table 4-1 direct-drive heaving float": table_4_1(),
     }
-    try:
-        from .mechanism_examples import table_3_2
-    except ImportError:  # pragma: no cover - the mechanism layer is part of the package
-        return tables
     tables["Table 3-2 X-frame position analysis"] = table_3_2()
     return tables

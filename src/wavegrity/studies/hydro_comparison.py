@@ -11,6 +11,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from ..cases import Case
 from ..dynamics.frequency_domain import complex_conjugate_power, linear_system, optimal_linear_pto
@@ -82,7 +83,6 @@ def coefficient_table(thesis_case: Case, bem_case: Case, periods=PERIODS) -> tup
 
 def coefficient_figure(curves: dict, periods=PERIODS):
     """Thesis/BEM ratio of each coefficient against the period (log scale)."""
-    from matplotlib.figure import Figure
 
     fig = Figure(figsize=(7.5, 4.6), layout="constrained")
     ax = fig.add_subplot()

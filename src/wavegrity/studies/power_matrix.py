@@ -21,7 +21,9 @@ import numpy as np
 import xarray as xr
 
 from ..cases import Case
+from ..dynamics.batch import run_batch
 from ..errors import InputError
+from ..flags import cf_attrs
 
 __all__ = ["read_scatter", "power_matrix", "annual_energy", "HOURS_PER_YEAR"]
 
@@ -114,8 +116,6 @@ def power_matrix(
     force [N], contact time [s], impacts and mean loss [W], emergence and submersion times [s],
     submerged volumes [m³], energy-balance residual, power error, tolerance). ``only_occurring``: skip bins of zero probability (NaN in the matrices, no flags).
     """
-    from ..dynamics.batch import run_batch
-    from ..flags import cf_attrs
 
     if case["wave"]["type"] not in ("jonswap", "pierson_moskowitz"):
         raise InputError(

@@ -29,16 +29,26 @@ import jinja2
 import numpy as np
 from markdown_it import MarkdownIt
 from markupsafe import Markup
+from matplotlib.figure import Figure
 
 from ..cases import Case, load_case
+from ..dynamics.heave_steady_state import heave_steady_state
+from ..dynamics.model import system_parameters
 from ..dynamics.simulate import NotSettledWarning, simulate, sweep
+from ..harvest import optimize_pto
 from ..harvest.optimal import DAMPING_RANGE
+from ..hydro import FloatCoefficients
+from ..hydro.rectangular_float import drag_damping_coefficient, pitch_excitation_amplitude
 from ..plots import save_figure
 from ..plots.animation import save_animation
+from ..plots.dynamics import run_figures
+from ..plots.mechanism import figure_3_4, figure_3_5, figure_3_6
+from ..plots.waves import figure_2_4, figure_4_2
 from ..waves import wave_power_deep
+from . import hydro_comparison as hc
 from .comparison import COLUMNS, compare
 from .examples import THESIS_SEA_STATE, section_2_5, section_4_2_1, table_4_1
-from .mechanism_examples import TABLE_3_2_PATH, TABLE_3_2_PUBLISHED, table_3_2, table_3_2_data
+from .mechanism_examples import TABLE_3_2_PATH, TABLE_3_2_PUBLISHED, circle_example, table_3_2, table_3_2_data
 
 __all__ = ["Section", "reproduce", "EXAMPLES_DIR", "thesis_case"]
 
@@ -105,7 +115,6 @@ def _electrical(r) -> float:
 
 
 def _chapter_2(out: Path) -> list[Section]:
-    from ..plots.waves import figure_2_4, figure_4_2
 
     save_figure(figure_2_4(), out, "figure_2-4", ("png",))
     save_figure(figure_4_2(), out, "figure_4-2", ("png",))
@@ -128,8 +137,6 @@ def _chapter_2(out: Path) -> list[Section]:
 
 
 def _chapter_3(out: Path) -> Section:
-    from ..plots.mechanism import figure_3_4, figure_3_5, figure_3_6
-    from .mechanism_examples import circle_example
 
     circle = circle_example()
     save_figure(figure_3_4(), out, "figure_3-4", ("png",))
@@ -154,12 +161,10 @@ def _chapter_3(out: Path) -> Section:
 
 
 def _table_4_2() -> list[dict]:
-    from ..dynamics.model import system_parameters
 
     case = thesis_case("thesis_tensegrity")
     p = system_parameters(case)
     c, n = p.coefficients, p.named()
-    from ..hydro.rectangular_float import pitch_excitation_amplitude
 
     m_thesis_lambda = float(pitch_excitation_amplitude(0.6, 56.1081, 2.0, 1.0, 0.25))
     rest_la = math.hypot(0.5 * n["base_length"] - 0.5 * n["platform_length"], n["rest_z"])
@@ -206,7 +211,6 @@ def _table_4_2() -> list[dict]:
 
 def _runs(out: Path, quick: bool):
     """The thesis's two simulations in its 12-s window, with figures 4-3 to 4-8."""
-    from ..plots.dynamics import run_figures
 
     fine = {"simulation.time_step": 0.01}
     heave12 = _quiet(simulate, thesis_case("thesis_heave", {**fine, "simulation.duration": 12.0}))
@@ -231,9 +235,6 @@ def _runs(out: Path, quick: bool):
 
 
 def _power_results(heave12, tens12, heave_long, tens_long) -> Section:
-    from ..dynamics.heave_steady_state import heave_steady_state
-    from ..dynamics.model import system_parameters
-    from ..hydro import FloatCoefficients
 
     pw = float(wave_power_deep(THESIS_SEA_STATE["height"], THESIS_SEA_STATE["period"]))  # 2.125 kW, (2-48), as §4.3
     p_h = float(_per_period(heave12)[-1])  # last full period of the 12-s window
@@ -313,7 +314,6 @@ def _power_results(heave12, tens12, heave_long, tens_long) -> Section:
 
 
 def _figure_4_9(out: Path, quick: bool) -> Section:
-    from matplotlib.figure import Figure
 
     pw = float(wave_power_deep(0.6, 6.0))
     n = 5 if quick else 9
@@ -359,7 +359,6 @@ def _figure_4_9(out: Path, quick: bool) -> Section:
 
 def _iterate_linearised(case_name: str, base: dict, duration: float, iterations: int):
     """Linear viscous dampings from (2-61) at the system's own amplitudes, iterated to consistency."""
-    from ..hydro.rectangular_float import drag_damping_coefficient
 
     rho, cd = 1030.0, 1.2
     omega = 2 * math.pi / 6.0
@@ -388,7 +387,6 @@ def _iterate_linearised(case_name: str, base: dict, duration: float, iterations:
 
 
 def _audit(out: Path, quick: bool, heave_long, tens_long, pto: dict) -> Section:
-    from matplotlib.figure import Figure
 
     pw = float(wave_power_deep(0.6, 6.0))
     dur = 300.0 if quick else 600.0
@@ -518,7 +516,6 @@ QUADRATIC = {
 
 def _optimal_ptos(quick: bool) -> dict:
     """Optimal PTO of both systems in the same (quadratic-drag) hydrodynamics."""
-    from ..harvest import optimize_pto
 
     dur = 120.0 if quick else 240.0
     n = 9 if quick else 17
@@ -554,7 +551,6 @@ def _search_bound_note(values: list[float], key: str) -> str:
 
 def _absorbed_figure(pto: dict, labels: dict):
     """Absorbed power against the PTO damping; each optimum on its curve and in the legend."""
-    from matplotlib.figure import Figure
 
     fig = Figure(figsize=(7.5, 5.2), layout="constrained")
     ax = fig.add_subplot()
@@ -756,7 +752,6 @@ def _table_markdown(rows: list[dict]) -> str:
 
 def _hydro_vs_bem(out: Path, quick: bool) -> list[Section]:
     """The thesis's hydrodynamics against Capytaine BEM, and §4.3–4.5 redone on BEM."""
-    from . import hydro_comparison as hc
 
     th, tt = thesis_case("thesis_heave"), thesis_case("thesis_tensegrity")
     bh, bt = thesis_case("bem_heave"), thesis_case("bem_tensegrity")

@@ -35,6 +35,7 @@ import csv
 import hashlib
 import itertools
 import json
+import logging
 import math
 import os
 import shutil
@@ -43,13 +44,20 @@ import tomllib
 import uuid
 import warnings
 from dataclasses import dataclass, field
+from importlib import metadata
 from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator, Sequence
 
+import dask
+import dask.array as da
 import numpy as np
+import xarray as xr
+import zarr
 
 from ..cases import SCHEMA, Case, _check_value, load_case
+from ..dynamics.batch import FLAGS, run_batch
 from ..errors import InputError, SolutionError, WavegrityError
+from .power_matrix import read_scatter
 
 __all__ = [
     "Factor",
@@ -412,7 +420,6 @@ def read_table(path: str | Path) -> Factor:
 
 def read_sea_states(path: str | Path, period_key: str = "te", units: str = "probability") -> SeaStates:
     """A scatter diagram (as :func:`~wavegrity.studies.power_matrix.read_scatter`) → :class:`SeaStates`."""
-    from .power_matrix import read_scatter
 
     if period_key not in ("te", "tp"):
         raise InputError(f"[study] scatter_period must be 'te' or 'tp', got {period_key!r}")
@@ -591,7 +598,6 @@ _NUMPY = {"f": np.float64, "b": bool, "i": np.int64, "U": object}
 
 def _bisect(cases: list, positions: list[int]) -> list:
     """run_batch on ``cases``; when it refuses the batch, halve it until the culprits are alone."""
-    from ..dynamics.batch import run_batch
 
     try:
         return [(positions, run_batch(cases))]
@@ -613,7 +619,6 @@ def _run_pieces(cases: list, positions: list[int]) -> list:
     culprits prepares each configuration at most twice. Should the count not
     locate it, halving the batch does.
     """
-    from ..dynamics.batch import run_batch
 
     n = len(cases)
     pieces: list = []
@@ -740,9 +745,8 @@ class Executor:
     def __enter__(self) -> "Executor":
         if self.scheduler is None and self.workers is None:
             return self
-        import logging
 
-        from distributed import Client, LocalCluster
+        from distributed import Client, LocalCluster  # heavy optional dependency: only for a cluster
 
         if self.scheduler is not None:
             address = self.scheduler
@@ -780,7 +784,6 @@ class Executor:
 
     def run(self, fn: Callable, *args):
         """One task, its result."""
-        import dask
 
         if self.client is None:
             wrapped = [dask.delayed(a, name=f"wavegrity-arg-{uuid.uuid4().hex}", traverse=False) for a in args]
@@ -789,7 +792,6 @@ class Executor:
 
     def map_unordered(self, fn: Callable, shared, items: Iterable) -> Iterator[tuple[Any, Any]]:
         """``fn(shared, item)`` for every item, yielded as ``(item, result)`` when done."""
-        import dask
 
         items = list(items)
         if self.client is None:
@@ -797,6 +799,7 @@ class Executor:
             for item in items:
                 yield item, dask.delayed(fn, pure=False)(shared_d, item).compute(scheduler="synchronous")
             return
+        # heavy optional dependency: distributed (~1 s to import), only on a cluster
         from distributed import as_completed
         from distributed.scheduler import KilledWorker
 
@@ -831,8 +834,6 @@ def _string_array(values) -> np.ndarray:
 
 def _template(study: Study, schema: dict, batch_attrs: dict, cshape: tuple[int, ...]):
     """The study's Dataset with lazy (dask) result arrays: written with compute=False it creates the store."""
-    import dask.array as da
-    import xarray as xr
 
     grid = study.grid
     dims, shape = grid.dims, grid.shape
@@ -905,9 +906,7 @@ def _template(study: Study, schema: dict, batch_attrs: dict, cshape: tuple[int, 
 
 def _version() -> str:
     try:
-        from importlib.metadata import version
-
-        return version("wavegrity")
+        return metadata.version("wavegrity")
     except Exception:  # noqa: BLE001
         return "unknown"
 
@@ -945,7 +944,6 @@ def _clean_partials(out: Path) -> None:
 
 def open_study(out: str | Path):
     """The store as an :class:`xarray.Dataset` (lazy)."""
-    import xarray as xr
 
     out = Path(out)
     if not _is_store(out):
@@ -958,7 +956,6 @@ class _Store:
     """The client's handle on the store: chunk writes, then the completed mask."""
 
     def __init__(self, out: Path):
-        import zarr
 
         with _quiet_zarr():
             self.group = zarr.open_group(out, mode="r+", use_consolidated=True)
@@ -996,7 +993,7 @@ class _Store:
 
 def _lock(out: Path):
     """An advisory lock beside the store (released by the OS if the process dies)."""
-    import fcntl
+    import fcntl  # POSIX only: imported here so that the module loads on every platform
 
     path = out.with_name(out.name + ".lock")
     fh = path.open("w")
@@ -1120,7 +1117,6 @@ def _finalize(study: Study, out: Path, store: _Store) -> None:
 
 def summarize(out: str | Path, study: Study | None = None, max_failures: int = 20) -> dict:
     """Counts, failures (with coordinates and cause) and flag counts of a study store."""
-    import zarr
 
     out = Path(out)
     with _quiet_zarr():
@@ -1172,8 +1168,6 @@ def summarize(out: str | Path, study: Study | None = None, max_failures: int = 2
                 "configuration": where,
             }
     if "flags" in g:
-        from ..dynamics.batch import FLAGS
-
         flags = np.asarray(g["flags"][...])
         result["flag_counts"] = {
             name: int(((flags & bit) != 0)[mask].sum())

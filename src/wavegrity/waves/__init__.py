@@ -9,6 +9,7 @@
 - :mod:`.irregular` — random-phase synthesis of long-crested irregular seas.
 """
 
+from . import irregular, spectra
 from .dispersion import (
     DEEP_LIMIT,
     SHALLOW_LIMIT,
@@ -36,10 +37,7 @@ from .energy import (
 )
 from .kinematics import particle_displacement, particle_paths, particle_velocity, surface_elevation, velocity_potential
 from .regular import MAX_HEIGHT_TO_DEPTH, MAX_STEEPNESS, RegularWave, check_breaking
-from . import irregular, spectra
 from .seastate import power_map
-
-__all__ = [name for name in dir() if not name.startswith("_")]
 
 __all__ = [
     "DEEP_LIMIT",
@@ -75,4 +73,10 @@ __all__ = [
     "irregular",
     "spectra",
     "power_map",
+    # the submodules
+    "dispersion",
+    "energy",
+    "kinematics",
+    "regular",
+    "seastate",
 ]

@@ -13,6 +13,8 @@ import numpy as np
 from .._validation import positive
 from ..constants import GRAVITY, RHO_SEAWATER
 from . import dispersion
+from .kinematics import particle_velocity
+from .regular import RegularWave
 
 __all__ = [
     "wave_energy",
@@ -40,10 +42,7 @@ def kinetic_energy(height, period, depth, rho=RHO_SEAWATER, g=GRAVITY, crest_wid
     particle velocities (2-31, 2-32), independently of the closed form (2-41):
     the test of equipartition E_k = E_p rests on it. Scalar inputs.
     """
-    from scipy.integrate import simpson
-
-    from .kinematics import particle_velocity
-    from .regular import RegularWave
+    from scipy.integrate import simpson  # heavy optional dependency: scipy.integrate, only for this check
 
     wave = RegularWave(float(height), float(period), float(depth), rho, g, allow_breaking=True)
     # Over a wavelength, <cos²> = <sin²> = ½ exactly, so the x-integral is λ/2·amp².

@@ -13,9 +13,9 @@ in which case a :class:`~wavegrity.errors.BreakingWaveWarning` is issued.
 from __future__ import annotations
 
 import math
-from functools import cached_property
 import warnings
 from dataclasses import dataclass, field
+from functools import cached_property
 
 from .._validation import positive
 from ..constants import GRAVITY, RHO_SEAWATER

@@ -172,7 +172,7 @@ def read_spectrum_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 
     Frequencies must be positive and strictly increasing, densities finite and ≥ 0.
     """
-    from ..io import read_text  # files: a layer above the physics, imported where a file is read
+    from ..io import read_text  # heavy optional dependency: wavegrity.io (xarray), only to read a file
 
     path = Path(path)
     text = read_text(path, "spectrum file")
