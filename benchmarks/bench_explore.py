@@ -167,9 +167,9 @@ def main():
     print(
         f"date: {time.strftime('%Y-%m-%d')}; load average at start {os.getloadavg()[0]:.2f} (a shared machine: other jobs slow the figures)"
     )
+    import bokeh
     import numba
     import panel
-    import bokeh
 
     print(
         f"numba {numba.__version__} ({numba.get_num_threads()} threads), panel {panel.__version__}, bokeh {bokeh.__version__}"

@@ -6,8 +6,8 @@ Run: .venv/bin/python benchmarks/bench_mechanism.py
 import time
 
 import numpy as np
-
 from _machine import describe
+
 from wavegrity.mechanism import XFrame, forward_position, forward_velocity, reverse_position, reverse_velocity
 
 

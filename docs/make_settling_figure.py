@@ -7,11 +7,10 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-
-from wavegrity.dynamics.equations import gravity_vector
 from matplotlib.figure import Figure
 
 from wavegrity.cases import load_case
+from wavegrity.dynamics.equations import gravity_vector
 from wavegrity.dynamics.model import system_parameters
 from wavegrity.dynamics.simulate import simulate
 

@@ -86,9 +86,8 @@ def test_bad_file(tmp_path):
 
 
 def test_shipped_cases_load_and_document_overrides():
-    from pathlib import Path
-
     import tomllib
+    from pathlib import Path
 
     cases = [p for p in Path("examples").glob("*.toml") if "case" in tomllib.loads(p.read_text())]
     assert len(cases) >= 6

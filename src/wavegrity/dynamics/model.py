@@ -41,8 +41,7 @@ from scipy.optimize import fsolve
 
 from ..cases import Case
 from ..errors import InputError, SolutionError
-from ..hydro import RectangularFloat, float_coefficients
-from ..hydro import bem
+from ..hydro import RectangularFloat, bem, float_coefficients
 from ..hydro.dataset import (
     THESIS_SIGN,
     ModelMatrices,

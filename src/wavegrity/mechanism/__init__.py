@@ -7,6 +7,7 @@
 - :mod:`.drawing` — the mechanism drawn in a pose.
 """
 
+from .drawing import draw_xframe, tie_polyline
 from .position import THESIS_BRANCH, JointState, Pose, assembly_branch, forward_position, reverse_position
 from .screws import joint_screws, prismatic_screw, revolute_screw
 from .velocity import (
@@ -18,7 +19,6 @@ from .velocity import (
     joint_state_from_joints,
     reverse_velocity,
 )
-from .drawing import draw_xframe, tie_polyline
 from .xframe import XFrame
 
 __all__ = [
