@@ -41,6 +41,7 @@ elsewhere.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import time
@@ -55,6 +56,7 @@ from .._json import jsonable
 from ..cases import SCHEMA, _check_value
 from ..dynamics.batch import FLAGS, flag_names
 from ..errors import InputError, SolutionError
+from ..io import write_text
 from .study import (
     Executor,
     Factor,
@@ -767,11 +769,12 @@ def write_outputs(result: OptimizationResult, out_dir: str | Path) -> list[Path]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "result.json", out / "evaluations.csv"]
-    (out / "result.json").write_text(json.dumps(jsonable(result.as_dict()), indent=2))
+    write_text(out / "result.json", json.dumps(jsonable(result.as_dict()), indent=2))  # atomic writes
     rows = result.evaluations
-    with (out / "evaluations.csv").open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=list(rows[0]))
+    w.writeheader()
+    w.writerows(rows)
+    write_text(out / "evaluations.csv", buf.getvalue())
     written += save_figure(convergence_figure(result), out, "convergence")
     return written

@@ -15,6 +15,7 @@ import base64
 import csv
 import hashlib
 import importlib.metadata
+import io
 import math
 import os
 import platform
@@ -39,6 +40,7 @@ from ..harvest import optimize_pto
 from ..harvest.optimal import DAMPING_RANGE
 from ..hydro import FloatCoefficients
 from ..hydro.rectangular_float import drag_damping_coefficient, pitch_excitation_amplitude
+from ..io import write_text
 from ..plots import save_figure
 from ..plots.animation import save_animation
 from ..plots.dynamics import run_figures
@@ -703,12 +705,14 @@ def _absorbed_comparison(out: Path, pto: dict) -> Section:
 
 
 def _write_csv(path: Path, rows: list[dict], columns=None) -> None:
+    """Write ``rows`` as CSV atomically (a temporary file renamed over ``path``)."""
     columns = list(columns or COLUMNS)
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=columns)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if r[k] is None else r[k]) for k in columns})
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=columns)
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if r[k] is None else r[k]) for k in columns})
+    write_text(path, buf.getvalue())
 
 
 def _cell(v) -> str:
@@ -1105,8 +1109,8 @@ def _write_report(out: Path, sections: list[Section], header: str, elapsed: floa
         row_columns=_ROW_COLUMNS,
     )
     md = env.get_template("report.md.j2").render(title=title, header=header.strip(), sections=views, footer=footer)
-    (out / "report.html").write_text(page)
-    (out / "report.md").write_text(re.sub(r"\n{3,}", "\n\n", md))
+    write_text(out / "report.html", page)  # atomic: an interrupted run leaves the previous report whole
+    write_text(out / "report.md", re.sub(r"\n{3,}", "\n\n", md))
 
 
 def reproduce(out_dir: str | Path = "reproduction", quick: bool = False, progress=None) -> list[Section]:

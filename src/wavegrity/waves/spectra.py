@@ -35,7 +35,6 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from scipy.integrate import quad
 
 from .._validation import positive
 from ..constants import GRAVITY, RHO_SEAWATER
@@ -103,6 +102,9 @@ def _shape(f, fp, gamma):
 
 def _integral(fun) -> float:
     """∫_0^∞ of a spectral shape with f_p = 1, split at the peak, to ~1e-12 relative."""
+    # heavy: scipy.integrate adds ~0.3 s to every command's start; only the normalisation (cached) needs it
+    from scipy.integrate import quad
+
     kw = dict(limit=400, epsabs=0.0, epsrel=1e-12)
     return quad(fun, 0.05, 1.0, **kw)[0] + quad(fun, 1.0, 10.0, **kw)[0] + quad(fun, 10.0, np.inf, **kw)[0]
 
