@@ -50,7 +50,13 @@ print(json.dumps({"per_run": sum(times) / len(times), "import": t_import}))
 """
 
 
+#: What a user's installation has: Python's bytecode cache. This sandbox sets PYTHONDONTWRITEBYTECODE=1,
+#: which makes every process recompile every module it imports (about +0.5 s a command).
+USER_ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def timed(cmd, repeat, env=None):
+    env = env or USER_ENV
     subprocess.run(cmd, capture_output=True, check=True, cwd=ROOT, env=env)  # warm the cache
     walls = []
     for _ in range(repeat):
@@ -88,7 +94,7 @@ def main():
     import numpy as np
 
     sample = [float(k) for k in np.linspace(200.0, 2000.0, args.baseline)]
-    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
+    env = dict(USER_ENV, NUMBA_DISABLE_JIT="1")
     t0 = time.perf_counter()
     out = subprocess.run(
         [sys.executable, "-c", BASELINE, json.dumps(sample), str(ROOT / "examples" / "thesis_tensegrity.toml")],
