@@ -110,15 +110,25 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     check_output_file(out_path, (".nc",))  # before computing
     case = _load(case_path, overrides, duration)
     check_case(case)  # memory and steps estimated before they are spent
+    # A bar over the run's stages: the integration is one compiled call (and, for a run the step
+    # control found hard, its checks and refinements), so it moves when a stage ends.
+    stages = ["integrate and check", "flags and bounds"] + (["write " + str(out_path)] if out_path else [])
+    bar = tqdm(
+        total=len(stages), desc="simulate", unit="stage", disable=not sys.stderr.isatty(), file=sys.stderr, leave=False
+    )
+    bar.set_postfix_str(stages[0])
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", NotSettledWarning)
             ds = simulate_case(case)
     except SimulationError as exc:
+        bar.close()
         if out_path and exc.partial is not None:
             write_netcdf(exc.partial, out_path)
             raise SimulationError(f"{exc} (partial result written to {out_path})") from None
         raise
+    bar.update(1)
+    bar.set_postfix_str(stages[1])
     for w in caught:
         click.echo(f"wavegrity: warning: {w.message}", err=True)
     bounds = run_bounds(ds, case)
@@ -129,8 +139,12 @@ def simulate(case_path, duration, overrides, out_path, as_json):
         {"units": "m", "long_name": "capture width, mean absorbed power / incident wave power per metre"},
     )
     _attach_flags(ds, flags)
+    bar.update(1)
     if out_path:
+        bar.set_postfix_str(stages[2])
         write_netcdf(ds, out_path)
+        bar.update(1)
+    bar.close()
     slack = None
     if "slack_time_a" in ds:
         times = [t for t in (float(ds.slack_time_a), float(ds.slack_time_b)) if np.isfinite(t)]
