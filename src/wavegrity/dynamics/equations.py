@@ -262,53 +262,35 @@ def large_motion(system, y, p, f, work, volume):
     zt = p[BOXH] - p[BOXD]
     if fk or volume:
         n_comp = (f.shape[0] - N_FORCE) // 4
+        # the scratch of the pressure integration: the tail of ``work`` when the kernel sized it so
         if work.shape[0] >= N_WORK + nonlinear.scratch_size(n_comp):
-            nonlinear.box_forces(
-                xw,
-                zw,
-                c,
-                s,
-                xc - half,
-                xc + half,
-                zb,
-                zt,
-                p[BOXB],
-                p[RHO],
-                p[GRAV],
-                f,
-                int(p[NSUBL]),
-                int(p[NSUBH]),
-                fk,
-                volume,
-                work,
-                N_WORK,
-            )
-            for i in range(nonlinear.N_OUT):
-                work[W_BOX + i] = work[N_WORK + i]
+            sc = work
+            so = N_WORK
         else:
             sc = np.empty(nonlinear.scratch_size(n_comp))
-            nonlinear.box_forces(
-                xw,
-                zw,
-                c,
-                s,
-                xc - half,
-                xc + half,
-                zb,
-                zt,
-                p[BOXB],
-                p[RHO],
-                p[GRAV],
-                f,
-                int(p[NSUBL]),
-                int(p[NSUBH]),
-                fk,
-                volume,
-                sc,
-                0,
-            )
-            for i in range(nonlinear.N_OUT):
-                work[W_BOX + i] = sc[i]
+            so = 0
+        nonlinear.box_forces(
+            xw,
+            zw,
+            c,
+            s,
+            xc - half,
+            xc + half,
+            zb,
+            zt,
+            p[BOXB],
+            p[RHO],
+            p[GRAV],
+            f,
+            int(p[NSUBL]),
+            int(p[NSUBH]),
+            fk,
+            volume,
+            sc,
+            so,
+        )
+        for i in range(nonlinear.N_OUT):
+            work[W_BOX + i] = sc[so + i]
     for i in range(3):
         work[W_WAVE + i] = 0.0
         work[W_CONS + i] = 0.0
