@@ -51,7 +51,6 @@ from .simulate import (
     _settled,
     _window_stats,
     energy_floor,
-    error_estimates,
     peak_variables,
     run_prepared,
 )
@@ -115,15 +114,19 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
     flags = np.zeros(n, np.int64)
     rel_heave = np.full(n, np.nan)
     stroke = np.full(n, np.nan)
-    wave_cache: dict = {}
+    wave_cache: dict = {}  # a sweep over design keys meets the same sea in every configuration
+    k0s = [None] * n  # irregular: the first period of the analysis window
     for i, (c, p) in enumerate(zip(cases, prepared)):
         mp = p[0]
         rows = np.flatnonzero(np.isfinite(b[i, :, 0]))
+        wkey = (mp.wave.height, mp.wave.period, mp.wave.depth, mp.wave.rho, mp.wave.g)
+        if mp.sea is None and wkey not in wave_cache:
+            wave_cache[wkey] = (float(wave_power(*wkey)), float(mp.wave.wavelength))
         if mp.sea is not None:
-            st = _window_stats(b[i], periods[i], _discard_periods(c, mp, rows.size - 1)) if rows.size > 1 else None
-            if st:
+            if rows.size > 1:
+                k0 = k0s[i] = _discard_periods(c, mp, rows.size - 1)
+                st = _window_stats(b[i], periods[i], k0)
                 res["exc"][i], res["abs"][i] = st["mean_excitation_power"], st["mean_absorbed_power"]
-                k0 = _discard_periods(c, mp, rows.size - 1)
                 res["dis"][i] = (b[i, rows[-1], 1] + b[i, rows[-1], 2] - b[i, k0, 1] - b[i, k0, 2]) / (
                     (rows[-1] - k0) * periods[i]
                 )
@@ -134,9 +137,6 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
                 last = rows[-1]
                 d = (b[i, last] - b[i, last - 1]) / periods[i]
                 res["exc"][i], res["dis"][i], res["abs"][i], res["stop"][i] = d[0], d[1] + d[2], d[3], d[4]
-            wkey = (mp.wave.height, mp.wave.period, mp.wave.depth, mp.wave.rho, mp.wave.g)
-            if wkey not in wave_cache:  # a sweep over design keys meets the same sea in every configuration
-                wave_cache[wkey] = (float(wave_power(*wkey)), float(mp.wave.wavelength))
             res["j"][i] = wave_cache[wkey][0]
         pp = np.diff(b[i, :, 0]) / periods[i]
         sim = c["simulation"]
@@ -180,11 +180,7 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
         res["budal"][i] = budal_upper_bound(
             mp.wave.height, mp.wave.period, f["length"] * f["beam"] * f["height"], mp.wave.rho, mp.wave.g
         )
-        wl = (
-            wave_cache[(mp.wave.height, mp.wave.period, mp.wave.depth, mp.wave.rho, mp.wave.g)][1]
-            if mp.sea is None
-            else mp.wave.wavelength
-        )
+        wl = wave_cache[wkey][1] if mp.sea is None else mp.wave.wavelength
         res["pal"][i] = point_absorber_limit(res["j"][i], wl, "heave" if system == "heave" else "all")
         if failed[i]:
             failure[i] = _fail_message(
@@ -289,20 +285,16 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
     data.update(peak_variables(out, system, dims, (n,)))
     data.update(
         _accuracy_variables(
-            cases[0], out, periods, None, None, np.arange(n), dims, (n,), [energy_floor(c) for c in cases]
+            out,
+            np.arange(n),
+            periods,
+            k0s,
+            [energy_floor(c) for c in cases],
+            cases[0]["simulation"]["tolerance"],
+            dims,
+            (n,),
         )
     )
-    for i, (c, p) in enumerate(zip(cases, prepared)):  # irregular: the error bounds over the analysis window
-        if p[0].sea is not None:
-            ok = np.flatnonzero(np.isfinite(out["boundary_errors"][i][:, 0]))
-            if ok.size > 1:
-                e = error_estimates(
-                    out["boundary_errors"][i],
-                    periods[i],
-                    min(_discard_periods(c, p[0], ok.size - 1), int(ok[-1]) - 1),
-                    int(ok[-1]),
-                )
-                data["excitation_power_error"][1][i], data["absorbed_power_error"][1][i] = e
     return xr.Dataset(data, coords={"configuration": np.arange(n)}, attrs={"system": system})
 
 

@@ -917,30 +917,25 @@ def _single_dataset(
         )
     data.update(
         _accuracy_variables(
-            case,
             out,
+            0,
             period,
-            per_period.size,
-            _discard_periods(case, params, per_period.size) if params.sea is not None else None,
+            [_discard_periods(case, params, per_period.size) if params.sea is not None else None],
+            [energy_floor(case)],
+            case["simulation"]["tolerance"],
         )
     )
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-def _accuracy_variables(
-    case: Case,
-    out: dict,
-    period: float,
-    n_periods: int,
-    k0: int | None,
-    b: int = 0,
-    dims: tuple = (),
-    dims_shape: tuple = (),
-    floors=None,
-) -> dict:
-    """The achieved accuracy of configuration(s) ``b``: error bounds of the mean powers [W] (over the
-    last period, or periods k0.. of an irregular run), the energy-balance residual, the step statistics."""
-    rows = np.atleast_1d(b)
+def _accuracy_variables(out: dict, rows, periods, k0s, floors, tol: float, dims: tuple = (), shape: tuple = ()) -> dict:
+    """The achieved accuracy of the kernel's configurations ``rows``: estimates of the integration
+    error of the mean powers [W] over each one's window (the last period, or from period
+    ``k0s[i]`` of an irregular run; None: the last period), the energy-balance residual against
+    ``floors`` [J], the step statistics, the power error and the tolerance used. Scalars when
+    ``dims`` is empty (one run), else arrays of ``shape``."""
+    rows = np.atleast_1d(rows)
+    periods = np.broadcast_to(np.asarray(periods, float), rows.shape)
     exc = np.full(rows.size, np.nan)
     ab = np.full(rows.size, np.nan)
     res = np.full(rows.size, np.nan)
@@ -950,23 +945,20 @@ def _accuracy_variables(
         ok = np.flatnonzero(np.isfinite(be[:, 0]))
         if ok.size > 1:
             last = int(ok[-1])
-            exc[i], ab[i] = error_estimates(
-                be,
-                period if np.ndim(period) == 0 else float(np.atleast_1d(period)[i]),
-                (last - 1) if k0 is None else min(k0, last - 1),
-                last,
-            )
-        res[i] = energy_residual(st[i], energy_floor(case) if floors is None else floors[i])
-    shape = dims_shape if dims else ()
-    f = (lambda a: a.reshape(shape)) if dims else (lambda a: float(a[0]))
-    tol = case["simulation"]["tolerance"]
+            k0 = last - 1 if k0s[i] is None else min(k0s[i], last - 1)
+            exc[i], ab[i] = error_estimates(be, float(periods[i]), k0, last)
+        res[i] = energy_residual(st[i], floors[i])
+
+    def f(a):
+        return a.reshape(shape) if dims else float(a[0])
+
     return {
         "excitation_power_error": (
             dims,
             f(exc),
             _attrs(
                 "W",
-                "bound on the integration error of the mean excitation power (sum of the step control's local error estimates over its window)",
+                "estimated integration error of the mean excitation power: the sum of the step control's local error estimates over its window (without the propagated error)",
             ),
         ),
         "absorbed_power_error": (
@@ -974,7 +966,7 @@ def _accuracy_variables(
             f(ab),
             _attrs(
                 "W",
-                "bound on the integration error of the mean absorbed power (sum of the step control's local error estimates over its window)",
+                "estimated integration error of the mean absorbed power: the sum of the step control's local error estimates over its window (without the propagated error)",
             ),
         ),
         "energy_balance_residual": (
