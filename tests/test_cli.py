@@ -46,7 +46,7 @@ def run(capsys, *args):
 
 
 def test_wave_json(capsys):
-    code, out, err = run(capsys, "wave", "--height", "2", "--period", "3", "--depth", "10", "--json")
+    code, out, err = run(capsys, *"wave --height 2 --period 3 --depth 10 --json".split())
     assert code == 0, err
     data = json.loads(out)
     assert WAVE_KEYS <= data.keys()
@@ -65,24 +65,7 @@ def test_wave_table(capsys):
 def test_float_json(capsys):
     code, out, err = run(
         capsys,
-        "float",
-        "--length",
-        "2",
-        "--beam",
-        "1",
-        "--height",
-        "0.5",
-        "--draft",
-        "0.25",
-        "--wave-height",
-        "0.6",
-        "--period",
-        "6",
-        "--depth",
-        "30",
-        "--km",
-        "0.6737044",
-        "--json",
+        *"float --length 2 --beam 1 --height 0.5 --draft 0.25 --wave-height 0.6 --period 6 --depth 30 --km 0.6737044 --json".split(),
     )
     assert code == 0, err
     data = json.loads(out)
@@ -98,24 +81,7 @@ def test_float_json(capsys):
 def test_float_with_pto(capsys):
     code, out, _ = run(
         capsys,
-        "float",
-        "--length",
-        "2",
-        "--beam",
-        "1",
-        "--height",
-        "0.5",
-        "--draft",
-        "0.25",
-        "--wave-height",
-        "0.6",
-        "--period",
-        "6",
-        "--depth",
-        "30",
-        "--pto-damping",
-        "4000",
-        "--json",
+        *"float --length 2 --beam 1 --height 0.5 --draft 0.25 --wave-height 0.6 --period 6 --depth 30 --pto-damping 4000 --json".split(),
     )
     data = json.loads(out)
     assert code == 0 and data["mean_absorbed_power"] > 0 and data["km"] == pytest.approx(0.68)
@@ -124,30 +90,14 @@ def test_float_with_pto(capsys):
 @pytest.mark.parametrize(
     "args,needle",
     [
-        (["wave", "--height", "2", "--period", "3", "--depth", "-10"], "depth must be > 0 m, got -10"),
-        (["wave", "--height", "2", "--period", "0", "--depth", "10"], "period"),
-        (["wave", "--height", "5", "--period", "3", "--depth", "10"], "steepness"),
-        (["wave", "--height", "0.9", "--period", "20", "--depth", "1"], "0.78"),
-        (["wave", "--height", "nan", "--period", "3", "--depth", "10"], "height must be finite"),
-        (["wave", "--height", "x", "--period", "3", "--depth", "10"], "--height"),
+        ("wave --height 2 --period 3 --depth -10".split(), "depth must be > 0 m, got -10"),
+        ("wave --height 2 --period 0 --depth 10".split(), "period"),
+        ("wave --height 5 --period 3 --depth 10".split(), "steepness"),
+        ("wave --height 0.9 --period 20 --depth 1".split(), "0.78"),
+        ("wave --height nan --period 3 --depth 10".split(), "height must be finite"),
+        ("wave --height x --period 3 --depth 10".split(), "--height"),
         (
-            [
-                "float",
-                "--length",
-                "2",
-                "--beam",
-                "1",
-                "--height",
-                "0.5",
-                "--draft",
-                "0.6",
-                "--wave-height",
-                "0.6",
-                "--period",
-                "6",
-                "--depth",
-                "30",
-            ],
+            "float --length 2 --beam 1 --height 0.5 --draft 0.6 --wave-height 0.6 --period 6 --depth 30".split(),
             "draft must be <= height",
         ),
     ],
@@ -162,9 +112,7 @@ def test_bad_input_exit_2_one_line(capsys, args, needle):
 
 
 def test_allow_breaking_warns(capsys):
-    code, out, err = run(
-        capsys, "wave", "--height", "5", "--period", "3", "--depth", "10", "--allow-breaking", "--json"
-    )
+    code, out, err = run(capsys, *"wave --height 5 --period 3 --depth 10 --allow-breaking --json".split())
     assert code == 0 and "warning" in err
     assert json.loads(out)["steepness"] > 1 / 7
 

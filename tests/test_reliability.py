@@ -189,23 +189,7 @@ def test_full_disk_leaves_the_existing_result_intact(small_tmpfs, good_run):
         (["simulate", HEAVE, "--duration", "1e9", "--out", "{tmp}"], "is a directory"),
         (["sweep", IRREGULAR, "--vary", "pto.damping=0:1:100000", "--out", "{tmp}/x.csv"], "--out must end in .nc"),
         (
-            [
-                "spectrum",
-                "--type",
-                "jonswap",
-                "--hm0",
-                "0.6",
-                "--tp",
-                "6",
-                "--fmin",
-                "0.05",
-                "--fmax",
-                "0.6",
-                "--n",
-                "1000000000",
-                "--plot",
-                "{tmp}/s.xyz",
-            ],
+            "spectrum --type jonswap --hm0 0.6 --tp 6 --fmin 0.05 --fmax 0.6 --n 1000000000 --plot {tmp}/s.xyz".split(),
             "figure format 'xyz'",
         ),
         (
@@ -244,21 +228,7 @@ def test_check_output_file_accepts_a_new_file_in_a_new_directory(tmp_path):
         (["simulate", HEAVE, "--duration", "1e9"], "TB of memory"),
         (["simulate", HEAVE, "--duration", "12", "--set", "simulation.time_step=1e-300"], "integrator steps"),
         (
-            [
-                "spectrum",
-                "--type",
-                "jonswap",
-                "--hm0",
-                "0.6",
-                "--tp",
-                "6",
-                "--fmin",
-                "0.05",
-                "--fmax",
-                "0.6",
-                "--n",
-                "1000000000",
-            ],
+            "spectrum --type jonswap --hm0 0.6 --tp 6 --fmin 0.05 --fmax 0.6 --n 1000000000".split(),
             "reduce --n",
         ),
         (["sweep", IRREGULAR, "--vary", "pto.damping=0:1000:100000"], "100000 configurations"),
@@ -317,14 +287,7 @@ def test_gamma_outside_the_admissible_range_is_refused(gamma):
     with pytest.raises(InputError, match="between 1 and 20"):
         spectra.jonswap([0.1, 0.2], 0.6, 6.0, gamma)
     code, _, lines = run_cli(
-        "spectrum",
-        "--type",
-        "jonswap",
-        "--hm0",
-        "0.6",
-        "--tp",
-        "6",
-        "--gamma",
+        *"spectrum --type jonswap --hm0 0.6 --tp 6 --gamma".split(),
         gamma,
         "--fmin",
         "0.05",
@@ -342,19 +305,7 @@ def test_spectrum_overflow_names_the_parameter():
     with pytest.raises(InputError, match="hm0 = 1e"):
         spectra.jonswap([0.1, 0.2], 1e200, 6.0)
     code, _, lines = run_cli(
-        "spectrum",
-        "--type",
-        "pierson-moskowitz",
-        "--hm0",
-        "0.6",
-        "--tp",
-        "1e-300",
-        "--fmin",
-        "0.05",
-        "--fmax",
-        "0.6",
-        "--n",
-        "10",
+        *"spectrum --type pierson-moskowitz --hm0 0.6 --tp 1e-300 --fmin 0.05 --fmax 0.6 --n 10".split(),
     )
     assert code in (0, 2)
     if code == 2:
@@ -378,21 +329,7 @@ def test_irregular_seas_have_breaking_limits(over, needle):
 
 
 def test_spectrum_rho_and_g_are_validated():
-    base = [
-        "spectrum",
-        "--type",
-        "jonswap",
-        "--hm0",
-        "0.6",
-        "--tp",
-        "6",
-        "--fmin",
-        "0.05",
-        "--fmax",
-        "0.6",
-        "--n",
-        "50",
-    ]
+    base = "spectrum --type jonswap --hm0 0.6 --tp 6 --fmin 0.05 --fmax 0.6 --n 50".split()
     for opt, value in (
         ("--rho", "-1"),
         ("--rho", "0"),
@@ -491,22 +428,7 @@ def test_integer_keys_are_swept_as_integers():
 
 def test_draft_deeper_than_the_water_is_refused():
     code, _, lines = run_cli(
-        "float",
-        "--length",
-        "2",
-        "--beam",
-        "1",
-        "--height",
-        "0.5",
-        "--draft",
-        "0.25",
-        "--wave-height",
-        "0.1",
-        "--period",
-        "6",
-        "--depth",
-        "0.2",
-        "--allow-breaking",
+        *"float --length 2 --beam 1 --height 0.5 --draft 0.25 --wave-height 0.1 --period 6 --depth 0.2 --allow-breaking".split(),
     )
     assert_clean_error(code, lines, "draft must be < depth")
     code, _, lines = run_cli(
@@ -516,28 +438,9 @@ def test_draft_deeper_than_the_water_is_refused():
 
 
 def test_non_finite_results_are_refused_not_printed():
-    code, _, lines = run_cli("wave", "--height", "2", "--period", "3", "--depth", "10", "--rho", "1e308")
+    code, _, lines = run_cli(*"wave --height 2 --period 3 --depth 10 --rho 1e308".split())
     assert_clean_error(code, lines, "--rho = 1e+308")
     code, _, lines = run_cli(
-        "xframe",
-        "forward-velocity",
-        "--platform-length",
-        "3",
-        "--base-length",
-        "4.5",
-        "--point-offset",
-        "1.5",
-        "--s2",
-        "3.4482",
-        "--s5",
-        "5.0155",
-        "--theta1",
-        "30.2969",
-        "--v2",
-        "1e308",
-        "--v5",
-        "1e308",
-        "--omega1",
-        "1e308",
+        *"xframe forward-velocity --platform-length 3 --base-length 4.5 --point-offset 1.5 --s2 3.4482 --s5 5.0155 --theta1 30.2969 --v2 1e308 --v5 1e308 --omega1 1e308".split(),
     )
     assert_clean_error(code, lines, "non-finite")
