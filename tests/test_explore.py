@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _browser import ARTIFACTS, CHROMIUM, CHROMIUM_ARGS
 
 from wavegrity.cases import SCHEMA, case_from_dict, load_case
 from wavegrity.errors import InputError
@@ -34,18 +35,6 @@ from wavegrity.explore.state import case_of, from_toml, load_raw, to_toml
 
 ROOT = Path(__file__).resolve().parent.parent
 THESIS = ROOT / "examples" / "thesis_tensegrity.toml"
-ARTIFACTS = Path(__file__).resolve().parent / "artifacts"
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 
 
 def _simulate(case):

@@ -12,23 +12,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _browser import ARTIFACTS, CHROMIUM, CHROMIUM_ARGS
 from _quick_report import quick_report
 
 from wavegrity.plots.dynamics import run_figures
 from wavegrity.plots.mechanism import figure_3_5, figure_3_6
 
-ARTIFACTS = Path(__file__).resolve().parent / "artifacts"
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 PAGE_WIDTH_PX = 1100  # the report's text column (body max-width, content box)
 
 
