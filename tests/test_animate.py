@@ -14,6 +14,7 @@ from PIL import Image
 from wavegrity.cases import load_case
 from wavegrity.cli import main
 from wavegrity.dynamics.simulate import simulate
+from wavegrity.errors import InputError
 from wavegrity.io import write_netcdf
 from wavegrity.plots.animation import animate_run, ffmpeg_executable, frame_times
 
@@ -244,3 +245,9 @@ def test_help_stays_fast():
     code = "import sys; from wavegrity.cli import main; main(['--help']); print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert "animate" in out and out.strip().endswith("False")
+
+
+def test_too_many_frames_are_refused_before_drawing(heave):
+    _, ds, _ = heave
+    with pytest.raises(InputError, match=r"fps = 1e\+09 frames/s over the .* more than 20000; lower --fps"):
+        frame_times(ds, fps=1e9)

@@ -444,3 +444,9 @@ def test_non_finite_results_are_refused_not_printed():
         *"xframe forward-velocity --platform-length 3 --base-length 4.5 --point-offset 1.5 --s2 3.4482 --s5 5.0155 --theta1 30.2969 --v2 1e308 --v5 1e308 --omega1 1e308".split(),
     )
     assert_clean_error(code, lines, "non-finite")
+
+
+def test_one_configuration_too_long_for_one_compiled_call_is_refused():
+    # 12 s at 1e-9 s is 1.2e10 steps: one compiled call that Ctrl-C could not stop for hours.
+    code, _, lines = run_cli("simulate", HEAVE, "--duration", "12", "--set", "simulation.time_step=1e-9")
+    assert_clean_error(code, lines, "1.2e+10 integrator steps in one configuration")

@@ -44,6 +44,7 @@ __all__ = [
     "DOUBLES_PER_FREQUENCY",
     "MEMORY_FRACTION",
     "MAX_STEPS",
+    "MAX_STEPS_PER_RUN",
     "MAX_SYNTHESIS",
 ]
 
@@ -61,6 +62,9 @@ DOUBLES_PER_FREQUENCY = 12
 MEMORY_FRACTION = 0.7
 #: Integrator steps (all configurations together) above which a request is refused (~hours of CPU).
 MAX_STEPS = 2e10
+#: Integrator steps of one configuration above which it is refused: a single configuration is one
+#: compiled call, which Ctrl-C cannot stop before it ends (~7 min of CPU at 0.4 µs a step).
+MAX_STEPS_PER_RUN = 1e9
 #: Cosine evaluations of an irregular sea's synthesis (components × steps × configurations).
 MAX_SYNTHESIS = 5e10
 
@@ -195,6 +199,13 @@ def check_run(estimate: RunEstimate, what: str = "this run") -> RunEstimate:
     if estimate.steps > max_steps:
         raise InputError(
             f"{what} would need {estimate.describe()}, more than the {max_steps:.3g} steps allowed (WAVEGRITY_MAX_STEPS); {advice.replace(', raise simulation.output_interval', ', raise simulation.time_step')}"
+        )
+    per_run = estimate.steps / max(estimate.n_configs, 1)
+    if per_run > min(MAX_STEPS_PER_RUN, max_steps):
+        raise InputError(
+            f"{what} would need {per_run:.3g} integrator steps in one configuration, more than the {MAX_STEPS_PER_RUN:.3g} "
+            "one uninterruptible compiled call may take; raise simulation.time_step (the step control takes shorter "
+            "substeps where it must) or reduce simulation.duration (--duration)"
         )
     if estimate.synthesis > MAX_SYNTHESIS:
         raise InputError(

@@ -71,8 +71,18 @@ def frame_times(
         raise InputError(f"t_end must lie inside the run ({t0:g} to {t1:g} s), got {b:g} s")
     if b <= a:
         raise InputError(f"the window must not be empty: t_end ({b:g} s) must be > t_start ({a:g} s)")
-    n = int(np.floor((b - a) * fps + 1e-9)) + 1
+    frames = (b - a) * fps
+    if frames > MAX_FRAMES:
+        raise InputError(
+            f"fps = {fps:g} frames/s over the {b - a:g}-s window makes {frames:.3g} frames, more than {MAX_FRAMES}; "
+            "lower --fps or shorten the window (--t-start, --t-end)"
+        )
+    n = int(np.floor(frames + 1e-9)) + 1
     return a + np.arange(n) / fps
+
+
+#: The most frames an animation may have (each is a drawn figure: ~0.1 s and a few hundred kB).
+MAX_FRAMES = 20000
 
 
 def _at(ds: xr.Dataset, name: str, times: np.ndarray, **sel) -> np.ndarray:
