@@ -47,3 +47,27 @@ def test_a_changed_kernel_source_drops_the_stale_cache(tmp_path, monkeypatch):
     # The digest is recorded: nothing more is dropped until a kernel source changes again.
     stale[0].write_bytes(b"x")
     assert integrators.invalidate_stale_cache() is False and stale[0].exists()
+
+
+DASK_SNIPPET = r"""
+import json, sys, warnings
+warnings.simplefilter("ignore")
+import wavegrity.api as api
+ds = api.simulate("thesis_heave", duration=12.0)
+before = "dask.array" in sys.modules
+import dask.array as da
+import xarray as xr
+lazy = xr.Dataset({"a": ("x", da.zeros(10, chunks=5))})
+print(json.dumps({"dask_array_before": before, "chunks": dict(lazy.chunks), "power": float(ds.mean_excitation_power),
+                  "lazy_type": type(lazy.a.data).__module__}))
+"""
+
+
+def test_a_run_does_not_import_dask_array_and_dask_data_stay_lazy():
+    """xarray's dask check is deferred (wavegrity._deferred_dask): a run in a fresh process never
+    imports dask.array (0.2 s), and a dask array wrapped afterwards is still seen as one (chunked, not computed)."""
+    out = subprocess.run([sys.executable, "-c", DASK_SNIPPET], capture_output=True, text=True, check=True, timeout=600)
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    assert got["dask_array_before"] is False
+    assert got["chunks"] == {"x": [5, 5]} and got["lazy_type"].startswith("dask.array")
+    assert got["power"] > 0.0

@@ -29,6 +29,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 import xarray as xr
 
+from . import _deferred_dask
 from . import cases as _cases
 from . import flags as _flags
 from .cases import Case
@@ -57,6 +58,8 @@ __all__ = [
 ]
 
 Progress = Callable[[int, int], None]
+
+_deferred_dask.install()  # 0.2 s off every command: no dask.array import until dask is used
 
 # ----------------------------------------------------------------- cases
 

@@ -33,7 +33,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
-from scipy.optimize import minimize, minimize_scalar
 
 from ..cases import Case
 from ..errors import InputError
@@ -264,6 +263,8 @@ def optimal_linear_pto(case: Case, mode: str = "common", bounds=(1.0, 1.0e7)) ->
     ``mode``: 'common' (one damping for every generator) or 'per_generator'. Heaving float:
     the closed form c = |Z(ω)|, exact with linear viscous damping (iterated with quadratic drag).
     """
+    from scipy.optimize import minimize, minimize_scalar  # 0.2 s of every command's start: imported where used
+
     if case["wave"]["type"] != "regular":
         raise InputError(f"optimal_linear_pto needs a regular wave, got wave.type = {case['wave']['type']!r}")
     if mode not in ("common", "per_generator"):

@@ -37,7 +37,6 @@ from functools import lru_cache
 
 import numpy as np
 import xarray as xr
-from scipy.optimize import fsolve
 
 from ..cases import Case
 from ..errors import InputError, SolutionError
@@ -823,6 +822,8 @@ def static_equilibrium(params: ModelParameters) -> np.ndarray:
         q = q0.copy()
         q[idx] = qa
         return -eq.conservative_forces(code, q, params.vector)[idx]
+
+    from scipy.optimize import fsolve  # 0.2 s of every command's start: imported where used
 
     sol, info, ier, msg = fsolve(residual, q0[idx], full_output=True, xtol=1e-13)
     if ier != 1:

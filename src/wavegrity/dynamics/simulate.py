@@ -22,6 +22,7 @@ already computed is in its ``partial`` attribute (the CLI writes it to
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import warnings
@@ -281,16 +282,17 @@ def error_scales(
         lam = max(math.hypot(m[0], m[1]), 1e-12)
         atol[6 + 2 * k : 8 + 2 * k] = tol * omega * q[int(m[5])] / lam
     rtol[6 : n - eq.N_ENERGY] = tol
-    flux = (
-        params.sea.energy_flux
-        if params.sea is not None
-        else float(
-            wave_power(params.wave.height, params.wave.period, params.wave.depth, params.wave.rho, params.wave.g)
-        )
-    )
+    w = params.wave
+    flux = params.sea.energy_flux if params.sea is not None else _wave_power(w.height, w.period, w.depth, w.rho, w.g)
     atol[n - eq.N_ENERGY :] = tol * max(flux, 1e-9) * length * dt
     rtol[n - eq.N_ENERGY :] = 0.0  # an integral that only grows: a relative tolerance would let its error grow with it
     return atol, rtol
+
+
+@functools.lru_cache(maxsize=4096)
+def _wave_power(height: float, period: float, depth: float, rho: float, g: float) -> float:
+    """J [W/m] of a regular wave, memoised: a sweep over design keys meets the same wave in every configuration."""
+    return float(wave_power(height, period, depth, rho, g))
 
 
 def _pad(arrays: list[np.ndarray], width: int, fill_row=None) -> np.ndarray:

@@ -21,7 +21,6 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize, minimize_scalar
 
 from ..cases import Case
 from ..dynamics.frequency_domain import optimal_linear_pto
@@ -159,6 +158,7 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
     n_grid : int
         Points of the initial log-spaced sweep.
     """
+    from scipy.optimize import minimize, minimize_scalar  # 0.2 s of every command's start: imported where used
 
     if mode not in ("common", "per_generator"):
         raise InputError(f"mode must be 'common' or 'per_generator', got {mode!r}")
