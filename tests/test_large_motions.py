@@ -203,6 +203,31 @@ def test_the_general_path_agrees_with_the_regular_one():
         assert np.allclose(a[:11], b[:11], rtol=0, atol=1e-8 * RHO * G * L * B * Z)
 
 
+def test_the_vertical_only_path_keeps_the_vertical_force_and_volumes_exact():
+    """The heaving float's kernel asks box_forces for the vertical force only (surge and pitch are
+    locked): the ends (n_z = 0 at θ = 0) are skipped, and F⁰_z, F_hs,z, F_FK,z and the volumes are
+    the full call's, bit for bit (the ends add exact zeros to them)."""
+    om = 2 * math.pi / 6.0
+    k = float(wavenumber(om, 30.0, G))
+    rng = np.random.default_rng(11)
+    skipped = 0
+    for _ in range(300):
+        e = rng.uniform(0, 0.6) * np.exp(1j * rng.uniform(0, 2 * math.pi))
+        xw, zw = rng.normal(0, 0.3), rng.uniform(-0.7, 0.7)
+        f = np.array([0, 0, 0, 0, e.real, e.imag, k, math.exp(-60 * k)])
+        full = np.zeros(nl.scratch_size(1))
+        part = np.zeros(nl.scratch_size(1))
+        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, False, full, 0)
+        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, False, part, 0, True)
+        assert (part[[1, 4, 7, 9]] == full[[1, 4, 7, 9]]).all()
+        skipped += part[3] != full[3]  # the ends' horizontal static force was left out
+        # with the volume wanted, nothing is skipped
+        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, True, full, 0)
+        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, True, part, 0, True)
+        assert (part[: nl.N_OUT] == full[: nl.N_OUT]).all()
+    assert skipped > 100
+
+
 def test_small_motion_mean_power_matches_linear():
     over = {"wave.height": 0.05, "pto.damping": 2000.0, "simulation.duration": 60.0, "simulation.time_step": 0.05}
     lin = run(HEAVE, **over)

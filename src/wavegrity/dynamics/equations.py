@@ -240,7 +240,9 @@ def large_motion(system, y, p, f, work, volume):
     F_W = F_hs + F_FK − F⁰ into work[W_WAVE:+3]. With ``hydrostatics``: F⁰ plus the weight −m g
     at the centre of gravity (ξ_G, ζ_G) into work[W_CONS:+3], m g Z_G into work[W_GRAV], and
     (without ``froude_krylov``) F⁰, E⁰, V⁰ from :func:`~wavegrity.hydro.nonlinear.still_water`.
-    ``volume``: the submerged volume under the wave into work[W_VOL], for every model.
+    ``volume``: the submerged volume under the wave into work[W_VOL], for every model. The heaving
+    float (surge and pitch locked) gets only the vertical components right except when ``volume``
+    is asked (the full evaluations, whose forces :func:`series` reports).
     """
     xw = y[0] - p[QR]
     zw = y[1] - p[QR + 1]
@@ -288,6 +290,7 @@ def large_motion(system, y, p, f, work, volume):
             volume,
             sc,
             so,
+            system == HEAVE,  # surge and pitch locked: the vertical force is all the dynamics use
         )
         for i in range(nonlinear.N_OUT):
             work[W_BOX + i] = sc[so + i]

@@ -87,6 +87,11 @@ __all__ = [
     "subdivisions",
 ]
 
+#: numba's fast-math flags for this module: fused multiply-add, reciprocals, reassociation and no signed
+#: zeros (10–15 % of a call, measured by benchmarks/bench_large_motions.py), but not ``nnan``/``ninf``:
+#: a NaN or an infinity still propagates to the kernel's checks.
+FASTMATH = {"contract", "arcp", "reassoc", "nsz"}
+
 #: Largest number of sub-segments per face.
 MAX_SUB = 16
 _MAXN = 4 * MAX_SUB  # nodes on the closed boundary
@@ -99,7 +104,7 @@ _GS = 36  # the general path's scratch follows them
 WAVE_COLUMNS = 4
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def scratch_size(n_comp):
     """Length of the float64 block :func:`box_forces` needs (output and scratch) for ``n_comp`` components."""
     return _GS + 3 * _MAXN + 3 * _MAXN * max(n_comp, 1) + 3 * _MAXP + 3 * _MAXN
@@ -115,7 +120,7 @@ def subdivisions(face_length: float, k_max: float) -> int:
 # ---------------------------------------------------------------- small helpers
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def _cexpi(x):
     """e^{ix} (complex): Taylor polynomials of a degree set by |x| (truncation < 4e-17) up to
     |x| < 0.3, else cos + i sin (short polynomials: the phase steps along a face are small)."""
@@ -149,7 +154,7 @@ def _cexpi(x):
     return complex(math.cos(x), math.sin(x))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def _exps(x):
     """e^x: Taylor polynomials of a degree set by |x| (truncation < 4e-17 relative) up to
     |x| < 0.3, else math.exp."""
@@ -187,7 +192,7 @@ def _exps(x):
     return math.exp(x)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def _series(alpha):
     """(Σ αⁿ/(n+1)!, Σ αⁿ(n+1)/(n+2)!) = (∫₀¹ e^{αu} du, ∫₀¹ u e^{αu} du) for |α| < 0.02 (truncation < 2e-15)."""
     aa = abs(alpha.real) + abs(alpha.imag)
@@ -202,7 +207,7 @@ def _series(alpha):
     return (s0 + 0.5) * alpha + 1.0, (s1 + 2.0 / 6.0) * alpha + 0.5
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def _span_integrals(alpha, pa, pb):
     """(∫₀¹ P(u) du, ∫₀¹ u P(u) du) of P(u) = pa e^{αu}, given pb = pa e^α (complex).
 
@@ -218,7 +223,7 @@ def _span_integrals(alpha, pa, pb):
     return d, (pb - d) * inv
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def _span_pair(kdz, kdx, pa, pb, qa, qb):
     """Re of (∫₀¹, ∫₀¹ u·) of pa e^{αu} + qa e^{βu}, α = k(dz + i dx), β = k(−dz + i dx) = −ᾱ,
     given pb = pa e^α and qb = qa e^β: the two depth terms of one component on one piece."""
@@ -234,7 +239,7 @@ def _span_pair(kdz, kdx, pa, pb, qa, qb):
     return (d + e).real, ((pb - d) * ia + (qb - e) * ib).real
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def _static(ax, az, bx, bz, nx, nz, xw, zw):
     """(F_x, F_z, M_θ) / (ρ g B) of the static pressure −ρgZ on the piece A→B, its ∫ Z n_z dl [m²]
     and ∫ Z²/2 n_z dl [m³] (the potential's boundary term). The piece lies along the face of
@@ -257,16 +262,16 @@ def _static(ax, az, bx, bz, nx, nz, xw, zw):
 
 #: Inlined twins of the helpers for the regular-wave path (numba-IR inlining there only, where
 #: it pays; the general path calls the plain ones and keeps the compile time down).
-_cexpi_i = numba.njit(cache=True, inline="always")(_python(_cexpi))
-_exps_i = numba.njit(cache=True, inline="always")(_python(_exps))
-_span_pair_i = numba.njit(cache=True, inline="always")(_python(_span_pair))
-_static_i = numba.njit(cache=True, inline="always")(_python(_static))
+_cexpi_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_cexpi))
+_exps_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_exps))
+_span_pair_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_span_pair))
+_static_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_static))
 
 
 # ---------------------------------------------------------------- still water
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def _still_face(ax, az, bx, bz, nx, nz, xw, zw):
     """:func:`_static` on the part of the face A→B below Z = 0 (zeros if none)."""
     if az < 0.0 and bz < 0.0:
@@ -280,10 +285,10 @@ def _still_face(ax, az, bx, bz, nx, nz, xw, zw):
     return 0.0, 0.0, 0.0, 0.0, 0.0
 
 
-_still_face_i = numba.njit(cache=True, inline="always")(_python(_still_face))
+_still_face_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_still_face))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def still_water(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, out, o):
     """Exact hydrostatics of the box in still water (η ≡ 0) at the pose (xw, zw, θ).
 
@@ -314,7 +319,7 @@ def still_water(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, out, o):
     out[o + 4] = beam * (a[3] + b[3] + d[3] + e[3])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def still_water_polygon(xw, zw, th, xa, xb, zb, zt, beam, rho, g, out):
     """:func:`still_water` by another route (the reference of the tests): the rectangle clipped at
     Z < 0 (Sutherland–Hodgman) and integrated by the shoelace formulas, A = ½ Σ (X_i Z_{i+1} −
@@ -379,12 +384,14 @@ def still_water_polygon(xw, zw, th, xa, xb, zb, zt, beam, rho, g, out):
 # ---------------------------------------------------------------- the wetted surface under a regular wave
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def _root(az, dz, kdx, ep, lo, glo, hi, ghi):
     """u ∈ (lo, hi) where g(u) = az + u dz − Re(ep e^{i kdx u}) = 0, g(lo) = glo and g(hi) = ghi of
     opposite signs: Newton from the chord's root, kept in the bracket (regula falsi, Illinois,
     when a step leaves it); stops when Newton's next correction is below 1e-13."""
     u = lo + glo * (hi - lo) / (glo - ghi)
+    if kdx == 0.0:
+        return u  # a face along Z (the ends at θ = 0): η is constant on it and g linear, the chord's root exact
     for it in range(60):
         w = ep * _cexpi_i(kdx * u)
         gu = az + u * dz - w.real
@@ -412,7 +419,7 @@ def _root(az, dz, kdx, ep, lo, glo, hi, ghi):
     return u
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def _extremum(dz, kdx, ep, gpa, gpb):
     """u ∈ (0, 1) where g'(u) = dz + Im(ep e^{i kdx u}) kdx = 0, given g'(0) = gpa, g'(1) = gpb of
     opposite signs (bisection safeguarding Newton; g'' = Re(ep e^{i kdx u}) kdx²)."""
@@ -438,12 +445,12 @@ def _extremum(dz, kdx, ep, gpa, gpb):
     return u
 
 
-_root_i = numba.njit(cache=True, inline="always")(_python(_root))
-_extremum_i = numba.njit(cache=True, inline="always")(_python(_extremum))
+_root_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_root))
+_extremum_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_extremum))
 
 
-@numba.njit(cache=True)
-def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, out, o):
+@numba.njit(cache=True, fastmath=FASTMATH)
+def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, out, o, vertical=False):
     """:func:`box_forces` for one wave component and one segment per face (the regular-wave fast path).
 
     Per face A→B (counter-clockwise: bottom, fore end, top, aft end): its part below Z = 0
@@ -453,9 +460,11 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
     tell — with the static and, with ``dynamic``, the dynamic pressure on them, and the volume
     integrals. The crossings of the surface are recorded at out[o+_XS+3m : +3] = (X, Re e^{ikX},
     Im e^{ikX}) for the cut's volume.
+
+    ``vertical`` (and not ``volume``): only the vertical force is wanted (the heaving float, whose
+    surge and pitch are locked): the faces along Z (n_z = 0, the ends at θ = 0) are skipped, so
+    the x forces and the moments are left incomplete; the vertical force and the volumes are exact.
     """
-    cx = (xa, xb, xb, xa)
-    cz = (zb, zb, zt, zt)
     e = complex(er, ei)
     length = xb - xa
     height = zt - zb
@@ -474,6 +483,15 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
     ez3 = ez0 * szh
     php = (ph0, ph1, ph1 * sth, ph3)
     ezp = (ez0, ez1, ez1 * szh, ez3)
+    # the corners in water coordinates, and g = Z − η there (each corner ends two faces)
+    pxs = (x0, xw + xb * c - zb * s, xw + xb * c - zt * s, xw + xa * c - zt * s)
+    pzs = (z0, zw + xb * s + zb * c, zw + xb * s + zt * c, zw + xa * s + zt * c)
+    pgs = (
+        pzs[0] - (e * php[0]).real,
+        pzs[1] - (e * php[1]).real,
+        pzs[2] - (e * php[2]).real,
+        pzs[3] - (e * php[3]).real,
+    )
     # outward normals: R(θ) of (0, −1), (1, 0), (0, 1), (−1, 0)
     fnx = (s, c, -s, -c)
     fnz = (-c, s, c, -s)
@@ -481,21 +499,25 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
         out[o + q] = 0.0
     nrm = 1.0 / (1.0 + qd)
     has_wave = er != 0.0 or ei != 0.0
+    e_abs = abs(e)  # |E| [m], once: a complex modulus per face cost ~15 % of the call
     n_cr = 0
+    skip_ends = vertical and not volume
     for fc in range(4):
         nx = fnx[fc]
         nz = fnz[fc]
+        if skip_ends and nz == 0.0:
+            continue  # a face along Z carries no vertical force
         i1 = (fc + 1) % 4
-        ax = xw + cx[fc] * c - cz[fc] * s
-        az = zw + cx[fc] * s + cz[fc] * c
-        bx = xw + cx[i1] * c - cz[i1] * s
-        bz = zw + cx[i1] * s + cz[i1] * c
+        ax = pxs[fc]
+        az = pzs[fc]
+        bx = pxs[i1]
+        bz = pzs[i1]
         pha = php[fc]
         phb = php[i1]
         eza = ezp[fc]
         ezb = ezp[i1]
-        ga = az - (e * pha).real
-        gb = bz - (e * phb).real
+        ga = pgs[fc]
+        gb = pgs[i1]
         wa = ga < 0.0
         wb = gb < 0.0
         r = _still_face_i(ax, az, bx, bz, nx, nz, xw, zw)
@@ -527,7 +549,7 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
             n_iv = 1 if wa else 0
             # A wet (dry) middle between dry (wet) ends needs the surface to bulge from its chord
             # by more than the ends' margin: the bulge is at most |E| (k dx)²/8.
-            if has_wave and min(abs(ga), abs(gb)) < 0.125 * abs(e) * kdx * kdx:
+            if has_wave and min(abs(ga), abs(gb)) < 0.125 * e_abs * kdx * kdx:
                 gpa = dz + ep.imag * kdx
                 gpb = dz + (e * phb).imag * kdx
                 if (gpa < 0.0) != (gpb < 0.0):
@@ -560,7 +582,10 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
                 tx, tz, tp, te = bx, bz, phb, ezb
             else:
                 tx, tz, tp, te = ax + ub * dx, az + ub * dz, pha * _cexpi_i(kdx * ub), eza * _exps_i(k * dz * ub)
-            r = _static_i(sx, sz, tx, tz, nx, nz, xw, zw)
+            if ua == 0.0 and ub == 1.0 and az < 0.0 and bz < 0.0:
+                pass  # the whole face, wet and below Z = 0: its still-water integrals ``r`` are the same
+            else:
+                r = _static_i(sx, sz, tx, tz, nx, nz, xw, zw)
             out[o + 3] += r[0]
             out[o + 4] += r[1]
             out[o + 5] += r[2]
@@ -595,8 +620,8 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
                 u = out[base + 3 * a]
                 fc = int(out[base + 3 * a + 1])
                 i1 = (fc + 1) % 4
-                ax = xw + cx[fc] * c - cz[fc] * s
-                bx = xw + cx[i1] * c - cz[i1] * s
+                ax = pxs[fc]
+                bx = pxs[i1]
                 pu = php[fc] * _cexpi(k * (bx - ax) * u)
                 out[base + 3 * a] = ax + u * (bx - ax)
                 out[base + 3 * a + 1] = pu.real
@@ -622,7 +647,7 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
 # ---------------------------------------------------------------- the general case
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def _surface(sc, pr, pim, f, n_comp, nc, seg, u, dx):
     """η and dη/du at u along sub-segment ``seg`` (start-node phasors in pr/pim, stride nc; ΔX = dx)."""
     eta = 0.0
@@ -641,7 +666,7 @@ def _surface(sc, pr, pim, f, n_comp, nc, seg, u, dx):
     return eta, deta
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=FASTMATH)
 def _face_of(seg, n_len, n_hgt):
     """Face (0 bottom, 1 fore end, 2 top, 3 aft end) of boundary sub-segment ``seg``."""
     if seg < n_len:
@@ -653,8 +678,8 @@ def _face_of(seg, n_len, n_hgt):
     return 3
 
 
-@numba.njit(cache=True)
-def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dynamic, volume, sc, so):
+@numba.njit(cache=True, fastmath=FASTMATH)
+def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dynamic, volume, sc, so, vertical=False):
     """Pressure forces on the box's wetted surface under the incident wave, (3) and (4).
 
     Pose (xw, zw) [m] and c, s = cos θ, sin θ, box (ξ_a, ξ_b, ζ_b, ζ_t, beam [m]) as in
@@ -665,14 +690,19 @@ def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dyna
     [3:6] the static pressure's force under η, F_hs (3), [6:9] with ``dynamic`` the
     Froude–Krylov force F_FK (4), [9] the still-water volume [m³], [10] with ``volume`` the
     volume under η [m³], [11] the number of free-surface crossings; the rest of ``sc`` from
-    ``so`` (at least :func:`scratch_size` entries) is scratch.
+    ``so`` (at least :func:`scratch_size` entries) is scratch. ``vertical``: only [1], [4], [7] and
+    the volumes are wanted (a heaving float at θ = 0; the regular-wave path then skips the ends).
     """
     n_comp = (f.shape[0] - 4) // WAVE_COLUMNS
     if n_len == 1 and n_hgt == 1 and n_comp <= 1:
         if n_comp == 1:
-            _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f[4], f[5], f[6], f[7], dynamic, volume, sc, so)
+            _box_regular(
+                xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f[4], f[5], f[6], f[7], dynamic, volume, sc, so, vertical
+            )
         else:
-            _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, 0.0, 0.0, 0.0, 0.0, dynamic, volume, sc, so)
+            _box_regular(
+                xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, 0.0, 0.0, 0.0, 0.0, dynamic, volume, sc, so, vertical
+            )
         return
     still_water(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, sc, so + _XS)
     sc[so] = sc[so + _XS]
