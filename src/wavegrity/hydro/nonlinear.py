@@ -57,8 +57,8 @@ with F⁰ = −∂E⁰/∂q (:func:`still_water`); :func:`still_water_polygon` c
 rectangle and integrates the polygon instead — an independent code path the
 tests compare with.
 
-All functions are numba-compiled with ``cache=True`` (module-level, no
-closures): :mod:`wavegrity.dynamics.integrators` lists this module among
+All functions are numba-compiled with ``cache=True`` and the fast-math flags of
+:data:`FASTMATH` (module-level, no closures): :mod:`wavegrity.dynamics.integrators` lists this module among
 its kernel sources. SI units: m, s, kg, N, N·m, Pa, J.
 """
 
