@@ -57,9 +57,11 @@ ds = api.simulate("thesis_heave", duration=12.0)
 before = "dask.array" in sys.modules
 import dask.array as da
 import xarray as xr
+from xarray.namedarray.pycompat import array_type
 lazy = xr.Dataset({"a": ("x", da.zeros(10, chunks=5))})
 print(json.dumps({"dask_array_before": before, "chunks": dict(lazy.chunks), "power": float(ds.mean_excitation_power),
-                  "lazy_type": type(lazy.a.data).__module__}))
+                  "lazy_type": type(lazy.a.data).__module__, "types": [t.__name__ for t in array_type("dask")],
+                  "repr": repr(lazy.a)}))
 """
 
 
@@ -70,4 +72,5 @@ def test_a_run_does_not_import_dask_array_and_dask_data_stay_lazy():
     got = json.loads(out.stdout.strip().splitlines()[-1])
     assert got["dask_array_before"] is False
     assert got["chunks"] == {"x": [5, 5]} and got["lazy_type"].startswith("dask.array")
+    assert got["types"] == ["Array"] and "dask.array<zeros_like" in got["repr"]  # xarray's own dask check, from then on
     assert got["power"] > 0.0

@@ -13,7 +13,7 @@ every other attribute (``module``, ``version``, ``available``) builds the real r
 (importing ``dask.array``) and answers from it. The answer to every ``isinstance`` test is
 therefore xarray's own. Should xarray's private cache change shape, :func:`install` does
 nothing and xarray behaves as released (only the start-up cost comes back);
-tests/test_startup.py checks both the saving and that dask-backed data are still seen as such.
+tests/test_kernel_cache.py checks both the saving and that dask arrays are still seen as such.
 """
 
 from __future__ import annotations
@@ -42,6 +42,8 @@ class DeferredDask:
         return self._record().type
 
     def __getattr__(self, name: str):
+        if name.startswith("_"):  # not a record attribute (and no recursion on a copy without __init__)
+            raise AttributeError(name)
         return getattr(self._record(), name)
 
 

@@ -88,8 +88,9 @@ __all__ = [
 ]
 
 #: numba's fast-math flags for this module: fused multiply-add, reciprocals, reassociation and no signed
-#: zeros (10–15 % of a call, measured by benchmarks/bench_large_motions.py), but not ``nnan``/``ninf``:
-#: a NaN or an infinity still propagates to the kernel's checks.
+#: zeros (10–15 % of a :func:`box_forces` call, measured 2026-12-15 on a copy of this module with and
+#: without them, in a loop over the 1200 poses of a 60-s run), but not ``nnan``/``ninf``: the compiled
+#: code keeps IEEE NaN and infinity semantics (a non-finite state is caught by the kernel's check of y).
 FASTMATH = {"contract", "arcp", "reassoc", "nsz"}
 
 #: Largest number of sub-segments per face.
@@ -582,7 +583,7 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
                 tx, tz, tp, te = bx, bz, phb, ezb
             else:
                 tx, tz, tp, te = ax + ub * dx, az + ub * dz, pha * _cexpi_i(kdx * ub), eza * _exps_i(k * dz * ub)
-            if ua == 0.0 and ub == 1.0 and az < 0.0 and bz < 0.0:
+            if iv == 0 and ua == 0.0 and ub == 1.0 and az < 0.0 and bz < 0.0:
                 pass  # the whole face, wet and below Z = 0: its still-water integrals ``r`` are the same
             else:
                 r = _static_i(sx, sz, tx, tz, nx, nz, xw, zw)
@@ -691,7 +692,8 @@ def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dyna
     Froude–Krylov force F_FK (4), [9] the still-water volume [m³], [10] with ``volume`` the
     volume under η [m³], [11] the number of free-surface crossings; the rest of ``sc`` from
     ``so`` (at least :func:`scratch_size` entries) is scratch. ``vertical``: only [1], [4], [7] and
-    the volumes are wanted (a heaving float at θ = 0; the regular-wave path then skips the ends).
+    the volumes are wanted (a heaving float at θ = 0; the regular-wave path then skips the ends, so
+    that the x forces, the moments and the crossing count [11] are incomplete unless ``volume``).
     """
     n_comp = (f.shape[0] - 4) // WAVE_COLUMNS
     if n_len == 1 and n_hgt == 1 and n_comp <= 1:
