@@ -470,3 +470,18 @@ def test_example_case_and_figures():
     ds = run("examples/large_motion_tensegrity.toml", **{"simulation.duration": 12.0})
     figs = large_motion_figures(ds)
     assert set(figs) == {"submerged_volume", "end_stop_force", "tie_tensions"}
+
+
+def test_mixed_model_divergence_says_why():
+    """Body-exact hydrostatics with a linear Froude–Krylov force: the thesis tensegrity in its sea
+    leaves the water and the linear wave force drives it past the physical limits. The error says
+    so and names the key that fixes it; a batch reports the same reason; the body-exact pair runs."""
+    from wavegrity.dynamics.simulate import SimulationError
+
+    over = {"hydro.hydrostatics": "nonlinear", "simulation.duration": 30.0}
+    with pytest.raises(SimulationError, match="diverged.*hydro.froude_krylov = 'nonlinear' too"):
+        run(TENS, **over)
+    b = run_batch([load_case(TENS, over)])
+    assert bool(b.failed.values[0]) and "froude_krylov = 'nonlinear' too" in str(b.failure.values[0])
+    ok = run(TENS, **{**over, "hydro.froude_krylov": "nonlinear"})
+    assert np.isfinite(float(ok.mean_absorbed_power))

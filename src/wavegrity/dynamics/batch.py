@@ -184,7 +184,7 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
         res["pal"][i] = point_absorber_limit(res["j"][i], wl, "heave" if system == "heave" else "all")
         if failed[i]:
             failure[i] = _fail_message(
-                int(out["fail_code"][i]), out["fail_step"][i] * dts[i], system, float(out["tolerance"][i])
+                int(out["fail_code"][i]), out["fail_step"][i] * dts[i], system, float(out["tolerance"][i]), mp
             )
             flags[i] |= FLAGS["inaccurate"] if out["fail_code"][i] == FAIL_STEP else FLAGS["diverged"]
         else:

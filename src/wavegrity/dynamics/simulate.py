@@ -174,7 +174,17 @@ def _settled(per_period: np.ndarray, ranges: np.ndarray, n: int, tol: float) -> 
     return bool(np.all(spread <= tol * np.maximum(r.max(axis=0), 1e-12)))
 
 
-def _fail_message(code: int, t: float, system: str, tol: float | None = None) -> str:
+#: Appended to a divergence of a run with body-exact hydrostatics and a linear Froude–Krylov force.
+MIXED_LARGE_MOTION_HINT = (
+    "; with hydro.hydrostatics = 'nonlinear' and a linear Froude–Krylov force the linear wave force keeps "
+    "pushing a float that has left the water (docs/large-motions.md): set hydro.froude_krylov = 'nonlinear' too"
+)
+
+
+def _fail_message(
+    code: int, t: float, system: str, tol: float | None = None, params: ModelParameters | None = None
+) -> str:
+    """The reason a run stopped at ``t`` [s]; ``params`` (optional) adds the hint of the model combination."""
     if code == FAIL_STEP:
         return (
             f"refused: the step control could not meet simulation.tolerance = {tol:g} at t = {t:.4g} s (the step fell below "
@@ -189,7 +199,8 @@ def _fail_message(code: int, t: float, system: str, tol: float | None = None) ->
             else "motion beyond physical limits (|pitch| > 90°, platform at or below the base, or surge beyond 10 base lengths)"
         )
     )
-    return f"the run diverged: {what} at t = {t:.4g} s"
+    mixed = params is not None and params.vector[eq.HSNL] != 0.0 and params.vector[eq.FKNL] == 0.0
+    return f"the run diverged: {what} at t = {t:.4g} s" + (MIXED_LARGE_MOTION_HINT if mixed else "")
 
 
 def _prepare(case: Case):
@@ -541,7 +552,7 @@ def simulate(case: Case) -> xr.Dataset:
         keep = fail // stride + 1
         partial = ds.isel(time=slice(0, keep))
         partial.attrs["failure"] = _fail_message(
-            int(out["fail_code"][0]), t_fail, params.system, float(out["tolerance"][0])
+            int(out["fail_code"][0]), t_fail, params.system, float(out["tolerance"][0]), params
         )
         raise SimulationError(partial.attrs["failure"], partial)
     why = out["refusal"][0]
@@ -1300,7 +1311,7 @@ def sweep(case: Case, varies: list[tuple[str, np.ndarray]], progress=None) -> xr
         i = int(failed[0])
         combo = dict(zip(keys, map(float, combos[i])))
         msg = (
-            _fail_message(int(out["fail_code"][i]), out["fail_step"][i] * dts[i], system)
+            _fail_message(int(out["fail_code"][i]), out["fail_step"][i] * dts[i], system, None, prepared[i][0])
             + f" in configuration {combo} ({failed.size} of {len(combos)} failed)"
         )
         ds.attrs["failure"] = msg
