@@ -485,3 +485,13 @@ def test_mixed_model_divergence_says_why():
     assert bool(b.failed.values[0]) and "froude_krylov = 'nonlinear' too" in str(b.failure.values[0])
     ok = run(TENS, **{**over, "hydro.froude_krylov": "nonlinear"})
     assert np.isfinite(float(ok.mean_absorbed_power))
+
+
+def test_a_configuration_that_diverges_after_a_full_period_gets_no_power():
+    """PTO 4000 N·s/m: the mixed model diverges at 6.2 s, after the first 6-s wave period was
+    complete. A batch must not report that period's mean power as a result: NaN where failed."""
+    case = load_case(TENS, {"hydro.hydrostatics": "nonlinear", "simulation.duration": 30.0, "pto.damping": 4000.0})
+    b = run_batch([case])
+    assert bool(b.failed.values[0]) and int(b.flags.values[0]) & FLAGS["diverged"]
+    for name in ("mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "capture_width"):
+        assert np.isnan(b[name].values[0]), name

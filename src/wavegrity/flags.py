@@ -23,7 +23,7 @@ __all__ = ["CODES", "flag", "merge", "from_bits", "bits", "cf_attrs", "as_text"]
 
 #: Every flag code, its bit in NetCDF, and what it means.
 CODES: dict[str, tuple[int, str]] = {
-    "diverged": (1, "the run diverged (its results are not usable)"),
+    "diverged": (1, "the run diverged (its powers are not reported)"),
     "not_settled": (2, "the mean power has not settled: it depends on the run length"),
     "above_point_absorber_limit": (4, "absorbed power above the point-absorber limit"),
     "above_budal_bound": (8, "absorbed power above Budal's upper bound"),

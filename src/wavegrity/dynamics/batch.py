@@ -193,7 +193,7 @@ def run_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None
                 failed[i] = True
                 failure[i] = why
                 flags[i] |= FLAGS["inaccurate"]
-        if flags[i] & FLAGS["inaccurate"]:
+        if failed[i]:  # diverged or inaccurate: no mean power of a run that did not finish well
             for k in ("exc", "dis", "abs", "stop"):
                 res[k][i] = np.nan
         if not settled[i]:
