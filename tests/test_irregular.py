@@ -258,3 +258,20 @@ def test_simulate_reports_bounds_and_flags(capsys):
     assert any(f["code"] == "above_budal_bound" and "Budal" in f["message"] for f in d["flags"])
     assert any(f["code"] == "leaves_water_and_submerged" and "draft" in f["message"] for f in d["flags"])
     assert len({f["code"] for f in d["flags"]}) == len(d["flags"])  # no code twice
+
+
+def test_a_spectrum_file_sea_gets_the_breaking_check(tmp_path):
+    """A user spectrum past the breaking limits is refused like a parametric sea of the same H_m0
+    and T_p (here H_m0 = 8 m at T_p = 4 s, where 1.86 H_m0 is steeper than 1/7), and accepted with
+    wave.allow_breaking; a line below the limits runs as before (test_narrow_line_reproduces_regular_wave)."""
+    from wavegrity.dynamics.model import sea_state
+
+    df = 0.01
+    p = tmp_path / "steep.csv"
+    p.write_text(f"frequency,density\n0.24,0.0\n0.25,{(8.0 / 4) ** 2 / df!r}\n0.26,0.0\n")
+    over = {"wave.type": "spectrum_file", "wave.height": None, "wave.period": None, "wave.spectrum_file": str(p)}
+    case = load_case("examples/thesis_heave.toml", over)
+    with pytest.raises(InputError, match="steeper than the breaking limit"):
+        sea_state(case)
+    with pytest.warns(UserWarning, match="breaking"):
+        sea_state(load_case("examples/thesis_heave.toml", {**over, "wave.allow_breaking": True}))

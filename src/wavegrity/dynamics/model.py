@@ -57,6 +57,7 @@ from ..mechanism import XFrame, reverse_position
 from ..waves import RegularWave, spectra
 from ..waves.dispersion import group_velocity, wavenumber
 from ..waves.irregular import components_from_spectrum
+from ..waves.regular import check_sea_breaking
 from . import equations as eq
 from .heave_steady_state import heave_steady_state
 
@@ -148,6 +149,10 @@ def sea_state(case: Case):
         df = None if f.size > 1 else (w["fmax"] - w["fmin"] if (w["fmin"] and w["fmax"]) else None)
         if f.size == 1 and df is None:
             raise InputError("a one-line spectrum file needs wave.fmin and wave.fmax around its line (the bin edges)")
+        # the breaking limits of a parametric sea, for the file's H_m0 and T_p (docs/irregular-seas.md)
+        hm0 = 4.0 * math.sqrt(dens[0] * df) if f.size == 1 else float(spectra.significant_height(f, dens))
+        if hm0 > 0.0:
+            check_sea_breaking(hm0, tp, w["depth"], w["g"], w["allow_breaking"])
     else:
         gamma = w["gamma"] if w["type"] == "jonswap" else 1.0
         tp = w["tp"] if w["tp"] is not None else float(spectra.peak_period_from_energy_period(w["te"], gamma))
