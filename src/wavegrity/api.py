@@ -22,7 +22,6 @@ from __future__ import annotations
 import itertools
 import math
 import warnings
-from importlib import resources
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
@@ -70,7 +69,7 @@ def example_path(name: str) -> Path:
     The examples ship inside the package (``wavegrity/examples``), so they are found from a
     wheel install as from the checkout (where ``examples/`` at the root points to them).
     """
-    root = Path(str(resources.files("wavegrity") / "examples"))
+    root = _cases.EXAMPLES
     for candidate in (name, f"{name}.toml"):
         p = root / candidate
         if p.is_file():
@@ -80,7 +79,7 @@ def example_path(name: str) -> Path:
 
 def example_names() -> list[str]:
     """File names of the bundled examples."""
-    root = Path(str(resources.files("wavegrity") / "examples"))
+    root = _cases.EXAMPLES
     return sorted(p.name for p in root.iterdir() if p.suffix in (".toml", ".csv"))
 
 
@@ -443,9 +442,5 @@ def reproduce(out_dir: str | Path = "reproduction", quick: bool = False, progres
     """
     from .studies import reproduce as rep  # heavy optional dependency: the report's stack (matplotlib, Jinja2, BEM)
 
-    # reproduce.py finds its cases at <checkout>/examples; from a wheel that folder does not
-    # exist, so point it at the bundled copy (the same files).
-    if not Path(rep.EXAMPLES_DIR).is_dir():
-        rep.EXAMPLES_DIR = Path(str(resources.files("wavegrity") / "examples"))
     with warnings.catch_warnings():
         return rep.reproduce(out_dir, quick=quick, progress=progress)

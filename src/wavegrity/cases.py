@@ -574,6 +574,11 @@ def _check_large_motions(data: dict) -> None:
                 )
 
 
+#: The shipped example cases and data files: package data, so a wheel has them as the checkout does
+#: (where ``examples/`` at the root is a link to this folder).
+EXAMPLES = Path(__file__).resolve().parent / "examples"
+
+
 def load_case(path: str | Path, overrides: dict[str, Any] | None = None) -> Case:
     """Read and validate a TOML case file; apply ``{"section.key": value}`` overrides."""
     path = Path(path)

@@ -16,9 +16,9 @@ import sys
 import warnings
 from pathlib import Path
 
+from ..cases import EXAMPLES
 from ..dynamics.batch import run_batch
 from ..errors import InputError
-from ..studies.reproduce import EXAMPLES_DIR
 from .compute import simulate_views
 from .state import case_of, load_raw
 
@@ -26,9 +26,9 @@ __all__ = ["serve", "default_case_path", "free_port", "warm_up"]
 
 
 def default_case_path() -> Path:
-    """The thesis tensegrity case shipped in the repository's examples/."""
+    """The thesis tensegrity case shipped with the package (:data:`wavegrity.cases.EXAMPLES`)."""
 
-    path = EXAMPLES_DIR / "thesis_tensegrity.toml"
+    path = EXAMPLES / "thesis_tensegrity.toml"
     if not path.exists():
         raise InputError(f"the thesis tensegrity case is not found at {path}; give a CASE file")
     return path

@@ -32,7 +32,7 @@ from markdown_it import MarkdownIt
 from markupsafe import Markup
 from matplotlib.figure import Figure
 
-from ..cases import Case, load_case
+from ..cases import EXAMPLES, Case, load_case
 from ..dynamics.heave_steady_state import heave_steady_state
 from ..dynamics.model import system_parameters
 from ..dynamics.simulate import NotSettledWarning, simulate, sweep
@@ -52,19 +52,14 @@ from .comparison import COLUMNS, compare
 from .examples import THESIS_SEA_STATE, section_2_5, section_4_2_1, table_4_1
 from .mechanism_examples import TABLE_3_2_PATH, TABLE_3_2_PUBLISHED, circle_example, table_3_2, table_3_2_data
 
-__all__ = ["Section", "reproduce", "EXAMPLES_DIR", "thesis_case"]
-
-EXAMPLES_DIR = Path(__file__).resolve().parents[3] / "examples"
+__all__ = ["Section", "reproduce", "thesis_case"]
 
 
 def _examples_dir() -> Path:
-    """The shipped cases: package data (wavegrity/examples) where present, else the checkout's examples/."""
-    for folder in (Path(__file__).resolve().parents[1] / "examples", EXAMPLES_DIR):
-        if (folder / "thesis_heave.toml").exists():
-            return folder
-    raise FileNotFoundError(
-        f"the shipped thesis cases are not found in {EXAMPLES_DIR}; install wavegrity from its repository (make install)"
-    )
+    """The shipped cases (package data, :data:`wavegrity.cases.EXAMPLES`)."""
+    if not (EXAMPLES / "thesis_heave.toml").exists():
+        raise FileNotFoundError(f"the shipped thesis cases are not found in {EXAMPLES}; reinstall wavegrity")
+    return EXAMPLES
 
 
 def thesis_case(name: str, overrides: dict | None = None) -> Case:
