@@ -232,6 +232,43 @@ def mechanism_forces(system, y, p, work, full=True):
 
 
 @numba.njit(cache=True, inline="always")
+def _still_water(xw, zw, c, s, p, out, o):
+    """:func:`~wavegrity.hydro.nonlinear.still_water` of the box of ``p`` at the pose (xw, zw) [m],
+    c, s = cos θ, sin θ, into out[o : o + 5]."""
+    half = 0.5 * p[BOXL]
+    nonlinear.still_water(
+        xw, zw, c, s, p[BOXC] - half, p[BOXC] + half, -p[BOXD], p[BOXH] - p[BOXD], p[BOXB], p[RHO], p[GRAV], out, o
+    )
+
+
+@numba.njit(cache=True, inline="always")
+def _box_forces(xw, zw, c, s, p, f, dynamic, volume, sc, so, vertical):
+    """:func:`~wavegrity.hydro.nonlinear.box_forces` of the box of ``p`` at the pose into sc[so:]."""
+    half = 0.5 * p[BOXL]
+    nonlinear.box_forces(
+        xw,
+        zw,
+        c,
+        s,
+        p[BOXC] - half,
+        p[BOXC] + half,
+        -p[BOXD],
+        p[BOXH] - p[BOXD],
+        p[BOXB],
+        p[RHO],
+        p[GRAV],
+        f,
+        int(p[NSUBL]),
+        int(p[NSUBH]),
+        dynamic,
+        volume,
+        sc,
+        so,
+        vertical,
+    )
+
+
+@numba.njit(cache=True, inline="always")
 def large_motion(system, y, p, f, work, volume):
     """The large-motion forces of (2) at the state ``y`` and forcing ``f`` into work[W_BOX:W_CONS + 3].
 
@@ -258,10 +295,6 @@ def large_motion(system, y, p, f, work, volume):
         s = math.sin(th)
     hs = p[HSNL] != 0.0
     fk = p[FKNL] != 0.0
-    xc = p[BOXC]
-    half = 0.5 * p[BOXL]
-    zb = -p[BOXD]
-    zt = p[BOXH] - p[BOXD]
     if fk or volume:
         n_comp = (f.shape[0] - N_FORCE) // 4
         # the scratch of the pressure integration: the tail of ``work`` when the kernel sized it so
@@ -271,27 +304,8 @@ def large_motion(system, y, p, f, work, volume):
         else:
             sc = np.empty(nonlinear.scratch_size(n_comp))
             so = 0
-        nonlinear.box_forces(
-            xw,
-            zw,
-            c,
-            s,
-            xc - half,
-            xc + half,
-            zb,
-            zt,
-            p[BOXB],
-            p[RHO],
-            p[GRAV],
-            f,
-            int(p[NSUBL]),
-            int(p[NSUBH]),
-            fk,
-            volume,
-            sc,
-            so,
-            system == HEAVE,  # surge and pitch locked: the vertical force is all the dynamics use
-        )
+        # surge and pitch of the heaving float are locked: the vertical force is all the dynamics use
+        _box_forces(xw, zw, c, s, p, f, fk, volume, sc, so, system == HEAVE)
         for i in range(nonlinear.N_OUT):
             work[W_BOX + i] = sc[so + i]
     for i in range(3):
@@ -307,7 +321,7 @@ def large_motion(system, y, p, f, work, volume):
             f0z = work[W_BOX + 1]
             m0 = work[W_BOX + 2]
         else:
-            nonlinear.still_water(xw, zw, c, s, xc - half, xc + half, zb, zt, p[BOXB], p[RHO], p[GRAV], work, W_STILL)
+            _still_water(xw, zw, c, s, p, work, W_STILL)
             f0x = work[W_STILL]
             f0z = work[W_STILL + 1]
             m0 = work[W_STILL + 2]
@@ -323,16 +337,10 @@ def large_motion(system, y, p, f, work, volume):
 @numba.njit(cache=True)
 def still_energy(system, y, p, work) -> float:
     """E⁰(q) + m g Z_G [J]: the stored energy of the body-exact hydrostatics and the weight (2)."""
-    th = y[2]
-    c = math.cos(th)
-    s = math.sin(th)
-    xc = p[BOXC]
-    half = 0.5 * p[BOXL]
-    xw = y[0] - p[QR]
+    c = math.cos(y[2])
+    s = math.sin(y[2])
     zw = y[1] - p[QR + 1]
-    nonlinear.still_water(
-        xw, zw, c, s, xc - half, xc + half, -p[BOXD], p[BOXH] - p[BOXD], p[BOXB], p[RHO], p[GRAV], work, W_STILL
-    )
+    _still_water(y[0] - p[QR], zw, c, s, p, work, W_STILL)
     return work[W_STILL + 3] + p[BMASS] * p[GRAV] * (zw + p[COGX] * s + p[COGZ] * c)
 
 
@@ -445,22 +453,7 @@ def conservative_forces(system: int, q, p) -> np.ndarray:
         th = float(q[2])
         cs, sn = math.cos(th), math.sin(th)
         st = np.zeros(5)
-        half = 0.5 * p[BOXL]
-        nonlinear.still_water(
-            float(q[0] - p[QR]),
-            float(q[1] - p[QR + 1]),
-            cs,
-            sn,
-            p[BOXC] - half,
-            p[BOXC] + half,
-            -p[BOXD],
-            p[BOXH] - p[BOXD],
-            p[BOXB],
-            p[RHO],
-            p[GRAV],
-            st,
-            0,
-        )
+        _still_water(float(q[0] - p[QR]), float(q[1] - p[QR + 1]), cs, sn, p, st, 0)
         mg = p[BMASS] * p[GRAV]
         out = out + np.array([st[0], st[1] - mg, st[2] - mg * (p[COGX] * cs - p[COGZ] * sn)])
     return out
@@ -517,7 +510,6 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
     code = np.int64(system)
     stiff = p[STIFF : STIFF + 9].reshape(3, 3)
     modes = np.zeros((0, 6))
-    half = 0.5 * p[BOXL]
     for i, t in enumerate(times):
         y = np.ascontiguousarray(traj[i])
         if not np.all(np.isfinite(y)):
@@ -534,26 +526,7 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
             out[i, 8] = 0.0
         out[i, 7] = work[17]
         out[i, 9:12] = -stiff @ (y[0:3] - p[QR : QR + 3]) + (work[W_CONS : W_CONS + 3] if p[HSNL] != 0.0 else 0.0)
-        nonlinear.box_forces(
-            y[0] - p[QR],
-            y[1] - p[QR + 1],
-            math.cos(y[2]),
-            math.sin(y[2]),
-            p[BOXC] - half,
-            p[BOXC] + half,
-            -p[BOXD],
-            p[BOXH] - p[BOXD],
-            p[BOXB],
-            p[RHO],
-            p[GRAV],
-            f,
-            int(p[NSUBL]),
-            int(p[NSUBH]),
-            False,
-            True,
-            sc,
-            0,
-        )
+        _box_forces(y[0] - p[QR], y[1] - p[QR + 1], math.cos(y[2]), math.sin(y[2]), p, f, False, True, sc, 0, False)
         out[i, 3] = sc[10]
         out[i, 4] = stored_energy(code, y, p, work)
     return out
