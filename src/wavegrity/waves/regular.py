@@ -52,13 +52,19 @@ def check_breaking(height: float, wavelength: float, depth: float, allow_breakin
         problems.append(
             f"height must be <= 0.78·depth = {MAX_HEIGHT_TO_DEPTH * depth:.4g} m (depth-induced breaking), got {height:g} m"
         )
+    _breaking(problems, allow_breaking, "allow_breaking (CLI: --allow-breaking)")
+
+
+def _breaking(problems: list[str], allow_breaking: bool, how: str) -> None:
+    """Raise InputError on the breaking ``problems`` found, or warn with ``allow_breaking``;
+    ``how`` names the switch that accepts them. The warning points at the checker's caller."""
     if not problems:
         return
     message = "; ".join(problems)
     if allow_breaking:
-        warnings.warn(message + " (accepted: allow_breaking)", BreakingWaveWarning, stacklevel=3)
+        warnings.warn(message + " (accepted: allow_breaking)", BreakingWaveWarning, stacklevel=4)
     else:
-        raise InputError(message + "; pass allow_breaking (CLI: --allow-breaking) to go past this check")
+        raise InputError(message + f"; pass {how} to go past this check")
 
 
 #: Most probable largest wave of a record of about 1000 waves relative to H_m0 (Rayleigh
@@ -88,13 +94,7 @@ def check_sea_breaking(hm0: float, tp: float, depth: float, g: float = GRAVITY, 
         problems.append(
             f"hm0 must be <= 0.78·depth/1.86 = {MAX_HEIGHT_TO_DEPTH * depth / SEA_MAX_TO_HM0:.4g} m (depth-induced breaking of the largest waves), got {hm0:g} m"
         )
-    if not problems:
-        return
-    message = "; ".join(problems)
-    if allow_breaking:
-        warnings.warn(message + " (accepted: allow_breaking)", BreakingWaveWarning, stacklevel=3)
-    else:
-        raise InputError(message + "; pass allow_breaking (wave.allow_breaking = true) to go past this check")
+    _breaking(problems, allow_breaking, "allow_breaking (wave.allow_breaking = true)")
 
 
 @dataclass(frozen=True)
