@@ -22,6 +22,8 @@ __all__ = [
     "extreme_parameter",
     "json_option",
     "jsonable",
+    "out_file_option",
+    "out_dir_option",
     "physics_options",
     "pretty_unit",
     "require_finite",
@@ -98,3 +100,20 @@ def physics_options(f):
 
 
 json_option = click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")
+
+
+def out_file_option(help: str, name: str = "out_path", **extra):
+    """``--out FILE`` (not a folder), passed as ``name``; None unless given (or ``required=True``)."""
+    return click.option("--out", name, type=click.Path(dir_okay=False), default=None, help=help, **extra)
+
+
+def out_dir_option(default: str | None, help: str = "Output folder."):
+    """``--out FOLDER``, passed as ``out_dir``, with its ``default`` shown in --help when there is one."""
+    return click.option(
+        "--out",
+        "out_dir",
+        type=click.Path(file_okay=False),
+        default=default,
+        show_default=default is not None,
+        help=help,
+    )

@@ -23,7 +23,7 @@ from ..hydro.dataset import coefficients_at, to_netcdf_layout
 from ..io import check_output_file, write_netcdf
 from ..resources import check_case
 from ..waves import RegularWave, wave_power
-from ._common import emit, json_option
+from ._common import emit, json_option, out_file_option
 
 set_option = click.option(
     "--set",
@@ -72,13 +72,7 @@ def _finite_or_none(x):
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
 @click.option("--duration", type=float, default=None, help="Simulated time [s] (overrides simulation.duration).")
 @set_option
-@click.option(
-    "--out",
-    "out_path",
-    type=click.Path(dir_okay=False),
-    default=None,
-    help="Write the full result to this NetCDF file.",
-)
+@out_file_option("Write the full result to this NetCDF file.")
 @json_option
 def simulate(case_path, duration, overrides, out_path, as_json):
     """Time-domain simulation of a case (heave: 2-53; tensegrity: 3-55).
@@ -312,9 +306,7 @@ def _large_motion_text(result: dict) -> None:
 )
 @click.option("--duration", type=float, default=None, help="Simulated time [s].")
 @set_option
-@click.option(
-    "--out", "out_path", type=click.Path(dir_okay=False), default=None, help="Write the sweep to this NetCDF file."
-)
+@out_file_option("Write the sweep to this NetCDF file.")
 @json_option
 def sweep(case_path, varies, duration, overrides, out_path, as_json):
     """Run every combination of the --vary keys as one batch.
@@ -512,13 +504,7 @@ def hydro_table(case, periods: list[float] | None) -> tuple[dict, object]:
 @click.argument("case_path", metavar="CASE.toml", type=click.Path(dir_okay=False))
 @click.option("--periods", default=None, help="Comma-separated wave periods [s] (default: the model's frequency grid).")
 @set_option
-@click.option(
-    "--out",
-    "out_path",
-    type=click.Path(dir_okay=False),
-    default=None,
-    help="Write the hydrodynamic dataset (Capytaine's layout) to this NetCDF file.",
-)
+@out_file_option("Write the hydrodynamic dataset (Capytaine's layout) to this NetCDF file.")
 @json_option
 def hydro(case_path, periods, overrides, out_path, as_json):
     """Hydrodynamic coefficients of a case's float per period.

@@ -13,7 +13,7 @@ import click
 from ..mechanism.position import forward_position, reverse_position
 from ..mechanism.velocity import forward_velocity, joint_state_from_joints, reverse_velocity
 from ..mechanism.xframe import XFrame
-from ._common import emit, json_option
+from ._common import emit, json_option, out_dir_option
 
 UNITS = {
     "s2": "m",
@@ -159,14 +159,7 @@ def forward_velocity_cmd(platform_length, base_length, point_offset, s2, s5, the
 
 
 @xframe.command()
-@click.option(
-    "--out",
-    "out_dir",
-    type=click.Path(file_okay=False),
-    default="xframe-examples",
-    show_default=True,
-    help="Output folder.",
-)
+@out_dir_option("xframe-examples")
 def examples(out_dir):
     """Write the ch. 3 examples: Table 3-2 (CSV, NetCDF), the §3.3.3 circle (NetCDF) and Figures 3-4, 3-5, 3-6 (PNG, SVG)."""
     # heavy optional dependencies: matplotlib (the figures) and xarray (the files), for `xframe examples`

@@ -14,7 +14,7 @@ from ..plots import save_figure
 from ..plots.animation import save_animation
 from ..plots.dynamics import run_figures, settling_figure, sweep_figures
 from ..plots.seas import elevation_figure, power_matrix_figure, spectrum_figure
-from ._common import emit, json_option
+from ._common import emit, json_option, out_dir_option, out_file_option
 
 UNITS = {"frames": "", "width": "px", "height": "px", "fps": "1/s", "t_start": "s", "t_end": "s", "path": ""}
 
@@ -37,13 +37,7 @@ def _run_case(ds, run_path: Path, case_path: str | None):
 
 @click.command()
 @click.argument("run", metavar="RUN.nc", type=click.Path(dir_okay=False))
-@click.option(
-    "--out",
-    "out",
-    type=click.Path(dir_okay=False),
-    required=True,
-    help="Output file: .gif (Pillow) or .mp4 (ffmpeg, from imageio-ffmpeg or PATH).",
-)
+@out_file_option("Output file: .gif (Pillow) or .mp4 (ffmpeg, from imageio-ffmpeg or PATH).", "out", required=True)
 @click.option(
     "--case",
     "case_path",
@@ -85,9 +79,7 @@ def animate(run, out, case_path, fps, t_start, t_end, dpi, as_json):
 
 @click.command()
 @click.argument("path", metavar="RUN.nc|SWEEP.nc", type=click.Path(dir_okay=False))
-@click.option(
-    "--out", "out_dir", type=click.Path(file_okay=False), default="figures", show_default=True, help="Output folder."
-)
+@out_dir_option("figures")
 @click.option(
     "--t-max",
     type=float,

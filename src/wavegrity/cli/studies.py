@@ -17,7 +17,7 @@ from ..cases import parse_override
 from ..io import check_output_file, read_text, write_netcdf
 from ..studies.examples import all_examples
 from ..studies.power_matrix import OPTIONAL_BIN_VARIABLES, power_matrix, read_scatter
-from ._common import emit, json_option
+from ._common import emit, json_option, out_dir_option, out_file_option
 
 
 @click.command("power-matrix")
@@ -32,9 +32,7 @@ from ._common import emit, json_option
 @click.option(
     "--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE", help="Override a case key (repeatable)."
 )
-@click.option(
-    "--out", "out_path", type=click.Path(dir_okay=False), default=None, help="Write the matrices to this NetCDF file."
-)
+@out_file_option("Write the matrices to this NetCDF file.")
 @click.option(
     "--plot",
     "plot_path",
@@ -189,14 +187,7 @@ def demo(as_json):
 
 
 @click.command()
-@click.option(
-    "--out",
-    "out_dir",
-    type=click.Path(file_okay=False),
-    default="reproduction",
-    show_default=True,
-    help="Output folder.",
-)
+@out_dir_option("reproduction")
 @click.option(
     "--quick", is_flag=True, help="Coarser sweeps and shorter audit runs (every row and figure still written)."
 )

@@ -12,7 +12,7 @@ from tqdm import tqdm
 from ..studies.design_optimization import load_optimization, write_outputs
 from ..studies.design_optimization import optimize as optimize_design
 from ..studies.study import load_study, run_study
-from ._common import emit, json_option
+from ._common import emit, json_option, out_dir_option
 
 
 def dask_options(f):
@@ -188,13 +188,7 @@ def study(
 
 @click.command()
 @click.argument("study_path", metavar="STUDY.toml", type=click.Path(dir_okay=False))
-@click.option(
-    "--out",
-    "out_dir",
-    type=click.Path(file_okay=False),
-    default=None,
-    help="Write result.json, evaluations.csv and the convergence figure (PNG, SVG) to this folder.",
-)
+@out_dir_option(None, "Write result.json, evaluations.csv and the convergence figure (PNG, SVG) to this folder.")
 @click.option("--seed", type=int, default=None, help="Seed of the optimiser (overrides optimize.seed).")
 @click.option("--maxiter", type=int, default=None, help="Generations at most (overrides optimize.maxiter).")
 @click.option("--popsize", type=int, default=None, help="Population size multiplier (overrides optimize.popsize).")
