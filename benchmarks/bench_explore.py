@@ -35,17 +35,8 @@ from _machine import describe  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 CASE = ROOT / "examples" / "thesis_tensegrity.toml"
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
+sys.path.insert(0, str(ROOT / "tests"))
+from _browser import CHROMIUM, CHROMIUM_ARGS  # noqa: E402  the browser tests' Chromium and its flags
 
 _BROWSER_JS = """async (value) => {
   const field = [...Bokeh.documents[0].all_models].find(m => (m.css_classes || []).includes('wg-field-pto-damping'));
