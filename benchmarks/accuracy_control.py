@@ -56,9 +56,7 @@ def main():
     ap.add_argument("--duration", type=float, default=30.0)
     args = ap.parse_args()
     from wavegrity.cases import load_case
-    from wavegrity.dynamics import equations as eq
-    from wavegrity.dynamics.integrators import reference_solution
-    from wavegrity.dynamics.simulate import NotSettledWarning, SimulationError, _prepare, simulate
+    from wavegrity.dynamics.simulate import NotSettledWarning, SimulationError, reference_powers, simulate
 
     print(describe())
     print(f"{args.duration:g}-s runs, last wave period; reference solve_ivp DOP853 rtol = atol = 1e-11\n")
@@ -69,22 +67,7 @@ def main():
     for label, name, over in CASES:
         over = {"simulation.duration": args.duration, **over}
         case = load_case(ROOT / "examples" / name, over)
-        p = _prepare(case)
-        T = p.params.wave.period
-        dur = p.n_steps * p.dt
-        sol = reference_solution(
-            p.params.system,
-            p.y0,
-            p.params.vector,
-            p.params.harmonics,
-            p.params.modes,
-            dur,
-            t_eval=[dur - T, dur],
-            rtol=1e-11,
-            atol=1e-11,
-        )
-        e = sol.y[-eq.N_ENERGY :]
-        ref = ((e[0, 1] - e[0, 0]) / T, (e[3, 1] - e[3, 0]) / T)
+        ref = reference_powers(case)
         t0 = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", NotSettledWarning)

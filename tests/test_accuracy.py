@@ -14,10 +14,9 @@ import numpy as np
 import pytest
 
 from wavegrity.cases import load_case
-from wavegrity.dynamics import equations as eq
 from wavegrity.dynamics.batch import FLAGS, run_batch
-from wavegrity.dynamics.integrators import reference_solution
-from wavegrity.dynamics.simulate import NotSettledWarning, SimulationError, _prepare, simulate
+from wavegrity.dynamics.simulate import NotSettledWarning, SimulationError, simulate
+from wavegrity.dynamics.simulate import reference_powers as reference_of_case
 
 HEAVE = "examples/thesis_heave.toml"
 TENS = "examples/thesis_tensegrity.toml"
@@ -51,23 +50,7 @@ def run(path, over):
 
 def reference_powers(path, over, first_period=False):
     """Mean excitation and absorbed power [W] over the last (or first) wave period, by solve_ivp."""
-    p = _prepare(load_case(path, over))
-    T = p.params.wave.period
-    dur = p.n_steps * p.dt
-    t0, t1 = (0.0, T) if first_period else (dur - T, dur)
-    sol = reference_solution(
-        p.params.system,
-        p.y0,
-        p.params.vector,
-        p.params.harmonics,
-        p.params.modes,
-        dur,
-        t_eval=[t0, t1],
-        rtol=1e-11,
-        atol=1e-11,
-    )
-    e = sol.y[-eq.N_ENERGY :]
-    return (e[0, 1] - e[0, 0]) / T, (e[3, 1] - e[3, 0]) / T
+    return reference_of_case(load_case(path, over), first_period)
 
 
 @pytest.mark.parametrize("name", sorted(CASES))

@@ -38,7 +38,16 @@ from ..resources import check_case
 from ..waves import wave_power
 from . import equations as eq
 from . import tensegrity
-from .integrators import FAIL_LIMITS, FAIL_STEP, MAX_SUBSTEPS, MIN_STEP_FRACTION, PEAKS, STEP_STATS, integrate_batch
+from .integrators import (
+    FAIL_LIMITS,
+    FAIL_STEP,
+    MAX_SUBSTEPS,
+    MIN_STEP_FRACTION,
+    PEAKS,
+    STEP_STATS,
+    integrate_batch,
+    reference_solution,
+)
 from .model import ACTIVE, DOFS, ModelParameters, initial_state, system_parameters
 
 __all__ = [
@@ -443,6 +452,29 @@ def run_prepared(prepared: list, store: bool = False, stride: int = 1) -> dict:
         out["refinements"][rows] += 1
     out["refusal"] = refusal
     return out
+
+
+def reference_powers(case: Case, first_period: bool = False, tol: float = 1e-11) -> tuple[float, float]:
+    """Mean excitation and absorbed power [W] of a regular-wave case over its last (or first) wave
+    period, by :func:`~wavegrity.dynamics.integrators.reference_solution` (solve_ivp DOP853 at
+    rtol = atol = ``tol``, on the same right-hand side): the accuracy reference."""
+    p = _prepare(case)
+    period = p.params.wave.period
+    duration = p.n_steps * p.dt
+    t0, t1 = (0.0, period) if first_period else (duration - period, duration)
+    sol = reference_solution(
+        p.params.system,
+        p.y0,
+        p.params.vector,
+        p.params.harmonics,
+        p.params.modes,
+        duration,
+        t_eval=[t0, t1],
+        rtol=tol,
+        atol=tol,
+    )
+    e = sol.y[-eq.N_ENERGY :]
+    return (e[0, 1] - e[0, 0]) / period, (e[3, 1] - e[3, 0]) / period
 
 
 def _window_powers(boundaries: np.ndarray, period: float, irregular: bool) -> tuple[float, float]:
