@@ -105,25 +105,26 @@ def available_memory() -> float:
     return avail
 
 
+def _env_number(name: str, what: str) -> float | None:
+    """The number in the environment variable ``name`` (None when unset or empty); InputError naming it otherwise."""
+    env = os.environ.get(name)
+    if not env:
+        return None
+    try:
+        return float(env)
+    except ValueError:
+        raise InputError(f"{name} must be {what}, got {env!r}") from None
+
+
 def memory_limit() -> float:
     """Largest allocation one request may make [bytes] (``WAVEGRITY_MEMORY_LIMIT`` overrides)."""
-    env = os.environ.get("WAVEGRITY_MEMORY_LIMIT")
-    if env:
-        try:
-            return float(env)
-        except ValueError:
-            raise InputError(f"WAVEGRITY_MEMORY_LIMIT must be a number of bytes, got {env!r}") from None
-    return MEMORY_FRACTION * available_memory()
+    env = _env_number("WAVEGRITY_MEMORY_LIMIT", "a number of bytes")
+    return env if env is not None else MEMORY_FRACTION * available_memory()
 
 
 def _max_steps() -> float:
-    env = os.environ.get("WAVEGRITY_MAX_STEPS")
-    if env:
-        try:
-            return float(env)
-        except ValueError:
-            raise InputError(f"WAVEGRITY_MAX_STEPS must be a number, got {env!r}") from None
-    return MAX_STEPS
+    env = _env_number("WAVEGRITY_MAX_STEPS", "a number")
+    return env if env is not None else MAX_STEPS
 
 
 @dataclass(frozen=True)
