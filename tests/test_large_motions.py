@@ -422,42 +422,21 @@ def test_stiff_end_stops_take_substeps_and_close_the_energy_balance():
     # 1e7 N/m stops are far beyond RK4's stability at the 0.05-s output step: the step control
     # shortens the step in contact, and the run whose energy balance missed at the default
     # tolerance is refined automatically; the mean power agrees with a much tighter run.
-    case = load_case(
-        HEAVE,
-        {
-            "pto.stroke_max": 0.1,
-            "pto.end_stop_stiffness": 1e7,
-            "pto.end_stop_damping": 2e4,
-            "pto.damping": 2000.0,
-            "simulation.duration": 60.0,
-        },
-    )
-    ds = run(
-        case.source,
-        **{
-            "pto.stroke_max": 0.1,
-            "pto.end_stop_stiffness": 1e7,
-            "pto.end_stop_damping": 2e4,
-            "pto.damping": 2000.0,
-            "simulation.duration": 60.0,
-        },
-    )
+    stops = {
+        "pto.stroke_max": 0.1,
+        "pto.end_stop_stiffness": 1e7,
+        "pto.end_stop_damping": 2e4,
+        "pto.damping": 2000.0,
+        "simulation.duration": 60.0,
+    }
+    case = load_case(HEAVE, stops)
+    ds = run(HEAVE, **stops)
     assert (
         int(ds.end_stop_impacts) > 5
         and int(ds.accepted_steps) > 2 * ds.attrs["steps_per_period"] * ds.mean_absorbed_power_per_period.size
     )
     assert float(ds.energy_balance_residual) <= case["simulation"]["energy_tolerance"]
-    tight = run(
-        case.source,
-        **{
-            "pto.stroke_max": 0.1,
-            "pto.end_stop_stiffness": 1e7,
-            "pto.end_stop_damping": 2e4,
-            "pto.damping": 2000.0,
-            "simulation.duration": 60.0,
-            "simulation.tolerance": 1e-9,
-        },
-    )
+    tight = run(HEAVE, **stops, **{"simulation.tolerance": 1e-9})
     for name in ("mean_absorbed_power", "mean_excitation_power"):
         assert float(ds[name]) == pytest.approx(float(tight[name]), rel=1e-3)
 
