@@ -58,28 +58,15 @@ def _gif(path: Path):
     return frames, size, duration, middle
 
 
+def _animate(run, case_name, out, options: str) -> list[str]:
+    """The command line `animate RUN --case <bundled case> --out OUT` plus ``options``."""
+    return ["animate", str(run), "--case", str(_case_path(case_name)), "--out", str(out), *options.split()]
+
+
 def test_gif_frames_and_size(tensegrity, tmp_path, capsys):
     run, ds, case = tensegrity
     out = tmp_path / "run.gif"
-    rc = main(
-        [
-            "animate",
-            str(run),
-            "--case",
-            str(_case_path("thesis_tensegrity")),
-            "--out",
-            str(out),
-            "--fps",
-            "5",
-            "--t-start",
-            "1",
-            "--t-end",
-            "3",
-            "--dpi",
-            "50",
-            "--json",
-        ]
-    )
+    rc = main(_animate(run, "thesis_tensegrity", out, "--fps 5 --t-start 1 --t-end 3 --dpi 50 --json"))
     assert rc == 0
     frames, (w, h), duration, middle = _gif(out)
     assert frames == 11  # 1 to 3 s at 5 frames/s, both ends
@@ -131,25 +118,7 @@ def test_slack_ties_drawn_dashed_red(tmp_path):
 def test_heave_run_draws_float_and_surface_only(heave, tmp_path):
     run, ds, case = heave
     out = tmp_path / "heave.gif"
-    assert (
-        main(
-            [
-                "animate",
-                str(run),
-                "--case",
-                str(_case_path("thesis_heave")),
-                "--out",
-                str(out),
-                "--fps",
-                "4",
-                "--t-end",
-                "3",
-                "--dpi",
-                "40",
-            ]
-        )
-        == 0
-    )
+    assert main(_animate(run, "thesis_heave", out, "--fps 4 --t-end 3 --dpi 40")) == 0
     frames, (w, h), _, _ = _gif(out)
     assert frames == 13 and w == 280
     fig, anim, n = animate_run(ds, case, t_end=3.0, fps=4)
@@ -214,20 +183,7 @@ def test_wrong_case_and_wrong_files_exit_2(tensegrity, heave, tmp_path, capsys):
 def test_mp4(heave, tmp_path, capsys):
     run, ds, case = heave
     out = tmp_path / "heave.mp4"
-    argv = [
-        "animate",
-        str(run),
-        "--case",
-        str(_case_path("thesis_heave")),
-        "--out",
-        str(out),
-        "--fps",
-        "4",
-        "--t-end",
-        "3",
-        "--dpi",
-        "41",
-    ]
+    argv = _animate(run, "thesis_heave", out, "--fps 4 --t-end 3 --dpi 41")
     if ffmpeg_executable() is None:
         assert main(argv) == 2
         assert "needs ffmpeg" in capsys.readouterr().err
