@@ -97,6 +97,10 @@ def test_sweep_api_matches_single_runs_and_chunks_move():
     assert {f["code"] for f in flags[5]} == set(one.attrs["flag_codes"].split())
 
 
+#: `power-matrix` of the irregular heave example with 150-s runs; the scatter file follows.
+PM_150 = "power-matrix examples/irregular_heave.toml --set simulation.duration=150 --scatter"
+
+
 def test_power_matrix_bins_carry_flags_and_powers(tmp_path):
     sc = tmp_path / "sc.csv"
     sc.write_text("hm0,5.5,7.5\n0.1,1,0\n1.1,1,1\n")
@@ -114,18 +118,7 @@ def test_power_matrix_bins_carry_flags_and_powers(tmp_path):
         np.isnan(ds.mean_absorbed_power.values[0, 1])
         and ds.mean_absorbed_power.values[1, 0] > ds.mean_absorbed_power.values[0, 0]
     )
-    code = main(
-        [
-            "power-matrix",
-            "examples/irregular_heave.toml",
-            "--scatter",
-            str(sc),
-            "--set",
-            "simulation.duration=150",
-            "--out",
-            str(tmp_path / "pm.nc"),
-        ]
-    )
+    code = main(f"{PM_150} {sc} --out {tmp_path / 'pm.nc'}".split())
     assert code == 0
     pm = read_netcdf(tmp_path / "pm.nc")
     assert pm.flags.attrs["flag_meanings"].split()[0] == "diverged" and int(pm.flags.values[1, 0]) == int(
@@ -136,17 +129,7 @@ def test_power_matrix_bins_carry_flags_and_powers(tmp_path):
 def test_power_matrix_json_flags(capsys, tmp_path):
     sc = tmp_path / "sc.csv"
     sc.write_text("hm0,5.5\n1.1,1\n")
-    code = main(
-        [
-            "power-matrix",
-            "examples/irregular_heave.toml",
-            "--scatter",
-            str(sc),
-            "--set",
-            "simulation.duration=150",
-            "--json",
-        ]
-    )
+    code = main(f"{PM_150} {sc} --json".split())
     d = json.loads(capsys.readouterr().out)
     assert code == 0 and not OLD_NAMES & d.keys()
     assert {
