@@ -203,10 +203,45 @@ def test_the_general_path_agrees_with_the_regular_one():
         assert np.allclose(a[:11], b[:11], rtol=0, atol=1e-8 * RHO * G * L * B * Z)
 
 
+def test_a_box_clear_of_the_crests_or_under_the_troughs_takes_the_shortcut_and_agrees():
+    """Above the crests (every corner higher than |E|) the regular path returns zeros at once; under
+    the troughs (every corner lower than −|E|) it takes the whole box's buoyancy in closed form and
+    integrates only the dynamic pressure. Both agree with the general path, which finds the wetted
+    surface by its roots, and with the closed forms: ρ g B L Z and its moment at the centroid."""
+    om = 2 * math.pi / 6.0
+    k = float(wavenumber(om, 30.0, G))
+    rng = np.random.default_rng(7)
+    counts = {"dry": 0, "deep": 0}
+    for _ in range(300):
+        amp = rng.uniform(0.01, 0.5)
+        e = amp * np.exp(1j * rng.uniform(0, 2 * math.pi))
+        th = rng.uniform(-0.6, 0.6)
+        reach = 0.5 * (L * abs(math.sin(th)) + Z * math.cos(th)) + 0.5 * Z  # the corners' spread about zw, loosely
+        zw = rng.choice([-1, 1]) * (amp + reach + rng.uniform(0, 1.5))
+        f1 = np.array([0, 0, 0, 0, e.real, e.imag, k, math.exp(-60 * k)])
+        f2 = np.concatenate([f1, [0.0, 0.0, 0.0, 0.0]])  # a padded second component: the general code
+        xw = rng.normal(0, 1.0)
+        a, b = box(xw, zw, th, f1), box(xw, zw, th, f2, 3, 2)
+        assert np.allclose(a[:11], b[:11], rtol=0, atol=1e-9 * RHO * G * L * B * Z)
+        if zw > 0:
+            counts["dry"] += 1
+            assert (a == 0).all()
+        else:
+            counts["deep"] += 1
+            c, s = math.cos(th), math.sin(th)
+            buoy = RHO * G * B * L * Z
+            centroid = 0.5 * (XA + XB) * c - 0.5 * (ZB + ZT) * s
+            assert a[1] == a[4] and a[2] == a[5]  # under the troughs, F_hs is the still-water F⁰
+            assert np.allclose([a[1], a[2], a[9], a[10]], [buoy, buoy * centroid, B * L * Z, B * L * Z], rtol=1e-13)
+            assert a[11] == 0
+    assert min(counts.values()) > 100
+
+
 def test_the_vertical_only_path_keeps_the_vertical_force_and_volumes_exact():
     """The heaving float's kernel asks box_forces for the vertical force only (surge and pitch are
     locked): the ends (n_z = 0 at θ = 0) are skipped, and F⁰_z, F_hs,z, F_FK,z and the volumes are
-    the full call's, bit for bit (the ends add exact zeros to them)."""
+    the full call's, bit for bit (the ends add exact zeros to them). Both calls pass ``vertical``, so
+    that they run the same compiled specialisation (fast-math may round another one differently)."""
     om = 2 * math.pi / 6.0
     k = float(wavenumber(om, 30.0, G))
     rng = np.random.default_rng(11)
@@ -217,12 +252,12 @@ def test_the_vertical_only_path_keeps_the_vertical_force_and_volumes_exact():
         f = np.array([0, 0, 0, 0, e.real, e.imag, k, math.exp(-60 * k)])
         full = np.zeros(nl.scratch_size(1))
         part = np.zeros(nl.scratch_size(1))
-        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, False, full, 0)
+        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, False, full, 0, False)
         nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, False, part, 0, True)
         assert (part[[1, 4, 7, 9]] == full[[1, 4, 7, 9]]).all()
         skipped += part[3] != full[3]  # the ends' horizontal static force was left out
         # with the volume wanted, nothing is skipped
-        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, True, full, 0)
+        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, True, full, 0, False)
         nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, True, part, 0, True)
         assert (part[: nl.N_OUT] == full[: nl.N_OUT]).all()
     assert skipped > 100

@@ -242,9 +242,35 @@ def _still_water(xw, zw, c, s, p, out, o):
 
 
 @numba.njit(cache=True, inline="always")
-def _box_forces(xw, zw, c, s, p, f, dynamic, volume, sc, so, vertical):
-    """:func:`~wavegrity.hydro.nonlinear.box_forces` of the box of ``p`` at the pose into sc[so:]."""
+def _box_forces(xw, zw, c, s, p, f, dynamic, volume, sc, so, vertical, out, oo):
+    """:func:`~wavegrity.hydro.nonlinear.box_forces` of the box of ``p`` at the pose into
+    out[oo : oo + N_OUT], with sc[so:] its scratch (the general path's only)."""
     half = 0.5 * p[BOXL]
+    if p[NSUBL] == 1.0 and p[NSUBH] == 1.0 and f.shape[0] == N_FORCE + 4:
+        # one regular component, one segment a face: the regular path, called without an array
+        r = nonlinear._box_regular(
+            xw,
+            zw,
+            c,
+            s,
+            p[BOXC] - half,
+            p[BOXC] + half,
+            -p[BOXD],
+            p[BOXH] - p[BOXD],
+            p[BOXB],
+            p[RHO],
+            p[GRAV],
+            f[N_FORCE],
+            f[N_FORCE + 1],
+            f[N_FORCE + 2],
+            f[N_FORCE + 3],
+            dynamic,
+            volume,
+            vertical,
+        )
+        for i in range(nonlinear.N_OUT):
+            out[oo + i] = r[i]
+        return
     nonlinear.box_forces(
         xw,
         zw,
@@ -266,6 +292,8 @@ def _box_forces(xw, zw, c, s, p, f, dynamic, volume, sc, so, vertical):
         so,
         vertical,
     )
+    for i in range(nonlinear.N_OUT):
+        out[oo + i] = sc[so + i]
 
 
 @numba.njit(cache=True, inline="always")
@@ -297,7 +325,7 @@ def large_motion(system, y, p, f, work, volume):
     fk = p[FKNL] != 0.0
     if fk or volume:
         n_comp = (f.shape[0] - N_FORCE) // 4
-        # the scratch of the pressure integration: the tail of ``work`` when the kernel sized it so
+        # the scratch of the general pressure integration: the tail of ``work`` when the kernel sized it so
         if work.shape[0] >= N_WORK + nonlinear.scratch_size(n_comp):
             sc = work
             so = N_WORK
@@ -305,9 +333,7 @@ def large_motion(system, y, p, f, work, volume):
             sc = np.empty(nonlinear.scratch_size(n_comp))
             so = 0
         # surge and pitch of the heaving float are locked: the vertical force is all the dynamics use
-        _box_forces(xw, zw, c, s, p, f, fk, volume, sc, so, system == HEAVE)
-        for i in range(nonlinear.N_OUT):
-            work[W_BOX + i] = sc[so + i]
+        _box_forces(xw, zw, c, s, p, f, fk, volume, sc, so, system == HEAVE, work, W_BOX)
     for i in range(3):
         work[W_WAVE + i] = 0.0
         work[W_CONS + i] = 0.0
@@ -526,7 +552,9 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
             out[i, 8] = 0.0
         out[i, 7] = work[17]
         out[i, 9:12] = -stiff @ (y[0:3] - p[QR : QR + 3]) + (work[W_CONS : W_CONS + 3] if p[HSNL] != 0.0 else 0.0)
-        _box_forces(y[0] - p[QR], y[1] - p[QR + 1], math.cos(y[2]), math.sin(y[2]), p, f, False, True, sc, 0, False)
+        _box_forces(
+            y[0] - p[QR], y[1] - p[QR + 1], math.cos(y[2]), math.sin(y[2]), p, f, False, True, sc, 0, False, sc, 0
+        )
         out[i, 3] = sc[10]
         out[i, 4] = stored_energy(code, y, p, work)
     return out

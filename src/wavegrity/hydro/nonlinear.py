@@ -37,7 +37,15 @@ nonlinear Froude–Krylov):
 with n the outward normal, and the pitch moment about the reference point
 M_θ = ∫ (r_x dF_z − r_z dF_x). The beam's side faces carry no force in the
 x-z plane. The submerged volume is V = ∮_{∂V_w} Z n_z dS = B [∫_{S_w} Z n_z dl
-+ ∫_{cut} η dX], the cut being the free surface inside the body.
++ ∫_{cut} η dX], the cut being the free surface inside the body (the general
+path); the regular-wave path takes the flux of (0, Z − η(X)) instead, whose
+divergence is also 1 and which vanishes on the cut: V = B ∫_{S_w} (Z − η) n_z dl.
+The tests compare the two routes.
+
+A box whose corners are all above |η|'s bound (Σ_j |E_j|, here one component's
+|E|) is dry; one whose corners are all below −|E| is wholly wet, its static
+pressure force the whole box's buoyancy in closed form: neither needs the
+surface's roots (81–85 % of the output poses of a thesis-sea run without PTO damping).
 
 How (exact up to the surface's resolution): each of the four faces is split
 into sub-segments no longer than 1/8 of the shortest wavelength (one each
@@ -99,8 +107,8 @@ _MAXN = 4 * MAX_SUB  # nodes on the closed boundary
 _MAXP = _MAXN  # wetted pieces (one per sub-segment)
 #: Length of :func:`box_forces`'s output block: F⁰ (3), F_hs under η (3), F_FK (3), V⁰, V, crossings.
 N_OUT = 12
-_XS = 12  # the regular path's crossing records (up to 8 × 3) follow the output block
-_GS = 36  # the general path's scratch follows them
+_XS = 12  # the general path's still-water block follows the output block
+_GS = 36  # then its scratch
 #: Per-component columns of the forcing vector after its 4 leading entries: Re E, Im E, k, e^{−2kh}.
 WAVE_COLUMNS = 4
 
@@ -266,6 +274,7 @@ def _static(ax, az, bx, bz, nx, nz, xw, zw):
 _cexpi_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_cexpi))
 _exps_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_exps))
 _span_pair_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_span_pair))
+_span_integrals_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_span_integrals))
 _static_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_static))
 
 
@@ -446,32 +455,66 @@ def _extremum(dz, kdx, ep, gpa, gpb):
     return u
 
 
+@numba.njit(cache=True, fastmath=FASTMATH)
+def _dynamic(sx, sz, tx, tz, sp, tp, se, te, nx, nz, xw, zw, e, k, nrm, qd):
+    """(F_x, F_z, M_θ) / (ρ g B) of the dynamic pressure (4) of one component on the wet piece S→T of
+    a face of normal n: sp, tp = e^{ikX} and se, te = e^{kZ} at its ends; E [m] the component's
+    complex amplitude, k [rad/m], qd = e^{−2kh}, nrm = 1/(1 + qd). Each depth term is the
+    exponential of a linear function along the piece (:func:`_span_pair`)."""
+    pdx = tx - sx
+    pdz = tz - sz
+    ell = abs(pdx * nz - pdz * nx)
+    ea = e * sp * nrm
+    eb = e * tp * nrm
+    i0, i1 = _span_pair_i(k * pdz, k * pdx, ea * se, eb * te, ea * (qd / se), eb * (qd / te))
+    c0 = (sx - xw) * nz - (sz - zw) * nx
+    c1 = pdx * nz - pdz * nx
+    return -ell * nx * i0, -ell * nz * i0, -ell * (c0 * i0 + c1 * i1)
+
+
+_dynamic_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_dynamic))
 _root_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_root))
 _extremum_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_extremum))
 
 
 @numba.njit(cache=True, fastmath=FASTMATH)
-def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, out, o, vertical=False):
-    """:func:`box_forces` for one wave component and one segment per face (the regular-wave fast path).
+def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, vertical):
+    """:func:`box_forces` for one wave component and one segment per face (the regular-wave fast
+    path), returned as the tuple of its output block (F⁰ x, z, θ; F_hs; F_FK; V⁰; V; crossings).
 
     Per face A→B (counter-clockwise: bottom, fore end, top, aft end): its part below Z = 0
     (still water); its parts below η — g(u) = Z − η along the face has at most one extremum on a
     segment no longer than λ/8, so the wet parts are one or two intervals, bounded by the roots
     of g (:func:`_root`) on either side of that extremum (:func:`_extremum`) when the ends do not
-    tell — with the static and, with ``dynamic``, the dynamic pressure on them, and the volume
-    integrals. The crossings of the surface are recorded at out[o+_XS+3m : +3] = (X, Re e^{ikX},
-    Im e^{ikX}) for the cut's volume.
+    tell — with the static and, with ``dynamic``, the dynamic pressure on them. The volume under
+    η is the flux of the field (0, Z − η(X)), whose divergence is 1, out of the wet part of the
+    cross-section: B ∫ (Z − η) n_z dl over the wet pieces of the faces, since the field vanishes
+    on the free surface inside the body (the cut), which therefore needs no integral.
 
     ``vertical`` (and not ``volume``): only the vertical force is wanted (the heaving float, whose
     surge and pitch are locked): the faces along Z (n_z = 0, the ends at θ = 0) are skipped, so
     the x forces and the moments are left incomplete; the vertical force and the volumes are exact.
+
+    No array crosses the call: numba counts the references of an array passed to a compiled
+    function, two atomic operations a call, about 40 ns an evaluation in the kernel (measured
+    2026-12-15, against a call that returned at once).
     """
     e = complex(er, ei)
     length = xb - xa
     height = zt - zb
-    # e^{ikX} and e^{kZ} at the corners: one exponential at the first corner, one per edge.
+    e_abs = abs(e)  # |E| [m], once: a complex modulus per face cost ~15 % of the call
     x0 = xw + xa * c - zb * s
     z0 = zw + xa * s + zb * c
+    pzs = (z0, zw + xb * s + zb * c, zw + xb * s + zt * c, zw + xa * s + zt * c)
+    # One component's |η| never exceeds |E|: a box whose corners are all above the crests is dry
+    # (in still water too), one whose corners are all below the troughs is wholly wet (the box is
+    # convex), and neither needs the surface's roots.
+    z_lo = min(min(pzs[0], pzs[1]), min(pzs[2], pzs[3]))
+    z_hi = max(max(pzs[0], pzs[1]), max(pzs[2], pzs[3]))
+    if z_lo >= e_abs:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    deep = z_hi <= -e_abs
+    # e^{ikX} and e^{kZ} at the corners: one exponential at the first corner, one per edge.
     ph0 = _cexpi_i(k * x0)
     ez0 = _exps_i(k * z0)
     stl = _cexpi_i(k * length * c)
@@ -486,7 +529,6 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
     ezp = (ez0, ez1, ez1 * szh, ez3)
     # the corners in water coordinates, and g = Z − η there (each corner ends two faces)
     pxs = (x0, xw + xb * c - zb * s, xw + xb * c - zt * s, xw + xa * c - zt * s)
-    pzs = (z0, zw + xb * s + zb * c, zw + xb * s + zt * c, zw + xa * s + zt * c)
     pgs = (
         pzs[0] - (e * php[0]).real,
         pzs[1] - (e * php[1]).real,
@@ -496,13 +538,23 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
     # outward normals: R(θ) of (0, −1), (1, 0), (0, 1), (−1, 0)
     fnx = (s, c, -s, -c)
     fnz = (-c, s, c, -s)
-    for q in range(11):
-        out[o + q] = 0.0
+    # the sums (÷ ρ g B for the forces, ÷ B for the volumes)
+    f0x = f0z = f0m = 0.0  # still water
+    hx = hz = hm = 0.0  # static pressure under η
+    dxs = dzs = dms = 0.0  # dynamic pressure
+    v0 = 0.0  # ∫ Z n_z dl below Z = 0
+    vw = 0.0  # ∫ (Z − η) n_z dl below η
     nrm = 1.0 / (1.0 + qd)
     has_wave = er != 0.0 or ei != 0.0
-    e_abs = abs(e)  # |E| [m], once: a complex modulus per face cost ~15 % of the call
     n_cr = 0
     skip_ends = vertical and not volume
+    if deep:
+        # wholly wet and below Z = 0: F_hs = F⁰, the buoyancy ρ g B L Z of the whole box at its
+        # centroid, (ξ_c cos θ − ζ_c sin θ) from the reference point; V = V⁰ = B L Z
+        area = length * height
+        f0z = hz = area
+        f0m = hm = area * (0.5 * (xa + xb) * c - 0.5 * (zb + zt) * s)
+        v0 = vw = area
     for fc in range(4):
         nx = fnx[fc]
         nz = fnz[fc]
@@ -517,15 +569,22 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
         phb = php[i1]
         eza = ezp[fc]
         ezb = ezp[i1]
+        if deep:
+            if dynamic and has_wave:  # the whole face
+                d = _dynamic_i(ax, az, bx, bz, pha, phb, eza, ezb, nx, nz, xw, zw, e, k, nrm, qd)
+                dxs += d[0]
+                dzs += d[1]
+                dms += d[2]
+            continue
         ga = pgs[fc]
         gb = pgs[i1]
         wa = ga < 0.0
         wb = gb < 0.0
         r = _still_face_i(ax, az, bx, bz, nx, nz, xw, zw)
-        out[o] += r[0]
-        out[o + 1] += r[1]
-        out[o + 2] += r[2]
-        out[o + 9] += r[3]
+        f0x += r[0]
+        f0z += r[1]
+        f0m += r[2]
+        v0 += r[3]
         dx = bx - ax
         dz = bz - az
         kdx = k * dx
@@ -543,8 +602,6 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
             else:
                 u0 = u
             n_iv = 1
-            out[o + _XS + 3 * n_cr] = u
-            out[o + _XS + 1 + 3 * n_cr] = fc
             n_cr += 1
         else:
             n_iv = 1 if wa else 0
@@ -559,10 +616,6 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
                     if (ge < 0.0) != wa:  # the middle is in the other state: two crossings
                         ua = _root_i(az, dz, kdx, ep, 0.0, ga, ue, ge)
                         ub = _root_i(az, dz, kdx, ep, ue, ge, 1.0, gb)
-                        out[o + _XS + 3 * n_cr] = ua
-                        out[o + _XS + 1 + 3 * n_cr] = fc
-                        out[o + _XS + 3 * n_cr + 3] = ub
-                        out[o + _XS + 1 + 3 * n_cr + 3] = fc
                         n_cr += 2
                         if wa:  # wet ends, dry middle
                             u1 = ua
@@ -587,62 +640,34 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
                 pass  # the whole face, wet and below Z = 0: its still-water integrals ``r`` are the same
             else:
                 r = _static_i(sx, sz, tx, tz, nx, nz, xw, zw)
-            out[o + 3] += r[0]
-            out[o + 4] += r[1]
-            out[o + 5] += r[2]
-            out[o + 10] += r[3]
+            hx += r[0]
+            hz += r[1]
+            hm += r[2]
+            vw += r[3]
+            if volume and has_wave and nz != 0.0:
+                # − ∫ η n_z dl on the piece: η = Re(E e^{ikX}), e^{ikX} exponential along it
+                j0, _j1 = _span_integrals_i(complex(0.0, k * (tx - sx)), e * sp, e * tp)
+                vw -= nz * abs((tx - sx) * nz - (tz - sz) * nx) * j0.real
             if dynamic and has_wave:
-                # (4) on the wet piece S→T: each depth term the exponential of a linear function
-                pdx = tx - sx
-                pdz = tz - sz
-                ell = abs(pdx * nz - pdz * nx)
-                ea = e * sp * nrm
-                eb = e * tp * nrm
-                i0, i1v = _span_pair_i(k * pdz, k * pdx, ea * se, eb * te, ea * (qd / se), eb * (qd / te))
-                c0 = (sx - xw) * nz - (sz - zw) * nx
-                c1 = pdx * nz - pdz * nx
-                out[o + 6] -= ell * nx * i0
-                out[o + 7] -= ell * nz * i0
-                out[o + 8] -= ell * (c0 * i0 + c1 * i1v)
+                d = _dynamic_i(sx, sz, tx, tz, sp, tp, se, te, nx, nz, xw, zw, e, k, nrm, qd)
+                dxs += d[0]
+                dzs += d[1]
+                dms += d[2]
     rgb = rho * g * beam
-    for q in range(9):
-        out[o + q] *= rgb
-    out[o + 9] *= beam
-    out[o + 11] = n_cr
-    vwet = out[o + 10]
-    out[o + 10] = 0.0
-    if volume:
-        cut = 0.0
-        if n_cr >= 2:
-            # The crossings (face, u) as (X, e^{ikX}), sorted by X: the surface is inside the
-            # body between the 1st and 2nd, the 3rd and 4th, …
-            base = o + _XS
-            for a in range(n_cr):
-                u = out[base + 3 * a]
-                fc = int(out[base + 3 * a + 1])
-                i1 = (fc + 1) % 4
-                ax = pxs[fc]
-                bx = pxs[i1]
-                pu = php[fc] * _cexpi(k * (bx - ax) * u)
-                out[base + 3 * a] = ax + u * (bx - ax)
-                out[base + 3 * a + 1] = pu.real
-                out[base + 3 * a + 2] = pu.imag
-            for a in range(1, n_cr):
-                b = a
-                while b > 0 and out[base + 3 * (b - 1)] > out[base + 3 * b]:
-                    for col in range(3):
-                        tmp = out[base + 3 * b + col]
-                        out[base + 3 * b + col] = out[base + 3 * (b - 1) + col]
-                        out[base + 3 * (b - 1) + col] = tmp
-                    b -= 1
-            for a in range(0, n_cr - 1, 2):
-                xa_ = out[base + 3 * a]
-                xb_ = out[base + 3 + 3 * a]
-                pa = complex(out[base + 1 + 3 * a], out[base + 2 + 3 * a])
-                pb = complex(out[base + 4 + 3 * a], out[base + 5 + 3 * a])
-                j0, _j1 = _span_integrals(complex(0.0, k * (xb_ - xa_)), e * pa, e * pb)
-                cut += j0.real * (xb_ - xa_)
-        out[o + 10] = beam * (vwet + cut)
+    return (
+        rgb * f0x,
+        rgb * f0z,
+        rgb * f0m,
+        rgb * hx,
+        rgb * hz,
+        rgb * hm,
+        rgb * dxs,
+        rgb * dzs,
+        rgb * dms,
+        beam * v0,
+        beam * vw if volume else 0.0,
+        float(n_cr),
+    )
 
 
 # ---------------------------------------------------------------- the general case
@@ -698,13 +723,13 @@ def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dyna
     n_comp = (f.shape[0] - 4) // WAVE_COLUMNS
     if n_len == 1 and n_hgt == 1 and n_comp <= 1:
         if n_comp == 1:
-            _box_regular(
-                xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f[4], f[5], f[6], f[7], dynamic, volume, sc, so, vertical
+            r = _box_regular(
+                xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f[4], f[5], f[6], f[7], dynamic, volume, vertical
             )
         else:
-            _box_regular(
-                xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, 0.0, 0.0, 0.0, 0.0, dynamic, volume, sc, so, vertical
-            )
+            r = _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, 0.0, 0.0, 0.0, 0.0, dynamic, volume, vertical)
+        for q in range(N_OUT):
+            sc[so + q] = r[q]
         return
     still_water(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, sc, so + _XS)
     sc[so] = sc[so + _XS]
