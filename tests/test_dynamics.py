@@ -244,6 +244,34 @@ def test_rk4_against_solve_ivp():
     assert np.max(np.abs(out["traj"][0, :, :6] - ref.y[:6].T)) < 1e-5
 
 
+def test_steps_that_cross_an_output_time_interpolate_it_to_the_reference():
+    """Body-exact forces in the thesis sea need steps below the output step: those that cross an
+    output time give its state by cubic Hermite interpolation. The trajectory at every output time,
+    interpolated or not, matches DOP853 at rtol 1e-11, and the mean powers of the periods (whose
+    boundaries are always reached by a step) to the stated accuracy."""
+    from wavegrity.dynamics.integrators import STEP_STATS
+    from wavegrity.dynamics.simulate import _prepare, _run_kernel
+
+    over = {"simulation.duration": 30.0, "hydro.hydrostatics": "nonlinear", "hydro.froude_krylov": "nonlinear"}
+    # a tight tolerance, so that the global error leaves the interpolation's visible
+    p = _prepare(load_case(TENS, {**over, "pto.damping": 600.0, "simulation.tolerance": 1e-8}))
+    out = _run_kernel([p], True, 1)
+    assert out["fail_step"][0] < 0
+    st = dict(zip(STEP_STATS, out["step_stats"][0]))
+    assert st["interpolated_outputs"] > 0.05 * p.n_steps and st["min_step"] < p.dt
+    t = np.arange(p.n_steps + 1) * p.dt
+    pv = p.params
+    ref = reference_solution(
+        pv.system, p.y0, pv.vector, pv.harmonics, pv.modes, t[-1], t_eval=t, rtol=1e-11, atol=1e-11
+    )
+    err = np.abs(out["traj"][0, :, :3] - ref.y[:3].T) / 0.3  # on the wave amplitude [m] (pitch: an end moving by it)
+    assert np.max(err) < 1e-5  # measured 1.8e-6 (2026-12-15)
+    spp = round(6.0 / p.dt)
+    rk_pp = np.diff(out["boundaries"][0, :, 3]) / 6.0
+    ref_pp = np.diff(ref.y[-2][::spp]) / 6.0
+    assert np.max(np.abs(rk_pp - ref_pp)) < 1e-3 * np.max(np.abs(ref_pp))
+
+
 def test_divergence_is_reported_with_partial_result(tmp_path):
     # A wave moment far beyond the float's restoring capacity tips the platform past 90 degrees.
     case = load_case(TENS, {"coefficients.pitch_moment_amplitude": 2e5, "simulation.duration": 30.0})

@@ -172,7 +172,15 @@ PEAKS = (
 )
 N_PEAKS = len(PEAKS)
 #: Per-configuration statistics of the step control.
-STEP_STATS = ("accepted_steps", "rejected_steps", "min_step", "max_error_norm", "max_energy_residual", "energy_scale")
+STEP_STATS = (
+    "accepted_steps",
+    "rejected_steps",
+    "min_step",
+    "max_error_norm",
+    "max_energy_residual",
+    "energy_scale",
+    "interpolated_outputs",
+)
 N_STEP_STATS = len(STEP_STATS)
 #: PEAKS that start as NaN (times and tensions at events that may never happen).
 _NAN_PEAKS = (
@@ -297,6 +305,22 @@ def _rk_step(system, h, y, ynew, p, fm, fb, modes, n_modes, k1, k2, k3, k4, k5, 
 
 
 @numba.njit(cache=True)
+def _hermite(th, h, y0, f0, y1, f1, out):
+    """The cubic Hermite interpolant of a step of length ``h`` [s] from (y0, f0 = dy/dt) to
+    (y1, f1), at the fraction ``th`` ∈ [0, 1] of it, into ``out``: exact for cubics, its error
+    O(h⁴) (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.6). f0 and f1 are the step's first
+    stage and its FSAL stage k₅, so it costs no evaluation."""
+    t2 = th * th
+    t3 = t2 * th
+    a0 = 2.0 * t3 - 3.0 * t2 + 1.0
+    a1 = 1.0 - a0
+    b0 = h * (t3 - 2.0 * t2 + th)
+    b1 = h * (t3 - t2)
+    for i in range(out.shape[0]):
+        out[i] = a0 * y0[i] + a1 * y1[i] + b0 * f0[i] + b1 * f1[i]
+
+
+@numba.njit(cache=True)
 def _step_factor(err):
     """The step-size controller's factor for an error norm ``err`` (order 4 of the estimate)."""
     if err <= 0.0:
@@ -377,6 +401,7 @@ def _integrate(
         st[3] = 0.0  # largest error norm of an accepted step
         st[4] = 0.0  # largest |energy-balance residual| at a period boundary [J]
         st[5] = 0.0  # the largest energy in that balance [J]
+        st[6] = 0.0  # output times a step crossed (their states interpolated)
         e_start = eq.stored_energy(system, y, p, work_e)
         h = min(h0s[b], dt)  # the step carried from one output interval to the next
         eq.forcing(0.0, p, hb, fa, nl)
@@ -394,10 +419,14 @@ def _integrate(
         for i in range(N_ENERGY):
             boundaries[b, 0, i] = y[ne + i]
             boundary_errors[b, 0, i] = 0.0
+        tc = 0.0  # the integrator's time [s]: an output time, or past one after a step that crossed it
+        yout = np.empty(n_state)  # the state at an output time that a step crossed (interpolated)
         for step in range(n_steps):
-            t = step * dt
             t_end = (step + 1) * dt
-            code = _monitor(system, t, y, p, work, fa, sl, ps, pk, in_contact, dt, draft)
+            # the run's end and the period boundaries are reached by a step, not interpolated: the
+            # energy balance and the mean powers are taken there
+            land = step == n_steps - 1 or (step + 1) % spp == 0
+            code = _monitor(system, tc, y, p, work, fa, sl, ps, pk, in_contact, dt, draft)
             if code != 0:
                 fail_step[b] = step
                 fail_code[b] = code
@@ -408,20 +437,26 @@ def _integrate(
             hi[3] = max(hi[3], obs[3])
             lo[4] = min(lo[4], obs[4])
             hi[4] = max(hi[4], obs[4])
-            # Substeps of the output interval [t, t_end]: the step adapts to the local error.
-            tt = t
+            # Steps up to the output time t_end: the step adapts to the local error. A step within
+            # 10 % of the remaining interval lands on t_end; a longer one crosses it (the state at
+            # t_end is then interpolated), except into a period boundary or the run's end.
             n_sub = 0
+            crossed = False
             while True:
-                rem = t_end - tt
-                last = h * MAX_STRETCH >= rem  # stretch a step by up to 10 % rather than leave a sliver
+                rem = t_end - tc
+                last = h * MAX_STRETCH >= rem and (h <= MAX_STRETCH * rem or land)
                 hs = rem if last else h
-                eq.forcing(tt + 0.5 * hs, p, hb, fm, nl)
-                eq.forcing(t_end if last else tt + hs, p, hb, fb, nl)
+                eq.forcing(tc + 0.5 * hs, p, hb, fm, nl)
+                eq.forcing(t_end if last else tc + hs, p, hb, fb, nl)
                 err = _rk_step(
                     system, hs, y, ynew, p, fm, fb, mb, n_modes, k1, k2, k3, k4, k5, tmp, work, atol, rtol, err_e
                 )
                 n_sub += 1
                 if err <= 1.0:
+                    crossed = not last and hs > rem
+                    if crossed:
+                        _hermite(rem / hs, hs, y, k1, ynew, k5, yout)
+                        st[6] += 1.0
                     for i in range(n_state):
                         y[i] = ynew[i]
                         k1[i] = k5[i]
@@ -439,8 +474,11 @@ def _integrate(
                     if h > dt:
                         h = dt
                     if last:
+                        tc = t_end
                         break
-                    tt += hs
+                    tc += hs
+                    if crossed:
+                        break
                 else:
                     st[1] += 1.0
                     h = hs * _step_factor(err) if math.isfinite(err) else hs * MIN_SHRINK
@@ -450,12 +488,13 @@ def _integrate(
                     break
             if fail_step[b] >= 0:
                 break
+            yo = yout if crossed else y  # the state at t_end
             done = step + 1
             for i in range(3):
-                lo[i] = min(lo[i], y[i])
-                hi[i] = max(hi[i], y[i])
+                lo[i] = min(lo[i], yo[i])
+                hi[i] = max(hi[i], yo[i])
             if n_out > 0 and done % stride == 0:
-                traj[b, done // stride] = y
+                traj[b, done // stride] = yo
             if done % spp == 0:
                 k = done // spp
                 for i in range(5):
@@ -468,21 +507,21 @@ def _integrate(
                 ps[10] = np.inf
                 ps[11] = -np.inf
                 for i in range(3):
-                    lo[i] = y[i]
-                    hi[i] = y[i]
+                    lo[i] = yo[i]
+                    hi[i] = yo[i]
                 lo[3] = hi[3] = obs[3]
                 lo[4] = hi[4] = obs[4]
                 for i in range(N_ENERGY):
-                    boundaries[b, k, i] = y[ne + i]
+                    boundaries[b, k, i] = yo[ne + i]
                     boundary_errors[b, k, i] = cum_err[i]
                 # The energy balance (work = dissipated + radiated + absorbed + end-stop loss + Δ stored):
                 # an identity of the exact solution, so its residual measures the integration error.
-                d_stored = eq.stored_energy(system, y, p, work_e) - e_start
-                out_e = y[ne + 1] + y[ne + 2] + y[ne + 3] + y[ne + 4]
-                res = abs(y[ne] - out_e - d_stored)
+                d_stored = eq.stored_energy(system, yo, p, work_e) - e_start
+                out_e = yo[ne + 1] + yo[ne + 2] + yo[ne + 3] + yo[ne + 4]
+                res = abs(yo[ne] - out_e - d_stored)
                 if res > st[4]:
                     st[4] = res
-                sc = max(abs(y[ne]), abs(out_e), abs(d_stored))
+                sc = max(abs(yo[ne]), abs(out_e), abs(d_stored))
                 if sc > st[5]:
                     st[5] = sc
         if fail_step[b] < 0:
@@ -558,10 +597,11 @@ def integrate_batch(
     (batch, 2) first slack time of ties A, B [s] (NaN: never), ``fail_step`` (batch,)
     (−1: none) and ``fail_code`` (batch,); ``boundary_errors`` (batch, n_periods + 1, 5): the
     sum of the local error estimates of each energy integral up to each period boundary [J]
-    (an error bound of the energies, without cancellation); ``step_stats`` (batch, 4):
+    (an error bound of the energies, without cancellation); ``step_stats`` (batch, 7):
     accepted steps, rejected steps, the smallest accepted step [s], the largest error norm
-    of an accepted step (≤ 1), the largest |energy-balance residual| at a period boundary [J]
-    and the largest energy of that balance [J] (:data:`STEP_STATS`).
+    of an accepted step (≤ 1), the largest |energy-balance residual| at a period boundary [J],
+    the largest energy of that balance [J] and the output times whose state was interpolated
+    in a step that crossed them (:data:`STEP_STATS`).
     """
     if system not in eq.SYSTEMS:
         raise ValueError(f"unknown system {system!r} (known: {', '.join(eq.SYSTEMS)})")

@@ -1025,6 +1025,13 @@ def _accuracy_variables(out: dict, rows, periods, k0s, floors, tol: float, dims:
         "accepted_steps": (dims, f(st[:, 0]), _attrs("1", "steps the step control accepted")),
         "rejected_steps": (dims, f(st[:, 1]), _attrs("1", "steps the step control rejected and retook shorter")),
         "min_step": (dims, f(st[:, 2]), _attrs("s", "smallest accepted step")),
+        "interpolated_outputs": (
+            dims,
+            f(st[:, 6]),
+            _attrs(
+                "1", "output times a step crossed, whose state is its cubic Hermite interpolant (docs/integrators.md)"
+            ),
+        ),
         "power_error": (
             dims,
             f(out["power_error"][rows]),
