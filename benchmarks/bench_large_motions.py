@@ -18,7 +18,7 @@ for the end stops); and the kernel cost per attempted step, which separates the 
 terms from the number of steps. The goal: the nonlinear terms cost at most 2× the
 linear run.
 
-Run: .venv/bin/python benchmarks/bench_large_motions.py [--n 200] [--repeat 3] [--duration 120]
+Run: .venv/bin/python benchmarks/bench_large_motions.py [--n 200] [--repeat 3] [--duration 120] [--height H] [--threads 1]
 """
 
 from __future__ import annotations
@@ -75,7 +75,17 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--duration", type=float, default=120.0)
     ap.add_argument("--height", type=float, default=None, help="wave height [m] (default: the cases' 0.6 m)")
+    ap.add_argument(
+        "--threads",
+        type=int,
+        default=None,
+        help="numba threads (default: all cores; 1 is steadier on a shared machine)",
+    )
     args = ap.parse_args()
+    if args.threads:
+        import numba
+
+        numba.set_num_threads(args.threads)
     from wavegrity.cases import load_case
     from wavegrity.dynamics.simulate import NotSettledWarning, _prepare, _run_kernel, run_prepared
 
@@ -83,7 +93,8 @@ def main():
     print(f"machine: {describe()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(
-        f"{args.n} configurations of {args.duration:g} s, wave height {args.height or 'of the case'}, best of {args.repeat}\n"
+        f"{args.n} configurations of {args.duration:g} s, wave height {args.height or 'of the case'}, best of {args.repeat}, "
+        f"{args.threads or 'all'} thread(s)\n"
     )
     header = f"{'case':18s} {'model':12s} {'kernel ms':>9s} {'ratio':>6s} {'run ms':>8s} {'ratio':>6s} {'accepted':>9s} {'rejected':>9s} {'µs/step':>8s} {'ratio':>6s} {'refined':>7s} {'failed':>6s}"
     print(header)

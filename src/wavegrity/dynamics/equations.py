@@ -242,12 +242,14 @@ def _still_water(xw, zw, c, s, p, out, o):
 
 
 @numba.njit(cache=True, inline="always")
-def _box_forces(xw, zw, c, s, p, f, dynamic, volume, sc, so, vertical, out, oo):
+def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo):
     """:func:`~wavegrity.hydro.nonlinear.box_forces` of the box of ``p`` at the pose into
-    out[oo : oo + N_OUT], with sc[so:] its scratch (the general path's only)."""
-    half = 0.5 * p[BOXL]
+    out[oo : oo + N_OUT]. One regular component and one segment a face take the regular path,
+    called without an array and without binding a scratch array here: numba counts the
+    references of an array passed to a compiled function or bound to a new name, atomic
+    operations of tens of ns an evaluation (docs/performance.md, 2026-12-15)."""
     if p[NSUBL] == 1.0 and p[NSUBH] == 1.0 and f.shape[0] == N_FORCE + 4:
-        # one regular component, one segment a face: the regular path, called without an array
+        half = 0.5 * p[BOXL]
         r = nonlinear._box_regular(
             xw,
             zw,
@@ -270,7 +272,22 @@ def _box_forces(xw, zw, c, s, p, f, dynamic, volume, sc, so, vertical, out, oo):
         )
         for i in range(nonlinear.N_OUT):
             out[oo + i] = r[i]
-        return
+    else:
+        _box_general(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo)
+
+
+@numba.njit(cache=True)
+def _box_general(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo):
+    """:func:`_box_forces` by the general path (several components or sub-segments), its scratch
+    the tail of ``out`` beyond N_WORK when the kernel sized it so (else a new array)."""
+    n_comp = (f.shape[0] - N_FORCE) // 4
+    if out.shape[0] >= N_WORK + nonlinear.scratch_size(n_comp):
+        sc = out
+        so = N_WORK
+    else:
+        sc = np.empty(nonlinear.scratch_size(n_comp))
+        so = 0
+    half = 0.5 * p[BOXL]
     nonlinear.box_forces(
         xw,
         zw,
@@ -324,16 +341,8 @@ def large_motion(system, y, p, f, work, volume):
     hs = p[HSNL] != 0.0
     fk = p[FKNL] != 0.0
     if fk or volume:
-        n_comp = (f.shape[0] - N_FORCE) // 4
-        # the scratch of the general pressure integration: the tail of ``work`` when the kernel sized it so
-        if work.shape[0] >= N_WORK + nonlinear.scratch_size(n_comp):
-            sc = work
-            so = N_WORK
-        else:
-            sc = np.empty(nonlinear.scratch_size(n_comp))
-            so = 0
         # surge and pitch of the heaving float are locked: the vertical force is all the dynamics use
-        _box_forces(xw, zw, c, s, p, f, fk, volume, sc, so, system == HEAVE, work, W_BOX)
+        _box_forces(xw, zw, c, s, p, f, fk, volume, system == HEAVE, work, W_BOX)
     for i in range(3):
         work[W_WAVE + i] = 0.0
         work[W_CONS + i] = 0.0
@@ -552,9 +561,7 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
             out[i, 8] = 0.0
         out[i, 7] = work[17]
         out[i, 9:12] = -stiff @ (y[0:3] - p[QR : QR + 3]) + (work[W_CONS : W_CONS + 3] if p[HSNL] != 0.0 else 0.0)
-        _box_forces(
-            y[0] - p[QR], y[1] - p[QR + 1], math.cos(y[2]), math.sin(y[2]), p, f, False, True, sc, 0, False, sc, 0
-        )
+        _box_forces(y[0] - p[QR], y[1] - p[QR + 1], math.cos(y[2]), math.sin(y[2]), p, f, False, True, False, sc, 0)
         out[i, 3] = sc[10]
         out[i, 4] = stored_energy(code, y, p, work)
     return out
