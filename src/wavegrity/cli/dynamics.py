@@ -175,6 +175,7 @@ def simulate(case_path, duration, overrides, out_path, as_json):
         "accepted_steps": int(ds.accepted_steps),
         "rejected_steps": int(ds.rejected_steps),
         "min_step": float(ds.min_step),
+        "interpolated_outputs": int(ds.interpolated_outputs),
         "energy_balance_residual": float(ds.energy_balance_residual),
         "power_error": pe if np.isfinite(pe) else None,
         "excitation_power_error": float(ds.excitation_power_error),
@@ -220,7 +221,8 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     _large_motion_text(result)
     a = result["accuracy"]
     result["accuracy"] = (
-        f"tolerance {a['tolerance']:g}, {a['accepted_steps']} steps ({a['rejected_steps']} rejected, shortest {a['min_step']:.3g} s), "
+        f"tolerance {a['tolerance']:g}, {a['accepted_steps']} steps ({a['rejected_steps']} rejected, shortest {a['min_step']:.3g} s, "
+        f"{a['interpolated_outputs']} output times interpolated), "
         f"energy balance to {a['energy_balance_residual']:.2g}"
         + (f", estimated power error {a['power_error']:.2g}" if a["power_error"] is not None else "")
     )
