@@ -1,6 +1,7 @@
 """Instant start: the compiled kernel is loaded from numba's on-disk cache in a new process."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -74,3 +75,37 @@ def test_a_run_does_not_import_dask_array_and_dask_data_stay_lazy():
     assert got["chunks"] == {"x": [5, 5]} and got["lazy_type"].startswith("dask.array")
     assert got["types"] == ["Array"] and "dask.array<zeros_like" in got["repr"]  # xarray's own dask check, from then on
     assert got["power"] > 0.0
+
+
+NRT_SNIPPET = """
+import json
+import numpy as np
+from numba.core.runtime import rtsys
+from wavegrity.cases import load_case
+from wavegrity.dynamics.simulate import _prepare, _run_kernel
+out = {}
+for name, over in (("linear", {}), ("hs+fk", {"hydro.hydrostatics": "nonlinear", "hydro.froude_krylov": "nonlinear"})):
+    base = load_case("examples/thesis_tensegrity.toml", {"simulation.duration": 12.0, **over})
+    prep = [_prepare(base.with_overrides({"pto.damping": float(c)})) for c in np.geomspace(100, 4e3, 20)]
+    _run_kernel(prep)
+    s0 = rtsys.get_allocation_stats()
+    res = _run_kernel(prep, True, 1)
+    finite = bool(np.isfinite(res["traj"]).all() and np.isfinite(res["boundaries"]).all())
+    del res
+    s1 = rtsys.get_allocation_stats()
+    out[name] = [s1.alloc - s0.alloc, s1.free - s0.free, s1.mi_alloc - s0.mi_alloc, s1.mi_free - s0.mi_free, finite]
+print(json.dumps(out))
+"""
+
+
+def test_the_kernel_frees_what_it_allocates_with_its_borrowed_arrays():
+    """The kernel lends its per-configuration arrays to the right-hand sides without their memory
+    reference (integrators._borrowed); numba's own allocation counters (NUMBA_NRT_STATS) show that
+    every allocation of a pass is freed once, no more and no fewer, and the results are finite."""
+    env = {**os.environ, "NUMBA_NRT_STATS": "1"}
+    done = subprocess.run(
+        [sys.executable, "-c", NRT_SNIPPET], capture_output=True, text=True, check=True, timeout=600, env=env
+    )
+    for name, (alloc, free, mi_alloc, mi_free, finite) in json.loads(done.stdout.strip().splitlines()[-1]).items():
+        assert alloc > 0 and alloc == free and mi_alloc == mi_free, name
+        assert finite, name

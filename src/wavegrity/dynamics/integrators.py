@@ -42,7 +42,9 @@ from pathlib import Path
 
 import numba
 import numpy as np
-from numba import prange
+from numba import prange, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from ..hydro import nonlinear
 from . import equations as eq
@@ -192,6 +194,31 @@ _NAN_PEAKS = (
     "full_emergence_time",
     "full_submersion_time",
 )
+
+
+@intrinsic
+def _borrowed(typingctx, arr):
+    """The array ``arr`` without its reference to the memory it views: the same
+    data, shape and strides, with no meminfo. numba counts the references of every array passed
+    to a compiled function, with atomic operations (NRT_incref/NRT_decref), four times for each
+    array argument of each right-hand side; a borrowed array makes them a test of a null
+    pointer. The caller keeps the owner alive for as long as the borrowed array is used."""
+    if not isinstance(arr, types.Array):
+        return None
+
+    def codegen(context, builder, signature, args):
+        src = context.make_array(signature.args[0])(context, builder, value=args[0])
+        out = context.make_array(signature.return_type)(context, builder)
+        out.meminfo = cgutils.get_null_value(src.meminfo.type)
+        out.parent = cgutils.get_null_value(src.parent.type)
+        out.nitems = src.nitems
+        out.itemsize = src.itemsize
+        out.data = src.data
+        out.shape = src.shape
+        out.strides = src.strides
+        return out._getvalue()
+
+    return arr(arr), codegen
 
 
 @numba.njit(cache=True)
@@ -359,32 +386,44 @@ def _integrate(
     ne = n_state - N_ENERGY
     n_out = traj.shape[1]
     for b in prange(n_batch):
-        p = params[b]
-        hb = harm[b]
-        mb = modes[b]
+        # The arrays the steps pass to the right-hand sides are borrowed (:func:`_borrowed`) from
+        # the kernel's arguments and from ``own``, one block per configuration kept alive to the
+        # end of its loop body.
+        p = _borrowed(params[b])
+        hb = _borrowed(harm[b])
+        mb = _borrowed(modes[b])
         dt = dts[b]
         n_steps = n_steps_all[b]
         spp = spps[b]
         draft = drafts[b]
-        atol = atols[b]
-        rtol = rtols[b]
-        y = y0[b].copy()
-        ynew = np.empty(n_state)
-        k1 = np.empty(n_state)
-        k2 = np.empty(n_state)
-        k3 = np.empty(n_state)
-        k4 = np.empty(n_state)
-        k5 = np.empty(n_state)
-        tmp = np.empty(n_state)
-        err_e = np.zeros(N_ENERGY)
-        cum_err = np.zeros(N_ENERGY)
+        atol = _borrowed(atols[b])
+        rtol = _borrowed(rtols[b])
         nl = p[eq.HSNL] != 0.0 or p[eq.FKNL] != 0.0
         n_comp = hb.shape[0]
-        work = np.zeros(N_WORK + (nonlinear.scratch_size(n_comp) if nl else 0))
-        work_e = np.zeros(work.shape[0])  # for the stored energy at period boundaries
-        fa = np.zeros(N_FORCE + 4 * n_comp)
-        fm = np.zeros(N_FORCE + 4 * n_comp)
-        fb = np.zeros(N_FORCE + 4 * n_comp)
+        n_work = N_WORK + (nonlinear.scratch_size(n_comp) if nl else 0)
+        n_f = N_FORCE + 4 * n_comp
+        own = np.zeros(9 * n_state + 2 * n_work + 3 * n_f + 2 * N_ENERGY)
+        y = _borrowed(own[0:n_state])
+        ynew = _borrowed(own[n_state : 2 * n_state])
+        k1 = _borrowed(own[2 * n_state : 3 * n_state])
+        k2 = _borrowed(own[3 * n_state : 4 * n_state])
+        k3 = _borrowed(own[4 * n_state : 5 * n_state])
+        k4 = _borrowed(own[5 * n_state : 6 * n_state])
+        k5 = _borrowed(own[6 * n_state : 7 * n_state])
+        tmp = _borrowed(own[7 * n_state : 8 * n_state])
+        yout = _borrowed(own[8 * n_state : 9 * n_state])  # the state at an output time that a step crossed
+        o = 9 * n_state
+        work = _borrowed(own[o : o + n_work])
+        work_e = _borrowed(own[o + n_work : o + 2 * n_work])  # for the stored energy at period boundaries
+        o += 2 * n_work
+        fa = _borrowed(own[o : o + n_f])
+        fm = _borrowed(own[o + n_f : o + 2 * n_f])
+        fb = _borrowed(own[o + 2 * n_f : o + 3 * n_f])
+        o += 3 * n_f
+        err_e = _borrowed(own[o : o + N_ENERGY])
+        cum_err = _borrowed(own[o + N_ENERGY : o + 2 * N_ENERGY])
+        for i in range(n_state):
+            y[i] = y0[b, i]
         lo = np.empty(5)
         hi = np.empty(5)
         obs = np.empty(5)
@@ -392,9 +431,9 @@ def _integrate(
         ps[10] = np.inf
         ps[11] = -np.inf
         in_contact = np.zeros(1, np.int64)
-        sl = slack[b]
-        pk = peaks[b]
-        st = step_stats[b]
+        sl = _borrowed(slack[b])
+        pk = _borrowed(peaks[b])
+        st = _borrowed(step_stats[b])
         st[0] = 0.0  # accepted steps
         st[1] = 0.0  # rejected steps
         st[2] = np.inf  # smallest accepted step [s]
@@ -420,7 +459,6 @@ def _integrate(
             boundaries[b, 0, i] = y[ne + i]
             boundary_errors[b, 0, i] = 0.0
         tc = 0.0  # the integrator's time [s]: an output time, or past one after a step that crossed it
-        yout = np.empty(n_state)  # the state at an output time that a step crossed (interpolated)
         for step in range(n_steps):
             t_end = (step + 1) * dt
             # the run's end and the period boundaries are reached by a step, not interpolated: the
@@ -529,6 +567,8 @@ def _integrate(
             if code != 0:
                 fail_step[b] = n_steps
                 fail_code[b] = code
+        if own.size == 0:  # a use of ``own`` after every use of the arrays it lends (never true)
+            fail_code[b] = -1
 
 
 def cache_stats() -> dict:
