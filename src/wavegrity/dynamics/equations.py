@@ -232,13 +232,19 @@ def mechanism_forces(system, y, p, work, full=True):
 
 
 @numba.njit(cache=True, inline="always")
+def _box_of(p):
+    """The box of ``p`` as :mod:`wavegrity.hydro.nonlinear` takes it: ξ_a, ξ_b, ζ_b = −d,
+    ζ_t = Z − d, the beam B [m], ρ [kg/m³] and g [m/s²]."""
+    half = 0.5 * p[BOXL]
+    return p[BOXC] - half, p[BOXC] + half, -p[BOXD], p[BOXH] - p[BOXD], p[BOXB], p[RHO], p[GRAV]
+
+
+@numba.njit(cache=True, inline="always")
 def _still_water(xw, zw, c, s, p, out, o):
     """:func:`~wavegrity.hydro.nonlinear.still_water` of the box of ``p`` at the pose (xw, zw) [m],
     c, s = cos θ, sin θ, into out[o : o + 5]."""
-    half = 0.5 * p[BOXL]
-    nonlinear.still_water(
-        xw, zw, c, s, p[BOXC] - half, p[BOXC] + half, -p[BOXD], p[BOXH] - p[BOXD], p[BOXB], p[RHO], p[GRAV], out, o
-    )
+    xa, xb, zb, zt, beam, rho, g = _box_of(p)
+    nonlinear.still_water(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, out, o)
 
 
 @numba.njit(cache=True, inline="always")
@@ -249,27 +255,9 @@ def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo):
     references of an array passed to a compiled function or bound to a new name, atomic
     operations of tens of ns an evaluation (docs/performance.md, 2026-12-15)."""
     if p[NSUBL] == 1.0 and p[NSUBH] == 1.0 and f.shape[0] == N_FORCE + 4:
-        half = 0.5 * p[BOXL]
-        r = nonlinear._box_regular(
-            xw,
-            zw,
-            c,
-            s,
-            p[BOXC] - half,
-            p[BOXC] + half,
-            -p[BOXD],
-            p[BOXH] - p[BOXD],
-            p[BOXB],
-            p[RHO],
-            p[GRAV],
-            f[N_FORCE],
-            f[N_FORCE + 1],
-            f[N_FORCE + 2],
-            f[N_FORCE + 3],
-            dynamic,
-            volume,
-            vertical,
-        )
+        xa, xb, zb, zt, beam, rho, g = _box_of(p)
+        er, ei, k, qd = f[N_FORCE], f[N_FORCE + 1], f[N_FORCE + 2], f[N_FORCE + 3]
+        r = nonlinear._box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, vertical)
         for i in range(nonlinear.N_OUT):
             out[oo + i] = r[i]
     else:
@@ -287,28 +275,9 @@ def _box_general(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo):
     else:
         sc = np.empty(nonlinear.scratch_size(n_comp))
         so = 0
-    half = 0.5 * p[BOXL]
-    nonlinear.box_forces(
-        xw,
-        zw,
-        c,
-        s,
-        p[BOXC] - half,
-        p[BOXC] + half,
-        -p[BOXD],
-        p[BOXH] - p[BOXD],
-        p[BOXB],
-        p[RHO],
-        p[GRAV],
-        f,
-        int(p[NSUBL]),
-        int(p[NSUBH]),
-        dynamic,
-        volume,
-        sc,
-        so,
-        vertical,
-    )
+    xa, xb, zb, zt, beam, rho, g = _box_of(p)
+    n_len, n_hgt = int(p[NSUBL]), int(p[NSUBH])
+    nonlinear.box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dynamic, volume, sc, so, vertical)
     for i in range(nonlinear.N_OUT):
         out[oo + i] = sc[so + i]
 
