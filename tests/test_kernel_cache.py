@@ -109,3 +109,54 @@ def test_the_kernel_frees_what_it_allocates_with_its_borrowed_arrays():
     for name, (alloc, free, mi_alloc, mi_free, finite) in json.loads(done.stdout.strip().splitlines()[-1]).items():
         assert alloc > 0 and alloc == free and mi_alloc == mi_free, name
         assert finite, name
+
+
+NOJIT_SNIPPET = """
+import json, warnings
+from wavegrity.cases import load_case
+from wavegrity.dynamics.simulate import NotSettledWarning, simulate
+warnings.simplefilter("ignore", NotSettledWarning)
+over = {"simulation.duration": 6.0, "simulation.time_step": 0.5, "pto.damping": 2000.0}
+ds = simulate(load_case("examples/thesis_heave.toml", over))
+print(json.dumps([float(ds.mean_absorbed_power), int(ds.interpolated_outputs)]))
+"""
+
+
+def test_the_kernel_runs_as_plain_python_without_the_jit():
+    """With NUMBA_DISABLE_JIT=1 the kernel is plain Python (the borrowed arrays are the arrays
+    themselves) and gives the compiled kernel's mean power; the run crosses output times."""
+    runs = []
+    for env in ({**os.environ, "NUMBA_DISABLE_JIT": "1"}, dict(os.environ)):
+        done = subprocess.run(
+            [sys.executable, "-c", NOJIT_SNIPPET], capture_output=True, text=True, check=True, timeout=600, env=env
+        )
+        runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
+    (plain, n_plain), (compiled, n_compiled) = runs
+    assert plain > 0 and abs(plain - compiled) <= 1e-6 * compiled
+    assert n_plain == n_compiled > 0
+
+
+PERTURB_SNIPPET = """
+import hashlib
+import numpy as np
+from wavegrity.cases import load_case
+from wavegrity.dynamics.simulate import _prepare, _run_kernel
+over = {"simulation.duration": 12.0, "hydro.hydrostatics": "nonlinear", "hydro.froude_krylov": "nonlinear"}
+base = load_case("examples/thesis_tensegrity.toml", over)
+prep = [_prepare(base.with_overrides({"pto.damping": float(c)})) for c in np.geomspace(100, 4e3, 24)]
+out = _run_kernel(prep, True, 1)
+print(hashlib.sha256(out["traj"].tobytes() + out["boundaries"].tobytes()).hexdigest())
+"""
+
+
+def test_the_borrowed_arrays_outlive_no_owner():
+    """glibc's MALLOC_PERTURB_ fills freed memory with a pattern: a kernel that used an array after
+    numba freed its owner (integrators._borrowed, the keep-alive read of ``own``) would give other
+    numbers or crash. Both threads, the same batch with and without it: the same bytes."""
+    digests = []
+    for env in ({**os.environ, "MALLOC_PERTURB_": "165"}, dict(os.environ)):
+        done = subprocess.run(
+            [sys.executable, "-c", PERTURB_SNIPPET], capture_output=True, text=True, check=True, timeout=600, env=env
+        )
+        digests.append(done.stdout.strip().splitlines()[-1])
+    assert digests[0] == digests[1]

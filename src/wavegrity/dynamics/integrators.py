@@ -7,8 +7,11 @@ irregular seas, for a batch of configurations in parallel (``numba.prange``).
 The method (docs/integrators.md, "Accuracy under control"):
 
 - every configuration shares one output grid per wave period (the output
-  step divides the wave period), on which the monitor runs, the series are
-  stored and the per-period mean powers (4-2) are read at exact boundaries;
+  step divides the wave period), on which the series are stored and the
+  per-period mean powers (4-2) are read at exact boundaries; the monitor runs
+  once per output step, on the integrator's state at the output time or, after
+  a step that crossed it (its state there interpolated), less than one step
+  after it, so that a failure it finds is reported at that output time;
 - inside each output step, classical RK4 steps whose length the step control
   adapts per configuration from an embedded third-order FSAL estimate of the
   local error (:func:`_rk_step`; no extra evaluation), so stiff ties, end
@@ -44,7 +47,7 @@ import numba
 import numpy as np
 from numba import prange, types
 from numba.core import cgutils
-from numba.extending import intrinsic
+from numba.extending import intrinsic, overload
 
 from ..hydro import nonlinear
 from . import equations as eq
@@ -197,7 +200,7 @@ _NAN_PEAKS = (
 
 
 @intrinsic
-def _borrowed(typingctx, arr):
+def _borrowed_intrinsic(typingctx, arr):
     """The array ``arr`` without its reference to the memory it views: the same
     data, shape and strides, with no meminfo. numba counts the references of every array passed
     to a compiled function, with atomic operations (NRT_incref/NRT_decref), four times for each
@@ -221,9 +224,24 @@ def _borrowed(typingctx, arr):
     return arr(arr), codegen
 
 
+def _borrowed(arr):
+    """``arr`` itself in plain Python (``NUMBA_DISABLE_JIT=1``); in compiled code, the array
+    without its memory reference (:func:`_borrowed_intrinsic`)."""
+    return arr
+
+
+@overload(_borrowed)
+def _borrowed_overload(arr):
+    if isinstance(arr, types.Array):
+        return lambda arr: _borrowed_intrinsic(arr)
+    return None
+
+
 @numba.njit(cache=True)
 def _monitor(system, t, y, p, work, f, sl, ps, pk, in_contact, dt, draft):
-    """Checks and statistics at the start of a step; returns a failure code (0: none)."""
+    """Checks and statistics at the start of an output step, on the integrator's state at time ``t``
+    [s] (the output time, or less than one step after it when a step crossed it); returns a failure
+    code (0: none)."""
     for i in range(y.shape[0]):
         if not math.isfinite(y[i]):
             return FAIL_NONFINITE
@@ -402,7 +420,8 @@ def _integrate(
         n_comp = hb.shape[0]
         n_work = N_WORK + (nonlinear.scratch_size(n_comp) if nl else 0)
         n_f = N_FORCE + 4 * n_comp
-        own = np.zeros(9 * n_state + 2 * n_work + 3 * n_f + 2 * N_ENERGY)
+        n_own = 9 * n_state + 2 * n_work + 3 * n_f + 2 * N_ENERGY + 1  # + 1: the keep-alive slot, 0
+        own = np.zeros(n_own)
         y = _borrowed(own[0:n_state])
         ynew = _borrowed(own[n_state : 2 * n_state])
         k1 = _borrowed(own[2 * n_state : 3 * n_state])
@@ -482,6 +501,10 @@ def _integrate(
             crossed = False
             while True:
                 rem = t_end - tc
+                if rem <= 1e-9 * dt:  # a crossing step ended on this output time too, within rounding
+                    tc = t_end
+                    crossed = False
+                    break
                 last = h * MAX_STRETCH >= rem and (h <= MAX_STRETCH * rem or land)
                 hs = rem if last else h
                 eq.forcing(tc + 0.5 * hs, p, hb, fm, nl)
@@ -567,8 +590,9 @@ def _integrate(
             if code != 0:
                 fail_step[b] = n_steps
                 fail_code[b] = code
-        if own.size == 0:  # a use of ``own`` after every use of the arrays it lends (never true)
-            fail_code[b] = -1
+        # Load-bearing: a read of ``own``'s data into an output after every use of the arrays it
+        # lends, so that numba frees it only here (without it the kernel reads freed memory).
+        fail_code[b] += int(own[n_own - 1])
 
 
 def cache_stats() -> dict:
