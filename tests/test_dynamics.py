@@ -10,9 +10,17 @@ from wavegrity.cases import load_case
 from wavegrity.dynamics import equations as eq
 from wavegrity.dynamics import tensegrity
 from wavegrity.dynamics.heave_steady_state import heave_steady_state
-from wavegrity.dynamics.integrators import integrate_batch, reference_solution
+from wavegrity.dynamics.integrators import STEP_STATS, integrate_batch, reference_solution
 from wavegrity.dynamics.model import initial_state, static_equilibrium, system_parameters
-from wavegrity.dynamics.simulate import NotSettledWarning, SimulationError, simulate, sweep, time_grid
+from wavegrity.dynamics.simulate import (
+    NotSettledWarning,
+    SimulationError,
+    _prepare,
+    _run_kernel,
+    simulate,
+    sweep,
+    time_grid,
+)
 from wavegrity.hydro import RectangularFloat, float_coefficients
 from wavegrity.mechanism import XFrame, jacobian, reverse_position
 from wavegrity.waves import RegularWave
@@ -249,9 +257,6 @@ def test_steps_that_cross_an_output_time_interpolate_it_to_the_reference():
     output time give its state by cubic Hermite interpolation. The trajectory at every output time,
     interpolated or not, matches DOP853 at rtol 1e-11, and the mean powers of the periods (whose
     boundaries are always reached by a step) to the stated accuracy."""
-    from wavegrity.dynamics.integrators import STEP_STATS
-    from wavegrity.dynamics.simulate import _prepare, _run_kernel
-
     over = {"simulation.duration": 30.0, "hydro.hydrostatics": "nonlinear", "hydro.froude_krylov": "nonlinear"}
     # a tight tolerance, so that the global error leaves the interpolation's visible
     p = _prepare(load_case(TENS, {**over, "pto.damping": 600.0, "simulation.tolerance": 1e-8}))

@@ -18,9 +18,22 @@ print(json.dumps({**cache_stats(), "mean_excitation_power": float(ds.mean_excita
 """
 
 
-def _run():
-    out = subprocess.run([sys.executable, "-c", SNIPPET], capture_output=True, text=True, check=True, timeout=600)
-    return json.loads(out.stdout.strip().splitlines()[-1])
+def _last_line(snippet: str, **env: str) -> str:
+    """The last line a fresh Python process running ``snippet`` prints, with ``env`` added to the environment."""
+    out = subprocess.run(
+        [sys.executable, "-c", snippet],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=600,
+        env={**os.environ, **env},
+    )
+    return out.stdout.strip().splitlines()[-1]
+
+
+def _run(snippet: str = SNIPPET, **env: str):
+    """The JSON object a fresh process running ``snippet`` prints last."""
+    return json.loads(_last_line(snippet, **env))
 
 
 def test_a_second_process_compiles_nothing():
@@ -69,8 +82,7 @@ print(json.dumps({"dask_array_before": before, "chunks": dict(lazy.chunks), "pow
 def test_a_run_does_not_import_dask_array_and_dask_data_stay_lazy():
     """xarray's dask check is deferred (wavegrity._deferred_dask): a run in a fresh process never
     imports dask.array (0.2 s), and a dask array wrapped afterwards is still seen as one (chunked, not computed)."""
-    out = subprocess.run([sys.executable, "-c", DASK_SNIPPET], capture_output=True, text=True, check=True, timeout=600)
-    got = json.loads(out.stdout.strip().splitlines()[-1])
+    got = _run(DASK_SNIPPET)
     assert got["dask_array_before"] is False
     assert got["chunks"] == {"x": [5, 5]} and got["lazy_type"].startswith("dask.array")
     assert got["types"] == ["Array"] and "dask.array<zeros_like" in got["repr"]  # xarray's own dask check, from then on
@@ -102,11 +114,7 @@ def test_the_kernel_frees_what_it_allocates_with_its_borrowed_arrays():
     """The kernel lends its per-configuration arrays to the right-hand sides without their memory
     reference (integrators._borrowed); numba's own allocation counters (NUMBA_NRT_STATS) show that
     every allocation of a pass is freed once, no more and no fewer, and the results are finite."""
-    env = {**os.environ, "NUMBA_NRT_STATS": "1"}
-    done = subprocess.run(
-        [sys.executable, "-c", NRT_SNIPPET], capture_output=True, text=True, check=True, timeout=600, env=env
-    )
-    for name, (alloc, free, mi_alloc, mi_free, finite) in json.loads(done.stdout.strip().splitlines()[-1]).items():
+    for name, (alloc, free, mi_alloc, mi_free, finite) in _run(NRT_SNIPPET, NUMBA_NRT_STATS="1").items():
         assert alloc > 0 and alloc == free and mi_alloc == mi_free, name
         assert finite, name
 
@@ -125,13 +133,8 @@ print(json.dumps([float(ds.mean_absorbed_power), int(ds.interpolated_outputs)]))
 def test_the_kernel_runs_as_plain_python_without_the_jit():
     """With NUMBA_DISABLE_JIT=1 the kernel is plain Python (the borrowed arrays are the arrays
     themselves) and gives the compiled kernel's mean power; the run crosses output times."""
-    runs = []
-    for env in ({**os.environ, "NUMBA_DISABLE_JIT": "1"}, dict(os.environ)):
-        done = subprocess.run(
-            [sys.executable, "-c", NOJIT_SNIPPET], capture_output=True, text=True, check=True, timeout=600, env=env
-        )
-        runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
-    (plain, n_plain), (compiled, n_compiled) = runs
+    plain, n_plain = _run(NOJIT_SNIPPET, NUMBA_DISABLE_JIT="1")
+    compiled, n_compiled = _run(NOJIT_SNIPPET)
     assert plain > 0 and abs(plain - compiled) <= 1e-6 * compiled
     assert n_plain == n_compiled > 0
 
@@ -153,10 +156,4 @@ def test_the_borrowed_arrays_outlive_no_owner():
     """glibc's MALLOC_PERTURB_ fills freed memory with a pattern: a kernel that used an array after
     numba freed its owner (integrators._borrowed, the keep-alive read of ``own``) would give other
     numbers or crash. Both threads, the same batch with and without it: the same bytes."""
-    digests = []
-    for env in ({**os.environ, "MALLOC_PERTURB_": "165"}, dict(os.environ)):
-        done = subprocess.run(
-            [sys.executable, "-c", PERTURB_SNIPPET], capture_output=True, text=True, check=True, timeout=600, env=env
-        )
-        digests.append(done.stdout.strip().splitlines()[-1])
-    assert digests[0] == digests[1]
+    assert _last_line(PERTURB_SNIPPET, MALLOC_PERTURB_="165") == _last_line(PERTURB_SNIPPET)

@@ -503,7 +503,6 @@ def _integrate(
                 rem = t_end - tc
                 if rem <= 1e-9 * dt:  # a crossing step ended on this output time too, within rounding
                     tc = t_end
-                    crossed = False
                     break
                 last = h * MAX_STRETCH >= rem and (h <= MAX_STRETCH * rem or land)
                 hs = rem if last else h
