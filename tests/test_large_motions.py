@@ -237,6 +237,45 @@ def test_a_box_clear_of_the_crests_or_under_the_troughs_takes_the_shortcut_and_a
     assert min(counts.values()) > 100
 
 
+def test_a_box_wholly_under_a_crest_or_over_a_trough_takes_the_shortcut_and_agrees():
+    """Every corner under η by more than the surface's bulge along a face (|E| k² max(L, H)²/8):
+    the box is wholly wet, and the regular path takes its buoyancy in closed form and the dynamic
+    pressure on the whole surface by Gauss's theorem, −∫ ∇p dA (two products of one-dimensional
+    integrals), instead of the four faces' integrals. Every corner over η by that margin: dry under
+    the wave. Both agree with the general path (roots and face integrals) to rounding; the still-water
+    part, for a box across Z = 0, is the faces' as before."""
+    om = 2 * math.pi / 6.0
+    k = float(wavenumber(om, 30.0, G))
+    rng = np.random.default_rng(13)
+    counts = {"wet": 0, "dry": 0, "across": 0}
+    for _ in range(300):
+        amp = rng.uniform(0.3, 0.8)
+        xw = rng.normal(0, 1.0)
+        th = rng.uniform(-0.3, 0.3)
+        wet = rng.random() < 0.5
+        # the crest (wet) or the trough (dry) at xw: E e^{ik xw} = ±amp
+        e = (1 if wet else -1) * amp * np.exp(-1j * k * xw)
+        c, s = math.cos(th), math.sin(th)
+        zs = [x * s + z * c for x, z in ((XA, ZB), (XB, ZB), (XB, ZT), (XA, ZT))]  # the corners' Z − zw
+        margin = rng.uniform(0.02, 0.2)  # beyond the bulge (≤ 0.8 k² L²/8 < 0.006 m) and the curvature over the box
+        zw = (amp - margin - max(zs)) if wet else (-amp + margin - min(zs))
+        f1 = np.array([0, 0, 0, 0, e.real, e.imag, k, math.exp(-60 * k)])
+        f2 = np.concatenate([f1, [0.0, 0.0, 0.0, 0.0]])  # a padded second component: the general code
+        a, b = box(xw, zw, th, f1), box(xw, zw, th, f2, 3, 2)
+        assert np.allclose(a[:11], b[:11], rtol=0, atol=1e-9 * RHO * G * L * B * Z)
+        assert a[11] == 0  # no crossing
+        if wet:
+            counts["wet"] += 1
+            buoy = RHO * G * B * L * Z
+            centroid = 0.5 * (XA + XB) * c - 0.5 * (ZB + ZT) * s
+            assert np.allclose([a[4], a[5], a[10]], [buoy, buoy * centroid, B * L * Z], rtol=1e-13)
+        else:
+            counts["dry"] += 1
+            assert (a[3:9] == 0).all() and a[10] == 0
+        counts["across"] += min(zs) + zw < 0 < max(zs) + zw  # the still-water pass of the faces
+    assert min(counts.values()) > 50
+
+
 def test_the_vertical_only_path_keeps_the_vertical_force_and_volumes_exact():
     """The heaving float's kernel asks box_forces for the vertical force only (surge and pitch are
     locked): the ends (n_z = 0 at θ = 0) are skipped, and F⁰_z, F_hs,z, F_FK,z and the volumes are

@@ -45,7 +45,15 @@ The tests compare the two routes.
 A box whose corners are all above |η|'s bound (Σ_j |E_j|, here one component's
 |E|) is dry; one whose corners are all below −|E| is wholly wet, its static
 pressure force the whole box's buoyancy in closed form: neither needs the
-surface's roots (81–85 % of the output poses of a thesis-sea run without PTO damping).
+surface's roots. The regular-wave path also decides from the corners' Z − η:
+beyond the surface's bulge along a face, |E| k² max(L, H)²/8, on one side, the
+box is wholly wet or wholly dry under the wave. A wholly wet box takes its
+dynamic pressure force by Gauss's theorem, −∫ ∇p_dyn dA over the cross-section:
+each depth term of (2) is the exponential of a linear function of (ξ, ζ), so the
+area integrals are products of one-dimensional ones (:func:`_dynamic_box`). In
+the thesis sea (8 PTO dampings, 100–4000 N·s/m, 2026-12-15), 63 % (tensegrity)
+and 75 % (heaving float) of the output poses pass the |E| tests, 73 % and 87 %
+one of the two.
 
 How (exact up to the surface's resolution): each of the four faces is split
 into sub-segments no longer than 1/8 of the shortest wavelength (one each
@@ -396,18 +404,23 @@ def still_water_polygon(xw, zw, th, xa, xb, zb, zt, beam, rho, g, out):
 
 @numba.njit(cache=True, fastmath=FASTMATH)
 def _root(az, dz, kdx, ep, lo, glo, hi, ghi):
-    """u ∈ (lo, hi) where g(u) = az + u dz − Re(ep e^{i kdx u}) = 0, g(lo) = glo and g(hi) = ghi of
-    opposite signs: Newton from the chord's root, kept in the bracket (regula falsi, Illinois,
-    when a step leaves it); stops when Newton's next correction is below 1e-13."""
+    """(u, e^{i kdx u}): u ∈ (lo, hi) where g(u) = az + u dz − Re(ep e^{i kdx u}) = 0, g(lo) = glo
+    and g(hi) = ghi of opposite signs: Newton from the chord's root, kept in the bracket (regula
+    falsi, Illinois, when a step leaves it); stops when Newton's next correction is below 1e-13.
+    The phase factor at the root is the last evaluation's times e^{i kdx δ}, δ the last step (to
+    second order when |kdx δ| < 1e-5, as where Newton stops), so the caller needs no exponential
+    of its own there."""
     u = lo + glo * (hi - lo) / (glo - ghi)
     if kdx == 0.0:
-        return u  # a face along Z (the ends at θ = 0): η is constant on it and g linear, the chord's root exact
+        # a face along Z (the ends at θ = 0): η is constant on it and g linear, the chord's root exact
+        return u, complex(1.0, 0.0)
     for it in range(60):
-        w = ep * _cexpi_i(kdx * u)
+        q = _cexpi_i(kdx * u)
+        w = ep * q
         gu = az + u * dz - w.real
         gp = dz + w.imag * kdx  # d/du of −Re(w) is Im(w) k dx
         if gu == 0.0:
-            break
+            return u, q
         if (gu < 0.0) == (glo < 0.0):
             lo = u
             glo = gu
@@ -417,16 +430,19 @@ def _root(az, dz, kdx, ep, lo, glo, hi, ghi):
             ghi = gu
             glo *= 0.5
         un = u - gu / gp if gp != 0.0 else -1.0
-        if not (lo < un < hi):
+        newton = lo < un < hi
+        if not newton:
             un = lo - glo * (hi - lo) / (ghi - glo)
             if not (lo < un < hi):
                 un = 0.5 * (lo + hi)
-        elif 5.0 * abs(w.real) * kdx * kdx * (un - u) ** 2 < 1e-13 * abs(gp):
-            return un  # Newton's next correction, ≈ g''/(2g') δ², is below 1e-13
-        if abs(un - u) < 1e-13 or hi - lo < 1e-13:
-            return un
+        a = kdx * (un - u)
+        if (newton and 5.0 * abs(w.real) * a * a < 1e-13 * abs(gp)) or abs(un - u) < 1e-13 or hi - lo < 1e-13:
+            # Newton's next correction, ≈ g''/(2g') δ², is below 1e-13; or the bracket is closed
+            if abs(a) < 1e-5:
+                return un, q * complex(1.0 - 0.5 * a * a, a)  # the next term, a³/6, below 2e-16
+            return un, q * _cexpi_i(a)
         u = un
-    return u
+    return u, _cexpi_i(kdx * u)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH)
@@ -471,6 +487,44 @@ def _dynamic(sx, sz, tx, tz, sp, tp, se, te, nx, nz, xw, zw, e, k, nrm, qd):
     c1 = pdx * nz - pdz * nx
     return -ell * nx * i0, -ell * nz * i0, -ell * (c0 * i0 + c1 * i1)
 
+
+@numba.njit(cache=True, fastmath=FASTMATH)
+def _dynamic_box(c, s, xa, zb, length, height, t1, stl, szl, sth, szh, e_kz, k, qd):
+    """(F_x, F_z, M_θ) / (ρ g B) of the dynamic pressure (2) of one component on the whole surface
+    of the box, wholly wet: by Gauss, −∫_A ∇p dA and −∫_A (x ∂_Z p − z ∂_X p) dA over the
+    cross-section A (x, z from the reference point), two products of one-dimensional integrals.
+
+    Each depth term of (2) is an analytic function of the body coordinates: E e^{ikX+kZ} =
+    T₁ e^{α(ξ−ξ_a)} e^{β(ζ−ζ_b)}, α = k(s + ic), β = k(c − is), with x − iz = (c − is)(ξ − iζ);
+    and q E e^{ikX−kZ}, α' = k(−s + ic), β' = k(−c − is), with x + iz = (c + is)(ξ + iζ).
+    ∂_X = ik and ∂_Z = ±k on them. t1 = E e^{ikX₀+kZ₀}/(1 + q) at the corner (ξ_a, ζ_b);
+    stl, szl, sth, szh = e^{ikLc}, e^{kLs}, e^{−ikHs}, e^{kHc} (L = length, H = height [m]);
+    e_kz = e^{kZ₀} at that corner, q = qd = e^{−2kh}. Four divisions, against twelve for the four
+    faces' integrals of :func:`_dynamic`; the tests compare the two."""
+    area = length * height
+    # the e^{kZ} term
+    s0a, s1a = _span_integrals_i(complex(k * length * s, k * length * c), 1.0, stl * szl)
+    s0b, s1b = _span_integrals_i(complex(k * height * c, -k * height * s), 1.0, sth * szh)
+    i1 = t1 * area * s0a * s0b  # ∫_A E e^{ikX+kZ} dA / (1 + q)
+    j1 = t1 * area * ((xa * s0a + length * s1a) * s0b - 1j * s0a * (zb * s0b + height * s1b))  # ∫ (ξ − iζ)(·)
+    if qd == 0.0:
+        return k * i1.imag, -k * i1.real, -k * (complex(c, -s) * j1).real
+    # the e^{−kZ} term: q e^{−kZ₀} at the corner, e^{∓kLs}, e^{∓kHc} along the edges (one division)
+    inv = 1.0 / (e_kz * szl * szh)
+    iz0 = inv * szl * szh  # e^{−kZ₀}
+    t2 = t1 * (qd * iz0 * iz0)  # q E e^{ikX₀−kZ₀}/(1 + q)
+    s0c, s1c = _span_integrals_i(complex(-k * length * s, k * length * c), 1.0, stl * (inv * e_kz * szh))
+    s0d, s1d = _span_integrals_i(complex(-k * height * c, -k * height * s), 1.0, sth * (inv * e_kz * szl))
+    i2 = t2 * area * s0c * s0d
+    j2 = t2 * area * ((xa * s0c + length * s1c) * s0d + 1j * s0c * (zb * s0d + height * s1d))  # ∫ (ξ + iζ)(·)
+    return (
+        k * (i1.imag + i2.imag),
+        -k * (i1.real - i2.real),
+        -k * (complex(c, -s) * j1).real + k * (complex(c, s) * j2).real,
+    )
+
+
+_dynamic_box_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_dynamic_box))
 
 _dynamic_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_dynamic))
 _root_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_root))
@@ -548,14 +602,39 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
     has_wave = er != 0.0 or ei != 0.0
     n_cr = 0
     skip_ends = vertical and not volume
+    # Wholly wet or wholly dry under the wave: on a face g departs from its chord by at most
+    # |E| (k ΔX)²/8 ≤ |E| k² max(L, H)²/8, so corners beyond that margin on one side decide the
+    # whole surface, and no face needs its roots.
     if deep:
-        # wholly wet and below Z = 0: F_hs = F⁰, the buoyancy ρ g B L Z of the whole box at its
-        # centroid, (ξ_c cos θ − ζ_c sin θ) from the reference point; V = V⁰ = B L Z
+        whole = 1
+    else:
+        bulge = 0.125 * e_abs * k * k * max(length, height) ** 2
+        if max(max(pgs[0], pgs[1]), max(pgs[2], pgs[3])) < -bulge:
+            whole = 1
+        elif min(min(pgs[0], pgs[1]), min(pgs[2], pgs[3])) > bulge:
+            whole = -1
+        else:
+            whole = 0
+    if whole != 0:
         area = length * height
-        f0z = hz = area
-        f0m = hm = area * (0.5 * (xa + xb) * c - 0.5 * (zb + zt) * s)
-        v0 = vw = area
-    for fc in range(4):
+        if z_hi <= 0.0:  # below Z = 0: F⁰ the buoyancy ρ g B L Z of the whole box at its centroid
+            f0z = area
+            f0m = area * (0.5 * (xa + xb) * c - 0.5 * (zb + zt) * s)
+            v0 = area
+        if whole > 0:
+            # wholly wet: F_hs the buoyancy of the whole box at its centroid, (ξ_c cos θ − ζ_c sin θ)
+            # from the reference point; V = B L Z; F_FK on the whole surface by Gauss
+            hz = area
+            hm = area * (0.5 * (xa + xb) * c - 0.5 * (zb + zt) * s)
+            vw = area
+            if dynamic and has_wave:
+                t1 = e * ph0 * ez0 * nrm
+                dxs, dzs, dms = _dynamic_box_i(c, s, xa, zb, length, height, t1, stl, szl, sth, szh, ez0, k, qd)
+        # no face needs its roots; the still-water pass only if the box crosses Z = 0
+        n_faces = 4 if z_lo < 0.0 < z_hi else 0
+    else:
+        n_faces = 4
+    for fc in range(n_faces):
         nx = fnx[fc]
         nz = fnz[fc]
         if skip_ends and nz == 0.0:
@@ -569,13 +648,6 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
         phb = php[i1]
         eza = ezp[fc]
         ezb = ezp[i1]
-        if deep:
-            if dynamic and has_wave:  # the whole face
-                d = _dynamic_i(ax, az, bx, bz, pha, phb, eza, ezb, nx, nz, xw, zw, e, k, nrm, qd)
-                dxs += d[0]
-                dzs += d[1]
-                dms += d[2]
-            continue
         ga = pgs[fc]
         gb = pgs[i1]
         wa = ga < 0.0
@@ -585,6 +657,8 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
         f0z += r[1]
         f0m += r[2]
         v0 += r[3]
+        if whole != 0:
+            continue
         dx = bx - ax
         dz = bz - az
         kdx = k * dx
@@ -595,12 +669,15 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
         u1 = 1.0
         u2 = 0.0
         u3 = 1.0
+        q0 = q1 = q2 = complex(1.0, 0.0)  # e^{i kdx u} at u0, u1, u2 (from the roots)
         if wa != wb:
-            u = _root_i(az, dz, kdx, ep, 0.0, ga, 1.0, gb)
+            u, q = _root_i(az, dz, kdx, ep, 0.0, ga, 1.0, gb)
             if wa:
                 u1 = u
+                q1 = q
             else:
                 u0 = u
+                q0 = q
             n_iv = 1
             n_cr += 1
         else:
@@ -614,16 +691,16 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
                     ue = _extremum_i(dz, kdx, ep, gpa, gpb)
                     ge = az + ue * dz - (ep * _cexpi_i(kdx * ue)).real
                     if (ge < 0.0) != wa:  # the middle is in the other state: two crossings
-                        ua = _root_i(az, dz, kdx, ep, 0.0, ga, ue, ge)
-                        ub = _root_i(az, dz, kdx, ep, ue, ge, 1.0, gb)
+                        ua, qa = _root_i(az, dz, kdx, ep, 0.0, ga, ue, ge)
+                        ub, qb = _root_i(az, dz, kdx, ep, ue, ge, 1.0, gb)
                         n_cr += 2
                         if wa:  # wet ends, dry middle
-                            u1 = ua
-                            u2 = ub
+                            u1, q1 = ua, qa
+                            u2, q2 = ub, qb
                             n_iv = 2
                         else:  # dry ends, wet middle
-                            u0 = ua
-                            u1 = ub
+                            u0, q0 = ua, qa
+                            u1, q1 = ub, qb
                             n_iv = 1
         for iv in range(n_iv):
             ua = u0 if iv == 0 else u2
@@ -631,11 +708,11 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
             if ua == 0.0:
                 sx, sz, sp, se = ax, az, pha, eza
             else:
-                sx, sz, sp, se = ax + ua * dx, az + ua * dz, pha * _cexpi_i(kdx * ua), eza * _exps_i(k * dz * ua)
+                sx, sz, sp, se = ax + ua * dx, az + ua * dz, pha * (q0 if iv == 0 else q2), eza * _exps_i(k * dz * ua)
             if ub == 1.0:
                 tx, tz, tp, te = bx, bz, phb, ezb
             else:
-                tx, tz, tp, te = ax + ub * dx, az + ub * dz, pha * _cexpi_i(kdx * ub), eza * _exps_i(k * dz * ub)
+                tx, tz, tp, te = ax + ub * dx, az + ub * dz, pha * q1, eza * _exps_i(k * dz * ub)
             if iv == 0 and ua == 0.0 and ub == 1.0 and az < 0.0 and bz < 0.0:
                 pass  # the whole face, wet and below Z = 0: its still-water integrals ``r`` are the same
             else:
