@@ -1,0 +1,179 @@
+"""Diagnostic: where the step control rejects steps in a large-motion run (docs/large-motions.md, "Cost").
+
+Replays the compiled kernel's step control in Python for one configuration, with the kernel's own
+compiled pieces (``equations.forcing``, ``integrators._rk_step``, ``_step_factor``), and records
+every attempted step. For each it compares the box's "wet pattern" at the step's two ends: which
+corners lie under the incident surface η and which under Z = 0. A step across a change of that
+pattern straddles a kink of the pressure force (the wetted surface gains or loses a face). For the
+tensegrity it also compares which ties are slack (tension clipped at zero, (3-10), (3-11)): another
+kink, of the tie forces.
+
+The replay leaves out only the monitor (no limits, no statistics), so its accepted and rejected
+counts must equal the kernel's ``step_stats`` for the same configuration; the script checks that
+and says so if they differ.
+
+Run: .venv/bin/python benchmarks/step_rejections.py [--case thesis_heave] [--damping 500] [--height H]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _machine import describe  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", default="thesis_heave", help="an example case (examples/<case>.toml)")
+    ap.add_argument("--damping", type=float, default=500.0, help="pto.damping [N·s/m]")
+    ap.add_argument("--duration", type=float, default=120.0, help="simulation.duration [s]")
+    ap.add_argument("--height", type=float, default=None, help="wave.height [m] (default: the case's)")
+    args = ap.parse_args()
+
+    from wavegrity.cases import load_case
+    from wavegrity.dynamics import equations as eq
+    from wavegrity.dynamics import integrators as ig
+    from wavegrity.dynamics.simulate import _prepare, _run_kernel, error_scales
+
+    over = {
+        "simulation.duration": args.duration,
+        "hydro.hydrostatics": "nonlinear",
+        "hydro.froude_krylov": "nonlinear",
+        "pto.damping": args.damping,
+    }
+    if args.height is not None:
+        over["wave.height"] = args.height
+    case = load_case(ROOT / "examples" / f"{args.case}.toml", over)
+    prep = _prepare(case)
+    mp = prep.params
+    p, hb = mp.vector, mp.harmonics
+    n_modes = mp.modes.shape[0]
+    modes = mp.modes if n_modes else np.array([[-1.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
+    system = eq.TENSEGRITY if mp.system == "tensegrity" else eq.HEAVE
+    atol, rtol = error_scales(mp, n_modes, prep.tolerance, prep.length, prep.dt)
+    dt, spp, n_steps = prep.dt, prep.steps_per_period, prep.n_steps
+
+    y = prep.y0.copy()
+    n = y.size
+    n_f = eq.N_FORCE + 4 * hb.shape[0]
+    work = np.zeros(eq.N_WORK + ig.nonlinear.scratch_size(hb.shape[0]))
+    fa, fm, fb = np.zeros(n_f), np.zeros(n_f), np.zeros(n_f)
+    k1, k2, k3, k4, k5, tmp, ynew = (np.zeros(n) for _ in range(7))
+    err_e = np.zeros(eq.N_ENERGY)
+    eq.forcing(0.0, p, hb, fa, True)
+    eq.rhs(system, y, p, fa, modes, n_modes, k1, work, True)
+
+    half = 0.5 * p[eq.BOXL]
+    xa, xb, zb, zt = p[eq.BOXC] - half, p[eq.BOXC] + half, -p[eq.BOXD], p[eq.BOXH] - p[eq.BOXD]
+    corners = ((xa, zb), (xb, zb), (xb, zt), (xa, zt))
+
+    def wet_pattern(t, state):
+        """(corner under η?) × 4 + (corner under Z = 0?) × 4 at time t [s] and pose ``state``."""
+        f = np.zeros(n_f)
+        eq.forcing(t, p, hb, f, True)
+        e = complex(f[eq.N_FORCE], f[eq.N_FORCE + 1])
+        k = f[eq.N_FORCE + 2]
+        xw, zw = state[0] - p[eq.QR], state[1] - p[eq.QR + 1]
+        c, s = math.cos(state[2]), math.sin(state[2])
+        xs = [xw + u * c - v * s for u, v in corners]
+        zs = [zw + u * s + v * c for u, v in corners]
+        under = tuple(z < (e * np.exp(1j * k * x)).real for x, z in zip(xs, zs)) + tuple(z < 0.0 for z in zs)
+        # and how many times the surface crosses the box's outline (a crest touching the deck
+        # between two dry corners changes no corner)
+        xs_box = (
+            p[eq.BOXC] - half,
+            p[eq.BOXC] + half,
+            -p[eq.BOXD],
+            p[eq.BOXH] - p[eq.BOXD],
+            p[eq.BOXB],
+            p[eq.RHO],
+            p[eq.GRAV],
+        )
+        r = ig.nonlinear._box_regular(xw, zw, c, s, *xs_box, e.real, e.imag, k, f[eq.N_FORCE + 3], False, False, False)
+        return under + (r[11],)
+
+    w2 = np.zeros_like(work)
+
+    def slack(state):
+        """(tie A slack?, tie B slack?) of the tensegrity at ``state`` (always (False, False) for the heave)."""
+        if system != eq.TENSEGRITY:
+            return (False, False)
+        eq.mechanism_forces(system, state, p, w2, True)
+        return (w2[8] < p[eq.tensegrity.LA0], w2[9] < p[eq.tensegrity.LB0])
+
+    # the kernel's step control (integrators._integrate), without the monitor
+    attempts = []  # (t [s], h [s], error norm, accepted, across a change of the wet pattern, of the ties' slack)
+    h = min(prep.first_step, dt)
+    tc = 0.0
+    for step in range(n_steps):
+        t_end = (step + 1) * dt
+        land = step == n_steps - 1 or (step + 1) % spp == 0
+        while True:
+            rem = t_end - tc
+            if rem <= 1e-9 * dt:
+                tc = t_end
+                break
+            last = h * ig.MAX_STRETCH >= rem and (h <= ig.MAX_STRETCH * rem or land)
+            hs = rem if last else h
+            eq.forcing(tc + 0.5 * hs, p, hb, fm, True)
+            eq.forcing(t_end if last else tc + hs, p, hb, fb, True)
+            err = ig._rk_step(
+                system, hs, y, ynew, p, fm, fb, modes, n_modes, k1, k2, k3, k4, k5, tmp, work, atol, rtol, err_e
+            )
+            changed = wet_pattern(tc, y) != wet_pattern(tc + hs, ynew)
+            attempts.append((tc, hs, err, err <= 1.0, changed, slack(y) != slack(ynew)))
+            if err <= 1.0:
+                crossed = not last and hs > rem
+                y[:] = ynew
+                k1[:] = k5
+                fa[:] = fb
+                if not last or hs >= (1.0 - 1e-6) * h:
+                    h = hs * ig._step_factor(err)
+                h = min(h, dt)
+                if last:
+                    tc = t_end
+                    break
+                tc += hs
+                if crossed:
+                    break
+            else:
+                h = hs * ig._step_factor(err) if math.isfinite(err) else hs * ig.MIN_SHRINK
+
+    a = np.array(attempts, dtype=float)
+    acc = a[:, 3] == 1.0
+    chg = a[:, 4] == 1.0
+    tie = (a[:, 5] == 1.0) & ~chg
+    kernel = _run_kernel([prep])["step_stats"][0]
+    print(describe())
+    print(
+        f"{args.case}, PTO damping {args.damping:g} N·s/m, {args.duration:g} s, hs+fk nonlinear, {n_steps} output times"
+    )
+    print(f"attempted steps {len(a)}: accepted {int(acc.sum())}, rejected {int((~acc).sum())}")
+    print(
+        f"  rejected across a change of the wet pattern: {int((~acc & chg).sum())}, of a tie's slack (only): "
+        f"{int((~acc & tie).sum())}, elsewhere: {int((~acc & ~chg & ~tie).sum())}"
+    )
+    print(
+        f"  accepted across a change: {int((acc & chg).sum())}; accepted shorter than 0.99 dt: {int((acc & (a[:, 1] < 0.99 * dt)).sum())}"
+    )
+    same = int(kernel[0]) == int(acc.sum()) and int(kernel[1]) == int((~acc).sum())
+    print(
+        f"the kernel's step_stats: accepted {int(kernel[0])}, rejected {int(kernel[1])}: "
+        + (
+            "the replay matches"
+            if same
+            else "THE REPLAY DIFFERS FROM THE KERNEL: its counts above are not the kernel's"
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()
