@@ -42,6 +42,7 @@ def main() -> None:
     from wavegrity.dynamics import equations as eq
     from wavegrity.dynamics import integrators as ig
     from wavegrity.dynamics.simulate import _prepare, _run_kernel, error_scales
+    from wavegrity.errors import InputError
 
     over = {
         "simulation.duration": args.duration,
@@ -51,8 +52,12 @@ def main() -> None:
     }
     if args.height is not None:
         over["wave.height"] = args.height
-    case = load_case(ROOT / "examples" / f"{args.case}.toml", over)
-    prep = _prepare(case)
+    try:
+        case = load_case(ROOT / "examples" / f"{args.case}.toml", over)
+        prep = _prepare(case)
+    except InputError as e:
+        print(f"step_rejections.py: {e}", file=sys.stderr)
+        sys.exit(2)
     mp = prep.params
     p, hb = mp.vector, mp.harmonics
     n_modes = mp.modes.shape[0]
@@ -113,7 +118,11 @@ def main() -> None:
     attempts = []  # (t [s], h [s], error norm, accepted, across a change of the wet pattern, of the ties' slack)
     h = min(prep.first_step, dt)
     tc = 0.0
+    failed = None  # the time [s] where the step control gave up, as the kernel's FAIL_STEP
     for step in range(n_steps):
+        if failed is not None:
+            break
+        n_sub = 0
         t_end = (step + 1) * dt
         land = step == n_steps - 1 or (step + 1) % spp == 0
         while True:
@@ -146,6 +155,10 @@ def main() -> None:
                     break
             else:
                 h = hs * ig._step_factor(err) if math.isfinite(err) else hs * ig.MIN_SHRINK
+            n_sub += 1
+            if n_sub > ig.MAX_SUBSTEPS or h < ig.MIN_STEP_FRACTION * dt:
+                failed = tc
+                break
 
     a = np.array(attempts, dtype=float)
     acc = a[:, 3] == 1.0
@@ -156,6 +169,10 @@ def main() -> None:
     print(
         f"{args.case}, PTO damping {args.damping:g} N·s/m, {args.duration:g} s, hs+fk nonlinear, {n_steps} output times"
     )
+    if failed is not None:
+        print(
+            f"the step control gave up at t = {failed:.3f} s (the kernel's FAIL_STEP): the counts cover the steps before"
+        )
     print(f"attempted steps {len(a)}: accepted {int(acc.sum())}, rejected {int((~acc).sum())}")
     print(
         f"  rejected across a change of the wet pattern: {int((~acc & chg).sum())}, of a tie's slack (only): "
