@@ -274,6 +274,11 @@ def test_a_box_wholly_under_a_crest_or_over_a_trough_takes_the_shortcut_and_agre
             assert (a[3:9] == 0).all() and a[10] == 0
         counts["across"] += min(zs) + zw < 0 < max(zs) + zw  # the still-water pass of the faces
     assert min(counts.values()) > 50
+    # Deep under a short wave, k Z₀ = −360 and q = e^{−730}: the e^{−kZ} term's corner value is
+    # q e^{−kZ₀}, not q (e^{−kZ₀})², whose square overflows; the force stays the faces' (~1e-154).
+    f1 = np.array([0, 0, 0, 0, 0.3, 0.1, 1.0, math.exp(-730.0)])
+    a, b = box(0.3, -360.0, 0.0, f1), box(0.3, -360.0, 0.0, np.concatenate([f1, np.zeros(4)]), 3, 2)
+    assert np.isfinite(a).all() and np.allclose(a[6:9], b[6:9], rtol=1e-10, atol=0) and abs(a[7]) > 1e-160
 
 
 def test_the_vertical_only_path_keeps_the_vertical_force_and_volumes_exact():

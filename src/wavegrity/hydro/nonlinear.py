@@ -489,7 +489,7 @@ def _dynamic(sx, sz, tx, tz, sp, tp, se, te, nx, nz, xw, zw, e, k, nrm, qd):
 
 
 @numba.njit(cache=True, fastmath=FASTMATH)
-def _dynamic_box(c, s, xa, zb, length, height, t1, stl, szl, sth, szh, e_kz, k, qd):
+def _dynamic_box(c, s, xa, zb, length, height, ep0, stl, szl, sth, szh, e_kz, k, qd):
     """(F_x, F_z, M_θ) / (ρ g B) of the dynamic pressure (2) of one component on the whole surface
     of the box, wholly wet: by Gauss, −∫_A ∇p dA and −∫_A (x ∂_Z p − z ∂_X p) dA over the
     cross-section A (x, z from the reference point), two products of one-dimensional integrals.
@@ -497,11 +497,13 @@ def _dynamic_box(c, s, xa, zb, length, height, t1, stl, szl, sth, szh, e_kz, k, 
     Each depth term of (2) is an analytic function of the body coordinates: E e^{ikX+kZ} =
     T₁ e^{α(ξ−ξ_a)} e^{β(ζ−ζ_b)}, α = k(s + ic), β = k(c − is), with x − iz = (c − is)(ξ − iζ);
     and q E e^{ikX−kZ}, α' = k(−s + ic), β' = k(−c − is), with x + iz = (c + is)(ξ + iζ).
-    ∂_X = ik and ∂_Z = ±k on them. t1 = E e^{ikX₀+kZ₀}/(1 + q) at the corner (ξ_a, ζ_b);
-    stl, szl, sth, szh = e^{ikLc}, e^{kLs}, e^{−ikHs}, e^{kHc} (L = length, H = height [m]);
-    e_kz = e^{kZ₀} at that corner, q = qd = e^{−2kh}. Four divisions, against twelve for the four
-    faces' integrals of :func:`_dynamic`; the tests compare the two."""
+    ∂_X = ik and ∂_Z = ±k on them. ep0 = E e^{ikX₀}/(1 + q) [m] and e_kz = e^{kZ₀} at the corner
+    (ξ_a, ζ_b); stl, szl, sth, szh = e^{ikLc}, e^{kLs}, e^{−ikHs}, e^{kHc} (L = length, H = height
+    [m]); q = qd = e^{−2kh}. Four divisions, against twelve for the four faces' integrals of
+    :func:`_dynamic`; the tests compare the two. The second term's corner value is q e^{−kZ₀}
+    times ep0, never e^{−2kZ₀} (which overflows for k Z₀ < −355 where the product does not)."""
     area = length * height
+    t1 = ep0 * e_kz  # E e^{ikX₀+kZ₀}/(1 + q)
     # the e^{kZ} term
     s0a, s1a = _span_integrals_i(complex(k * length * s, k * length * c), 1.0, stl * szl)
     s0b, s1b = _span_integrals_i(complex(k * height * c, -k * height * s), 1.0, sth * szh)
@@ -511,8 +513,7 @@ def _dynamic_box(c, s, xa, zb, length, height, t1, stl, szl, sth, szh, e_kz, k, 
         return k * i1.imag, -k * i1.real, -k * (complex(c, -s) * j1).real
     # the e^{−kZ} term: q e^{−kZ₀} at the corner, e^{∓kLs}, e^{∓kHc} along the edges (one division)
     inv = 1.0 / (e_kz * szl * szh)
-    iz0 = inv * szl * szh  # e^{−kZ₀}
-    t2 = t1 * (qd * iz0 * iz0)  # q E e^{ikX₀−kZ₀}/(1 + q)
+    t2 = ep0 * (qd * (inv * szl * szh))  # q E e^{ikX₀−kZ₀}/(1 + q)
     s0c, s1c = _span_integrals_i(complex(-k * length * s, k * length * c), 1.0, stl * (inv * e_kz * szh))
     s0d, s1d = _span_integrals_i(complex(-k * height * c, -k * height * s), 1.0, sth * (inv * e_kz * szl))
     i2 = t2 * area * s0c * s0d
@@ -545,9 +546,16 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
     cross-section: B ∫ (Z − η) n_z dl over the wet pieces of the faces, since the field vanishes
     on the free surface inside the body (the cut), which therefore needs no integral.
 
+    Before the faces, the corners decide the box when they can: all above |E| (dry), all below
+    −|E| (wholly wet and below Z = 0), or all on one side of η beyond the surface's bulge along a
+    face, |E| k² max(L, H)²/8 (wholly wet or wholly dry under the wave). No face then needs its
+    roots; a wholly wet box has its buoyancy in closed form and its dynamic pressure by Gauss
+    (:func:`_dynamic_box`), and only a box across Z = 0 still takes the faces' still-water pass.
+
     ``vertical`` (and not ``volume``): only the vertical force is wanted (the heaving float, whose
     surge and pitch are locked): the faces along Z (n_z = 0, the ends at θ = 0) are skipped, so
-    the x forces and the moments are left incomplete; the vertical force and the volumes are exact.
+    the x forces and the moments may be incomplete (they are complete for a box the corners
+    decide); the vertical force and the volumes are exact.
 
     No array crosses the call: numba counts the references of an array passed to a compiled
     function, two atomic operations a call, about 40 ns an evaluation in the kernel (measured
@@ -628,8 +636,8 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
             hm = area * (0.5 * (xa + xb) * c - 0.5 * (zb + zt) * s)
             vw = area
             if dynamic and has_wave:
-                t1 = e * ph0 * ez0 * nrm
-                dxs, dzs, dms = _dynamic_box_i(c, s, xa, zb, length, height, t1, stl, szl, sth, szh, ez0, k, qd)
+                ep0 = e * ph0 * nrm
+                dxs, dzs, dms = _dynamic_box_i(c, s, xa, zb, length, height, ep0, stl, szl, sth, szh, ez0, k, qd)
         # no face needs its roots; the still-water pass only if the box crosses Z = 0
         n_faces = 4 if z_lo < 0.0 < z_hi else 0
     else:
@@ -795,7 +803,7 @@ def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dyna
     volume under η [m³], [11] the number of free-surface crossings; the rest of ``sc`` from
     ``so`` (at least :func:`scratch_size` entries) is scratch. ``vertical``: only [1], [4], [7] and
     the volumes are wanted (a heaving float at θ = 0; the regular-wave path then skips the ends, so
-    that the x forces, the moments and the crossing count [11] are incomplete unless ``volume``).
+    that the x forces, the moments and the crossing count [11] may be incomplete unless ``volume``).
     """
     n_comp = (f.shape[0] - 4) // WAVE_COLUMNS
     if n_len == 1 and n_hgt == 1 and n_comp <= 1:
