@@ -178,6 +178,20 @@ def main() -> None:
         f"  rejected across a change of the wet pattern: {int((~acc & chg).sum())}, of a tie's slack (only): "
         f"{int((~acc & tie).sum())}, elsewhere: {int((~acc & ~chg & ~tie).sum())}"
     )
+    runs, r = [], 0  # runs of consecutive rejections: the events, and how often each was retried
+    for ok in acc:
+        if not ok:
+            r += 1
+        elif r:
+            runs.append(r)
+            r = 0
+    if r:  # a run that ended on rejections (the step control gave up)
+        runs.append(r)
+    counts = np.bincount(runs) if runs else np.zeros(1, int)
+    print(
+        f"  rejection events {len(runs)}: "
+        + ", ".join(f"{int(c)} rejected {i}×" for i, c in enumerate(counts) if i > 0 and c > 0)
+    )
     print(
         f"  accepted across a change: {int((acc & chg).sum())}; accepted shorter than 0.99 dt: {int((acc & (a[:, 1] < 0.99 * dt)).sum())}"
     )
