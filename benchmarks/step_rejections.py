@@ -76,8 +76,8 @@ def main() -> None:
     eq.forcing(0.0, p, hb, fa, True)
     eq.rhs(system, y, p, fa, modes, n_modes, k1, work, True)
 
-    half = 0.5 * p[eq.BOXL]
-    xa, xb, zb, zt = p[eq.BOXC] - half, p[eq.BOXC] + half, -p[eq.BOXD], p[eq.BOXH] - p[eq.BOXD]
+    box = eq._box_of(p)  # ξ_a, ξ_b, ζ_b, ζ_t [m], beam [m], ρ, g: the kernel's own
+    xa, xb, zb, zt = box[:4]
     corners = ((xa, zb), (xb, zb), (xb, zt), (xa, zt))
 
     def wet_pattern(t, state):
@@ -93,16 +93,7 @@ def main() -> None:
         under = tuple(z < (e * np.exp(1j * k * x)).real for x, z in zip(xs, zs)) + tuple(z < 0.0 for z in zs)
         # and how many times the surface crosses the box's outline (a crest touching the deck
         # between two dry corners changes no corner)
-        xs_box = (
-            p[eq.BOXC] - half,
-            p[eq.BOXC] + half,
-            -p[eq.BOXD],
-            p[eq.BOXH] - p[eq.BOXD],
-            p[eq.BOXB],
-            p[eq.RHO],
-            p[eq.GRAV],
-        )
-        r = ig.nonlinear._box_regular(xw, zw, c, s, *xs_box, e.real, e.imag, k, f[eq.N_FORCE + 3], False, False, False)
+        r = ig.nonlinear._box_regular(xw, zw, c, s, *box, e.real, e.imag, k, f[eq.N_FORCE + 3], False, False, False)
         return under + (r[11],)
 
     w2 = np.zeros_like(work)

@@ -624,16 +624,17 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
         else:
             whole = 0
     if whole != 0:
+        # the whole box's buoyancy ρ g B L Z at its centroid, (ξ_c cos θ − ζ_c sin θ) from the
+        # reference point, and its volume B L Z (÷ ρ g B and ÷ B)
         area = length * height
-        if z_hi <= 0.0:  # below Z = 0: F⁰ the buoyancy ρ g B L Z of the whole box at its centroid
+        moment = area * (0.5 * (xa + xb) * c - 0.5 * (zb + zt) * s)
+        if z_hi <= 0.0:  # below Z = 0: F⁰ and V⁰ are the whole box's
             f0z = area
-            f0m = area * (0.5 * (xa + xb) * c - 0.5 * (zb + zt) * s)
+            f0m = moment
             v0 = area
-        if whole > 0:
-            # wholly wet: F_hs the buoyancy of the whole box at its centroid, (ξ_c cos θ − ζ_c sin θ)
-            # from the reference point; V = B L Z; F_FK on the whole surface by Gauss
+        if whole > 0:  # wholly wet: F_hs and V too; F_FK on the whole surface by Gauss
             hz = area
-            hm = area * (0.5 * (xa + xb) * c - 0.5 * (zb + zt) * s)
+            hm = moment
             vw = area
             if dynamic and has_wave:
                 ep0 = e * ph0 * nrm
