@@ -198,4 +198,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except KeyboardInterrupt:
+        print("step_rejections.py: interrupted, nothing reported (the counts need the whole run)", file=sys.stderr)
+        sys.exit(130)
