@@ -141,3 +141,22 @@ def test_demo_runs(capsys):
     rows = [r for table in data.values() for r in table]
     assert all(r["status"] in ("match", "differs", "computed") for r in rows)
     assert all(r["note"] for r in rows if r["status"] == "differs")
+
+
+RESOURCE_SNIPPET = """
+import gc
+from wavegrity.cli import main
+main(["wave", "--height", "2", "--period", "3", "--depth", "10"])
+f = open(__import__("os").devnull, "rb")  # dropped unclosed: a ResourceWarning for the GC
+del f
+gc.collect()
+"""
+
+
+def test_an_unclosed_file_is_not_a_user_warning():
+    """The CLI shows warnings once each, but not ResourceWarning (Python ignores it by default): a
+    Ctrl-C that interrupts one of xarray's lazy imports during a write leaves an unclosed .pyc file,
+    and the user's one line on stderr must stay one line."""
+    r = subprocess.run([sys.executable, "-c", RESOURCE_SNIPPET], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "unclosed" not in r.stderr and r.stderr.strip() == "", r.stderr

@@ -123,6 +123,9 @@ def main(argv: list[str] | None = None) -> int:
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     warnings.simplefilter("default")
+    # Python's own default: an unclosed file is a developer's warning, and a signal that
+    # interrupts an import (xarray's lazy ones during a write) leaves one behind for the GC
+    warnings.simplefilter("ignore", ResourceWarning)
     warnings.showwarning = _show_warning
     previous = None
     if threading.current_thread() is threading.main_thread():
