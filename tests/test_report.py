@@ -21,6 +21,11 @@ from wavegrity.plots.mechanism import figure_3_5, figure_3_6
 PAGE_WIDTH_PX = 1100  # the report's text column (body max-width, content box)
 
 
+#: With `make test`'s two pytest-xdist workers, this module and the other user of the quick report
+#: run in the same worker, so the report is built once (tests/_quick_report.py).
+pytestmark = pytest.mark.xdist_group("quick_report")
+
+
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     return quick_report(tmp_path_factory)

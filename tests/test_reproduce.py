@@ -65,6 +65,11 @@ REQUIRED = {
 }
 
 
+#: With `make test`'s two pytest-xdist workers, this module and the other user of the quick report
+#: run in the same worker, so the report is built once (tests/_quick_report.py).
+pytestmark = pytest.mark.xdist_group("quick_report")
+
+
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     return quick_report(tmp_path_factory)  # one build per session, shared with test_report.py
