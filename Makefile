@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 test: $(STAMP) chromium
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/python -m pytest -q -n 2 --dist loadgroup
+	$(BIN)/python -m pytest -q -n 2 --dist loadgroup --no-loadscope-reorder
 
 # Headless Chromium for the browser test of `wavegrity explore` (tests/test_explore.py):
 # Debian's package, installed only when missing (idempotent; needs root and apt).

@@ -22,3 +22,30 @@ def pytest_configure(config):
 
     if "WAVEGRITY_CACHE_DIR" not in os.environ:
         os.environ["WAVEGRITY_CACHE_DIR"] = tempfile.mkdtemp(prefix="wavegrity-test-cache-")
+
+
+#: The slowest modules, slowest first (a fresh clone's `make test`, 2026-12-15): `make test`'s two
+#: pytest-xdist workers take modules from the front of the collection as they finish one
+#: (``--dist loadgroup --no-loadscope-reorder``), so a long module collected last would run alone
+#: at the end while the other worker idles. The rest keep their order.
+SLOW_FIRST = (
+    "test_readme.py",
+    "test_wheel.py",
+    "test_explore.py",
+    "test_accuracy.py",
+    "test_study.py",
+    "test_cummins.py",
+    "test_report.py",
+    "test_reproduce.py",
+    "test_bem.py",
+    "test_interrupt.py",
+    "test_large_motions.py",
+    "test_reliability.py",
+    "test_kernel_cache.py",
+)
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """Collect the modules of :data:`SLOW_FIRST` first, in its order (a stable sort: each module's tests keep theirs)."""
+    rank = {name: i for i, name in enumerate(SLOW_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
