@@ -8,11 +8,17 @@ pattern straddles a kink of the pressure force (the wetted surface gains or lose
 tensegrity it also compares which ties are slack (tension clipped at zero, (3-10), (3-11)): another
 kink, of the tie forces.
 
+For every rejected step it also names the state component whose scaled error
+|y₄ − ŷ₃|ᵢ / (atolᵢ + rtolᵢ |yᵢ|) set the error norm (a motion component, a radiation mode, or one
+of the energy integrals the kernel carries along: wave work, dissipated, radiated, absorbed,
+end-stop loss), and counts the rejections that the motion and the radiation modes alone would
+have passed. ``--linear`` replays the linear model of the same case instead, for comparison.
+
 The replay leaves out only the monitor (no limits, no statistics), so its accepted and rejected
 counts must equal the kernel's ``step_stats`` for the same configuration; the script checks that
 and says so if they differ.
 
-Run: .venv/bin/python benchmarks/step_rejections.py [--case thesis_heave] [--damping 500] [--height H]
+Run: .venv/bin/python benchmarks/step_rejections.py [--case thesis_heave] [--damping 500] [--height H] [--linear]
 """
 
 from __future__ import annotations
@@ -36,6 +42,7 @@ def main() -> None:
     ap.add_argument("--damping", type=float, default=500.0, help="pto.damping [N·s/m]")
     ap.add_argument("--duration", type=float, default=120.0, help="simulation.duration [s]")
     ap.add_argument("--height", type=float, default=None, help="wave.height [m] (default: the case's)")
+    ap.add_argument("--linear", action="store_true", help="replay the linear model (hydrostatics and Froude–Krylov)")
     args = ap.parse_args()
 
     from wavegrity.cases import load_case
@@ -46,8 +53,8 @@ def main() -> None:
 
     over = {
         "simulation.duration": args.duration,
-        "hydro.hydrostatics": "nonlinear",
-        "hydro.froude_krylov": "nonlinear",
+        "hydro.hydrostatics": "linear" if args.linear else "nonlinear",
+        "hydro.froude_krylov": "linear" if args.linear else "nonlinear",
         "pto.damping": args.damping,
     }
     if args.height is not None:
@@ -105,8 +112,23 @@ def main() -> None:
         eq.mechanism_forces(system, state, p, w2, True)
         return (w2[8] < p[eq.tensegrity.LA0], w2[9] < p[eq.tensegrity.LB0])
 
+    # the state's components, as error_scales orders them
+    names = ["x", "z", "θ", "ẋ", "ż", "θ̇"] + ["a radiation mode"] * (2 * n_modes)
+    names += ["wave work", "dissipated", "radiated", "absorbed", "end-stop loss"]
+    ne = n - eq.N_ENERGY
+
+    def setter(hs, y0, y1):
+        """(the component whose scaled error is largest, the error norm of the motion and modes alone)
+        of the step of length ``hs`` from ``y0`` to ``y1``: the kernel's norm, component by component."""
+        if not np.all(np.isfinite(y1)):
+            return "a non-finite state", math.inf
+        ev = np.abs(hs / 6.0 * (k4 - k5)) / (atol + rtol * np.maximum(np.abs(y0), np.abs(y1)))
+        return names[int(np.argmax(ev))], float(ev[:ne].max())
+
     # the kernel's step control (integrators._integrate), without the monitor
     attempts = []  # (t [s], h [s], error norm, accepted, across a change of the wet pattern, of the ties' slack)
+    setters = []  # per attempt: (the component that set its error norm, the motion's and modes' norm)
+    eta_only = 0  # rejected across a change of the corners under η (and perhaps also under Z = 0)
     h = min(prep.first_step, dt)
     tc = 0.0
     failed = None  # the time [s] where the step control gave up, as the kernel's FAIL_STEP
@@ -128,8 +150,12 @@ def main() -> None:
             err = ig._rk_step(
                 system, hs, y, ynew, p, fm, fb, modes, n_modes, k1, k2, k3, k4, k5, tmp, work, atol, rtol, err_e
             )
-            changed = wet_pattern(tc, y) != wet_pattern(tc + hs, ynew)
+            before, after = wet_pattern(tc, y), wet_pattern(tc + hs, ynew)
+            changed = before != after
             attempts.append((tc, hs, err, err <= 1.0, changed, slack(y) != slack(ynew)))
+            setters.append(setter(hs, y, ynew))
+            if err > 1.0 and before[:4] != after[:4]:
+                eta_only += 1
             if err <= 1.0:
                 crossed = not last and hs > rem
                 y[:] = ynew
@@ -158,7 +184,8 @@ def main() -> None:
     kernel = _run_kernel([prep])["step_stats"][0]
     print(describe())
     print(
-        f"{args.case}, PTO damping {args.damping:g} N·s/m, {args.duration:g} s, hs+fk nonlinear, {n_steps} output times"
+        f"{args.case}, PTO damping {args.damping:g} N·s/m, {args.duration:g} s, "
+        f"{'linear' if args.linear else 'hs+fk nonlinear'}, {n_steps} output times"
     )
     if failed is not None:
         print(
@@ -169,6 +196,21 @@ def main() -> None:
         f"  rejected across a change of the wet pattern: {int((~acc & chg).sum())}, of a tie's slack (only): "
         f"{int((~acc & tie).sum())}, elsewhere: {int((~acc & ~chg & ~tie).sum())}"
     )
+    print(
+        f"    of those across a change: {eta_only} of the corners under η, "
+        f"{int((~acc & chg).sum()) - eta_only} of those under Z = 0 (or of the crossings' count) only"
+    )
+    rej = [s for s, ok in zip(setters, acc) if not ok]
+    by = {}
+    for name, _ in rej:
+        by[name] = by.get(name, 0) + 1
+    print(
+        "  rejections by the component that set the error norm: "
+        + (", ".join(f"{name} {c}" for name, c in sorted(by.items(), key=lambda kv: -kv[1])) or "none")
+    )
+    print(f"  rejections the motion and the radiation modes alone would have passed: {sum(m <= 1.0 for _, m in rej)}")
+    energy = sum(name in names[ne:] for (name, _), ok in zip(setters, acc) if ok)
+    print(f"  accepted steps whose error norm an energy integral set: {energy} of {int(acc.sum())}")
     runs, r = [], 0  # runs of consecutive rejections: the events, and how often each was retried
     for ok in acc:
         if not ok:
