@@ -421,6 +421,58 @@ def test_energy_balance_of_the_body_exact_model():
     assert_balance(ds, 1e-6)
 
 
+def test_the_wave_work_of_the_body_exact_model_is_the_work_of_the_wave_forces():
+    """With both models body-exact, the right-hand side leaves the still-water force F⁰ out (it
+    cancels from the motion) and integrates the power of F_D + F_W + F⁰ − F⁰(q_r); the kernel adds the
+    change of E⁰(q) + F⁰(q_r)·Δq back (equations.wave_work_offset). The wave work it reports must be
+    the work of F_D + F_W itself: here solve_ivp integrates that power directly (the right-hand side
+    with F⁰'s power, from still_water at each pose, taken back out), over a run in which the float's
+    corners cross Z = 0 and the surface, and the two agree at every output time. The reference
+    solution's own offset gives the same."""
+    from scipy.integrate import solve_ivp
+
+    from wavegrity.dynamics.integrators import plain_rhs, reference_solution
+    from wavegrity.dynamics.simulate import _prepare, _run_kernel
+
+    case = load_case(TENS, {"simulation.duration": 12.0, "pto.damping": 800.0, "simulation.tolerance": 1e-9, **BOTH})
+    prep = _prepare(case)
+    pv = prep.params
+    v = pv.vector
+    st = np.zeros(5)
+    # the buoyancy at rest, subtracted from the integrand: the still-water force at the rest pose
+    eq._still_water(0.0, 0.0, 1.0, 0.0, v, st, 0)
+    assert v[eq.FREST : eq.FREST + 3] == pytest.approx(st[0:3], rel=1e-12, abs=1e-9) and st[1] > 0.0
+    out = _run_kernel([prep], True, 1)
+    assert out["fail_step"][0] < 0
+    t = np.arange(prep.n_steps + 1) * prep.dt
+    ne = prep.y0.size - eq.N_ENERGY
+    fun = plain_rhs(pv.system, v, pv.harmonics, pv.modes)
+
+    def direct(time, y):
+        d = fun(time, y)
+        eq._still_water(y[0] - v[eq.QR], y[1] - v[eq.QR + 1], math.cos(y[2]), math.sin(y[2]), v, st, 0)
+        d[ne] -= (st[0:3] - v[eq.FREST : eq.FREST + 3]) @ y[3:6]  # the power of F_D + F_W
+        return d
+
+    sol = solve_ivp(direct, (0.0, t[-1]), prep.y0, method="DOP853", rtol=1e-11, atol=1e-9, t_eval=t)
+    work = out["traj"][0, :, ne]
+    scale = np.max(np.abs(sol.y[ne]))
+    assert scale > 1e3  # joules of wave work, through kinks of F⁰ and of the wetted surface
+    # measured 2.5e-7 and 1.7e-8 of it (2026-12-15); the offset itself spans 14 % of it
+    assert np.max(np.abs(work - sol.y[ne])) < 1e-6 * scale
+    ref = reference_solution(pv.system, prep.y0, v, pv.harmonics, pv.modes, t[-1], t_eval=t, rtol=1e-11, atol=1e-9)
+    assert np.max(np.abs(ref.y[ne] - sol.y[ne])) < 1e-7 * scale
+    # the series report F_W and the still-water restoring force as before: F⁰ + weight
+    ds = run(TENS, **{"simulation.duration": 12.0, "pto.damping": 800.0, **BOTH})
+    i = len(ds.time) // 2
+    q = ds.position.values[i]
+    eq._still_water(q[0] - v[eq.QR], q[1] - v[eq.QR + 1], math.cos(q[2]), math.sin(q[2]), v, st, 0)
+    mg = v[eq.BMASS] * v[eq.GRAV]
+    c, s = math.cos(q[2]), math.sin(q[2])
+    weight = np.array([0.0, -mg, -mg * (v[eq.COGX] * c - v[eq.COGZ] * s)])
+    assert ds.hydrostatic_restoring.values[i] == pytest.approx(st[0:3] + weight, rel=1e-12, abs=1e-9)
+
+
 # ---------------------------------------------------------------- out of the water, and broken ties
 
 

@@ -46,7 +46,11 @@ on the float is split as
     (M + A) q̈ + B q̇ + b̂ q̇|q̇| + μ(t) = F_D(t) + F_W(q, t) + F⁰(q) − m g ∇Z_G + Q_mech     (2)
 
 F⁰ and the weight are conservative (E⁰ + m g Z_G in the stored energy);
-F_D + F_W is the work of the wave.
+F_D + F_W is the work of the wave. With both models body-exact, F⁰ cancels
+from the motion (F_W + F⁰ = F_hs + F_FK): :func:`rhs` does not compute it,
+its wave-work integral takes the power of F_D + F_W + F⁰ − F⁰(q_r), and the
+kernel adds the exact difference of the two works to what it reports
+(:func:`wave_work_offset`).
 
 State y = (q, q̇, Re z_1, Im z_1, …, five energy integrals [J]): work of the
 wave forces, energy dissipated by B and b̂, energy radiated (∫ q̇·μ dt),
@@ -98,6 +102,7 @@ HYDRO_PARAMS = (
     "body_mass", "rho", "g",                               # m [kg], ρ [kg/m³], g [m/s²]
     "subdivisions_length", "subdivisions_height",         # sub-segments of the bottom/top and of the ends
     "stroke_min_heave", "stroke_max_heave",                # heaving float's end stops, z − z_r [m] (used when end_stop_stiffness > 0)
+    "rest_buoyancy_x", "rest_buoyancy_z", "rest_buoyancy_theta",  # F⁰(q_r) [N, N, N·m] (wave_work_offset)
 )
 # fmt: on
 
@@ -129,10 +134,10 @@ HPTO, HPTOK = 43, 44
 MECH = 45
 assert PARAMS[MECH] == tensegrity.MECH_PARAMS[0]
 HYD = MECH + len(tensegrity.MECH_PARAMS)
-(HSNL, FKNL, BOXL, BOXB, BOXH, BOXD, BOXC, COGX, COGZ, BMASS, RHO, GRAV, NSUBL, NSUBH, HSLO, HSHI) = range(
-    HYD, HYD + len(HYDRO_PARAMS)
+(HSNL, FKNL, BOXL, BOXB, BOXH, BOXD, BOXC, COGX, COGZ, BMASS, RHO, GRAV, NSUBL, NSUBH, HSLO, HSHI, FREST) = range(
+    HYD, HYD + len(HYDRO_PARAMS) - 2
 )
-assert PARAMS[HYD] == HYDRO_PARAMS[0] and N_PARAMS == HSHI + 1
+assert PARAMS[HYD] == HYDRO_PARAMS[0] and N_PARAMS == FREST + 3
 #: Energy integrals at the end of the state: work, dissipated, radiated, absorbed, end stops.
 N_ENERGY = 5
 #: Length of the scratch array the right-hand side fills (see :func:`tensegrity.generalized_forces`);
@@ -248,16 +253,19 @@ def _still_water(xw, zw, c, s, p, out, o):
 
 
 @numba.njit(cache=True, inline="always")
-def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo):
+def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo, still=True):
     """:func:`~wavegrity.hydro.nonlinear.box_forces` of the box of ``p`` at the pose into
-    out[oo : oo + N_OUT]. One regular component and one segment a face take the regular path,
+    out[oo : oo + N_OUT] (``still`` False: the regular path may skip F⁰ and V⁰, the general path
+    computes them anyway; a caller then must not read them). One regular component and one segment a face take the regular path,
     called without an array and without binding a scratch array here: numba counts the
     references of an array passed to a compiled function or bound to a new name, atomic
     operations of tens of ns an evaluation (docs/performance.md, 2026-12-15)."""
     if p[NSUBL] == 1.0 and p[NSUBH] == 1.0 and f.shape[0] == N_FORCE + 4:
         xa, xb, zb, zt, beam, rho, g = _box_of(p)
         er, ei, k, qd = f[N_FORCE], f[N_FORCE + 1], f[N_FORCE + 2], f[N_FORCE + 3]
-        r = nonlinear._box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, vertical)
+        r = nonlinear._box_regular(
+            xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, vertical, still
+        )
         for i in range(nonlinear.N_OUT):
             out[oo + i] = r[i]
     else:
@@ -310,20 +318,24 @@ def large_motion(system, y, p, f, work, volume):
     hs = p[HSNL] != 0.0
     fk = p[FKNL] != 0.0
     if fk or volume:
-        # surge and pitch of the heaving float are locked: the vertical force is all the dynamics use
-        _box_forces(xw, zw, c, s, p, f, fk, volume, system == HEAVE, work, W_BOX)
+        # surge and pitch of the heaving float are locked: the vertical force is all the dynamics use;
+        # with both models body-exact, F⁰ cancels from the motion and is left out (see below)
+        _box_forces(xw, zw, c, s, p, f, fk, volume, system == HEAVE, work, W_BOX, not (hs and fk))
     for i in range(3):
         work[W_WAVE + i] = 0.0
         work[W_CONS + i] = 0.0
     work[W_GRAV] = 0.0
     if fk:
         for i in range(3):
-            work[W_WAVE + i] = work[W_HS + i] + work[W_FK + i] - work[W_BOX + i]
+            # both body-exact: F_W + F⁰ − F⁰(q_r) instead of F_W (F⁰ is not computed; the kernel adds
+            # the difference's work back, :func:`wave_work_offset`); else F_W = F_hs + F_FK − F⁰
+            work[W_WAVE + i] = work[W_HS + i] + work[W_FK + i] - (p[FREST + i] if hs else work[W_BOX + i])
     if hs:
         if fk:
-            f0x = work[W_BOX]
-            f0z = work[W_BOX + 1]
-            m0 = work[W_BOX + 2]
+            # F⁰ cancels from the motion: the conservative part is F⁰(q_r), constant, and the weight
+            f0x = p[FREST]
+            f0z = p[FREST + 1]
+            m0 = p[FREST + 2]
         else:
             _still_water(xw, zw, c, s, p, work, W_STILL)
             f0x = work[W_STILL]
@@ -346,6 +358,27 @@ def still_energy(system, y, p, work) -> float:
     zw = y[1] - p[QR + 1]
     _still_water(y[0] - p[QR], zw, c, s, p, work, W_STILL)
     return work[W_STILL + 3] + p[BMASS] * p[GRAV] * (zw + p[COGX] * s + p[COGZ] * c)
+
+
+@numba.njit(cache=True)
+def wave_work_offset(y, p, work) -> float:
+    """E⁰(q) + F⁰(q_r)·(q − q_r) [J] when both large-motion models are body-exact, else 0: what the
+    wave-work integral of :func:`rhs` lacks, up to its value at the start: W = y_W + Δ(this).
+
+    With both models body-exact, F⁰ cancels from the motion in (2) (F_W + F⁰ = F_hs + F_FK), so
+    :func:`rhs` skips it (the box's still-water pass, 7–22 ns of an evaluation) and integrates the
+    power of F_D + F_W + F⁰ − F⁰(q_r) instead of F_D + F_W. Both F⁰ = −∂E⁰/∂q and the constant F⁰(q_r)
+    (the buoyancy at rest, subtracted to keep the integrand as small as F_W; any constant would give
+    the same reported work) are conservative, so
+    the difference of the two works is exactly the change of this offset; the kernel adds it to
+    what it reports, the work of F_D + F_W as for the other models. The integrand also loses F⁰'s
+    kinks (a corner crossing Z = 0), where the step control rejected steps."""
+    if p[HSNL] == 0.0 or p[FKNL] == 0.0:
+        return 0.0
+    dx = y[0] - p[QR]
+    dz = y[1] - p[QR + 1]
+    _still_water(dx, dz, math.cos(y[2]), math.sin(y[2]), p, work, W_STILL)
+    return work[W_STILL + 3] + p[FREST] * dx + p[FREST + 1] * dz + p[FREST + 2] * (y[2] - p[QR + 2])
 
 
 @numba.njit(cache=True)
@@ -511,6 +544,7 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
     work = np.zeros(N_WORK + nonlinear.scratch_size(n_comp))
     sc = np.zeros(nonlinear.scratch_size(n_comp))
     nl = bool(p[HSNL] != 0.0 or p[FKNL] != 0.0)
+    both = bool(p[HSNL] != 0.0 and p[FKNL] != 0.0)
     code = np.int64(system)
     stiff = p[STIFF : STIFF + 9].reshape(3, 3)
     modes = np.zeros((0, 6))
@@ -521,7 +555,10 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
         dydt = np.empty(y.size)
         forcing(float(t), p, harm, f, True)
         rhs(code, y, p, f, modes, np.int64(0), dydt, work, True)
-        out[i, 0:3] = f[0:3] + (work[W_WAVE : W_WAVE + 3] if nl else 0.0)
+        _box_forces(y[0] - p[QR], y[1] - p[QR + 1], math.cos(y[2]), math.sin(y[2]), p, f, False, True, False, sc, 0)
+        # both body-exact: rhs's F_W holds F⁰ − F⁰(q_r), its conservative forces F⁰(q_r) (wave_work_offset)
+        f_extra = sc[0:3] - p[FREST : FREST + 3] if both else 0.0
+        out[i, 0:3] = f[0:3] + (work[W_WAVE : W_WAVE + 3] - f_extra if nl else 0.0)
         if system == TENSEGRITY:
             out[i, 5] = work[14]
             out[i, 6] = work[15]
@@ -529,8 +566,9 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
         else:
             out[i, 8] = 0.0
         out[i, 7] = work[17]
-        out[i, 9:12] = -stiff @ (y[0:3] - p[QR : QR + 3]) + (work[W_CONS : W_CONS + 3] if p[HSNL] != 0.0 else 0.0)
-        _box_forces(y[0] - p[QR], y[1] - p[QR + 1], math.cos(y[2]), math.sin(y[2]), p, f, False, True, False, sc, 0)
+        out[i, 9:12] = -stiff @ (y[0:3] - p[QR : QR + 3]) + (
+            work[W_CONS : W_CONS + 3] + f_extra if p[HSNL] != 0.0 else 0.0
+        )
         out[i, 3] = sc[10]
         out[i, 4] = stored_energy(code, y, p, work)
     return out

@@ -461,6 +461,10 @@ def _integrate(
         st[5] = 0.0  # the largest energy in that balance [J]
         st[6] = 0.0  # output times a step crossed (their states interpolated)
         e_start = eq.stored_energy(system, y, p, work_e)
+        # both large-motion models body-exact: the state's wave work lacks the change of
+        # E⁰(q) + F⁰(q_r)·(q − q_r), added to what is reported (equations.wave_work_offset)
+        both = p[eq.HSNL] != 0.0 and p[eq.FKNL] != 0.0
+        w_start = eq.wave_work_offset(y, p, work_e) if both else 0.0
         h = min(h0s[b], dt)  # the step carried from one output interval to the next
         eq.forcing(0.0, p, hb, fa, nl)
         eq.rhs(system, y, p, fa, mb, n_modes, k1, work, True)
@@ -553,8 +557,12 @@ def _integrate(
             for i in range(3):
                 lo[i] = min(lo[i], yo[i])
                 hi[i] = max(hi[i], yo[i])
+            w_off = 0.0  # what the wave work lacks at t_end [J]
+            if both and (done % spp == 0 or (n_out > 0 and done % stride == 0)):
+                w_off = eq.wave_work_offset(yo, p, work_e) - w_start
             if n_out > 0 and done % stride == 0:
                 traj[b, done // stride] = yo
+                traj[b, done // stride, ne] += w_off
             if done % spp == 0:
                 k = done // spp
                 for i in range(5):
@@ -574,14 +582,16 @@ def _integrate(
                 for i in range(N_ENERGY):
                     boundaries[b, k, i] = yo[ne + i]
                     boundary_errors[b, k, i] = cum_err[i]
+                boundaries[b, k, 0] += w_off
                 # The energy balance (work = dissipated + radiated + absorbed + end-stop loss + Δ stored):
                 # an identity of the exact solution, so its residual measures the integration error.
                 d_stored = eq.stored_energy(system, yo, p, work_e) - e_start
                 out_e = yo[ne + 1] + yo[ne + 2] + yo[ne + 3] + yo[ne + 4]
-                res = abs(yo[ne] - out_e - d_stored)
+                work_w = yo[ne] + w_off
+                res = abs(work_w - out_e - d_stored)
                 if res > st[4]:
                     st[4] = res
-                sc = max(abs(yo[ne]), abs(out_e), abs(d_stored))
+                sc = max(abs(work_w), abs(out_e), abs(d_stored))
                 if sc > st[5]:
                     st[5] = sc
         if fail_step[b] < 0:
@@ -795,7 +805,9 @@ def reference_solution(
     atol: float = 1e-12,
     method: str = "DOP853",
 ):
-    """One configuration by :func:`scipy.integrate.solve_ivp` at tight tolerance (the accuracy reference)."""
+    """One configuration by :func:`scipy.integrate.solve_ivp` at tight tolerance (the accuracy reference),
+    its energy integrals as the kernel reports them (with both large-motion models body-exact, the
+    wave work plus the change of :func:`~wavegrity.dynamics.equations.wave_work_offset`)."""
     from scipy.integrate import solve_ivp  # heavy optional dependency: only for the accuracy reference
 
     sol = solve_ivp(
@@ -810,4 +822,22 @@ def reference_solution(
     )
     if not sol.success:  # pragma: no cover
         raise RuntimeError(f"solve_ivp failed: {sol.message}")
+    p = np.ascontiguousarray(params, dtype=float)
+    if p[eq.HSNL] != 0.0 and p[eq.FKNL] != 0.0:
+        # the wave work as the kernel reports it: plus the offset's change (equations.wave_work_offset)
+        work = np.zeros(N_WORK)
+        ne = len(y0) - N_ENERGY
+        w0 = eq.wave_work_offset(np.ascontiguousarray(y0, dtype=float), p, work)
+
+        def corrected(y):
+            y = np.array(y, dtype=float)
+            cols = y.reshape(y.shape[0], -1)
+            for j in range(cols.shape[1]):
+                cols[ne, j] += eq.wave_work_offset(np.ascontiguousarray(cols[:, j]), p, work) - w0
+            return y
+
+        sol.y = corrected(sol.y)
+        if sol.sol is not None:
+            dense = sol.sol
+            sol.sol = lambda t: corrected(dense(t))
     return sol

@@ -533,7 +533,7 @@ _extremum_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python
 
 
 @numba.njit(cache=True, fastmath=FASTMATH)
-def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, vertical):
+def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, vertical, still=True):
     """:func:`box_forces` for one wave component and one segment per face (the regular-wave fast
     path), returned as the tuple of its output block (F⁰ x, z, θ; F_hs; F_FK; V⁰; V; crossings).
 
@@ -556,6 +556,10 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
     surge and pitch are locked): the faces along Z (n_z = 0, the ends at θ = 0) are skipped, so
     the x forces and the moments may be incomplete (they are complete for a box the corners
     decide); the vertical force and the volumes are exact.
+
+    ``still`` False: the still-water pass is skipped (F⁰ and V⁰ are returned as zeros), for a caller
+    that needs only the forces under the wave (the kernel with both models body-exact,
+    :func:`wavegrity.dynamics.equations.large_motion`).
 
     No array crosses the call: numba counts the references of an array passed to a compiled
     function, two atomic operations a call, about 40 ns an evaluation in the kernel (measured
@@ -628,7 +632,7 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
         # reference point, and its volume B L Z (÷ ρ g B and ÷ B)
         area = length * height
         moment = area * (0.5 * (xa + xb) * c - 0.5 * (zb + zt) * s)
-        if z_hi <= 0.0:  # below Z = 0: F⁰ and V⁰ are the whole box's
+        if still and z_hi <= 0.0:  # below Z = 0: F⁰ and V⁰ are the whole box's
             f0z = area
             f0m = moment
             v0 = area
@@ -640,7 +644,7 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
                 ep0 = e * ph0 * nrm
                 dxs, dzs, dms = _dynamic_box_i(c, s, xa, zb, length, height, ep0, stl, szl, sth, szh, ez0, k, qd)
         # no face needs its roots; the still-water pass only if the box crosses Z = 0
-        n_faces = 4 if z_lo < 0.0 < z_hi else 0
+        n_faces = 4 if still and z_lo < 0.0 < z_hi else 0
     else:
         n_faces = 4
     for fc in range(n_faces):
@@ -661,11 +665,12 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
         gb = pgs[i1]
         wa = ga < 0.0
         wb = gb < 0.0
-        r = _still_face_i(ax, az, bx, bz, nx, nz, xw, zw)
-        f0x += r[0]
-        f0z += r[1]
-        f0m += r[2]
-        v0 += r[3]
+        if still:
+            r = _still_face_i(ax, az, bx, bz, nx, nz, xw, zw)
+            f0x += r[0]
+            f0z += r[1]
+            f0m += r[2]
+            v0 += r[3]
         if whole != 0:
             continue
         dx = bx - ax
@@ -722,7 +727,7 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
                 tx, tz, tp, te = bx, bz, phb, ezb
             else:
                 tx, tz, tp, te = ax + ub * dx, az + ub * dz, pha * q1, eza * _exps_i(k * dz * ub)
-            if iv == 0 and ua == 0.0 and ub == 1.0 and az < 0.0 and bz < 0.0:
+            if still and iv == 0 and ua == 0.0 and ub == 1.0 and az < 0.0 and bz < 0.0:
                 pass  # the whole face, wet and below Z = 0: its still-water integrals ``r`` are the same
             else:
                 r = _static_i(sx, sz, tx, tz, nx, nz, xw, zw)
