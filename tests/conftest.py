@@ -1,5 +1,6 @@
 import os
 
+import pytest
 from hypothesis import settings
 
 settings.register_profile("ci", max_examples=200, deadline=None)
@@ -24,10 +25,14 @@ def pytest_configure(config):
         os.environ["WAVEGRITY_CACHE_DIR"] = tempfile.mkdtemp(prefix="wavegrity-test-cache-")
 
 
-#: The slowest modules, slowest first (a fresh clone's `make test`, 2026-12-15): `make test`'s two
-#: pytest-xdist workers take modules from the front of the collection as they finish one
-#: (``--dist loadgroup --no-loadscope-reorder``), so a long module collected last would run alone
-#: at the end while the other worker idles. The rest keep their order.
+#: The slowest modules, slowest first (a fresh clone's `make test`, 2026-12-15). `make test` runs two
+#: pytest-xdist workers with ``--dist loadgroup --no-loadscope-reorder``: a worker takes the next
+#: work unit from the front of the collection when it runs short, and a unit is an ``xdist_group``
+#: (a test without one would be a unit of its own). :func:`pytest_collection_modifyitems` puts
+#: every test in its module's group unless it names one (the two modules of the quick report share
+#: theirs), so a module's fixtures (a wheel and its venv, an explorer server and its browser) are
+#: built in one worker only, and these modules go first: a long module taken last would run alone
+#: at the end while the other worker idles.
 SLOW_FIRST = (
     "test_readme.py",
     "test_wheel.py",
@@ -46,6 +51,10 @@ SLOW_FIRST = (
 
 
 def pytest_collection_modifyitems(session, config, items):
-    """Collect the modules of :data:`SLOW_FIRST` first, in its order (a stable sort: each module's tests keep theirs)."""
+    """Collect the modules of :data:`SLOW_FIRST` first, in its order (a stable sort: each module's tests
+    keep theirs), and put every test without an ``xdist_group`` in its module's (the workers' unit)."""
     rank = {name: i for i, name in enumerate(SLOW_FIRST)}
     items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None:
+            item.add_marker(pytest.mark.xdist_group(item.path.name))

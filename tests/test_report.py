@@ -22,7 +22,7 @@ PAGE_WIDTH_PX = 1100  # the report's text column (body max-width, content box)
 
 
 #: With `make test`'s two pytest-xdist workers, this module and the other user of the quick report
-#: run in the same worker, so the report is built once (tests/_quick_report.py).
+#: are one work unit, so the report is built once (tests/_quick_report.py; tests/conftest.py).
 pytestmark = pytest.mark.xdist_group("quick_report")
 
 

@@ -66,7 +66,7 @@ REQUIRED = {
 
 
 #: With `make test`'s two pytest-xdist workers, this module and the other user of the quick report
-#: run in the same worker, so the report is built once (tests/_quick_report.py).
+#: are one work unit, so the report is built once (tests/_quick_report.py; tests/conftest.py).
 pytestmark = pytest.mark.xdist_group("quick_report")
 
 
