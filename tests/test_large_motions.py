@@ -190,6 +190,19 @@ def test_forces_reproduce_the_linear_model_to_second_order():
     assert np.all(errs[1] < 1e-4) and np.all((ratio > 80) | (errs[0] < 1e-12))  # second order: ×100 per decade
 
 
+def test_the_short_exponentials_match_the_library_ones():
+    """nonlinear._cexpi and _exps replace cos + i sin and exp by Taylor polynomials for small
+    arguments (and e^{ix} for 0.3 ≤ |x| < 0.6 by the square of the one at x/2): over every branch
+    and its edges they agree with cmath and math to a few units in the last place."""
+    import cmath
+
+    xs = np.concatenate([np.linspace(-1.5, 1.5, 30001), [1e-3, 0.03, 0.3, 0.6, -0.3, -0.6, 0.0, 1e-12]])
+    xs = np.concatenate([xs, np.nextafter(xs, np.inf), np.nextafter(xs, -np.inf)])
+    worst_i = max(abs(nl._cexpi(float(x)) - cmath.exp(1j * x)) for x in xs)
+    worst_e = max(abs(nl._exps(float(x)) - math.exp(x)) / math.exp(x) for x in xs)
+    assert worst_i < 4e-16 and worst_e < 4e-16
+
+
 def test_the_general_path_agrees_with_the_regular_one():
     om = 2 * math.pi / 4.0
     k = float(wavenumber(om, 30.0, G))
@@ -454,13 +467,14 @@ def test_the_wave_work_of_the_body_exact_model_is_the_work_of_the_wave_forces():
         d[ne] -= (st[0:3] - v[eq.FREST : eq.FREST + 3]) @ y[3:6]  # the power of F_D + F_W
         return d
 
-    sol = solve_ivp(direct, (0.0, t[-1]), prep.y0, method="DOP853", rtol=1e-11, atol=1e-9, t_eval=t)
+    # tight: the direct integrand keeps F⁰'s kinks, and at rtol 1e-11 DOP853's own error reached 1e-6
+    sol = solve_ivp(direct, (0.0, t[-1]), prep.y0, method="DOP853", rtol=1e-12, atol=1e-10, t_eval=t)
     work = out["traj"][0, :, ne]
     scale = np.max(np.abs(sol.y[ne]))
     assert scale > 1e3  # joules of wave work, through kinks of F⁰ and of the wetted surface
-    # measured 2.5e-7 and 1.7e-8 of it (2026-12-15); the offset itself spans 14 % of it
+    # measured 2.4e-7 and below 1e-8 of it (2026-12-15); the offset itself spans 14 % of it
     assert np.max(np.abs(work - sol.y[ne])) < 1e-6 * scale
-    ref = reference_solution(pv.system, prep.y0, v, pv.harmonics, pv.modes, t[-1], t_eval=t, rtol=1e-11, atol=1e-9)
+    ref = reference_solution(pv.system, prep.y0, v, pv.harmonics, pv.modes, t[-1], t_eval=t, rtol=1e-12, atol=1e-10)
     assert np.max(np.abs(ref.y[ne] - sol.y[ne])) < 1e-7 * scale
     # the series report F_W and the still-water restoring force as before: F⁰ + weight
     ds = run(TENS, **{"simulation.duration": 12.0, "pto.damping": 800.0, **BOTH})

@@ -366,7 +366,7 @@ def wave_work_offset(y, p, work) -> float:
     wave-work integral of :func:`rhs` lacks, up to its value at the start: W = y_W + Δ(this).
 
     With both models body-exact, F⁰ cancels from the motion in (2) (F_W + F⁰ = F_hs + F_FK), so
-    :func:`rhs` skips it (the box's still-water pass, 7–22 ns of an evaluation) and integrates the
+    :func:`rhs` skips it (the box's still-water pass, 3–22 ns of an evaluation) and integrates the
     power of F_D + F_W + F⁰ − F⁰(q_r) instead of F_D + F_W. Both F⁰ = −∂E⁰/∂q and the constant F⁰(q_r)
     (the buoyancy at rest, subtracted to keep the integrand as small as F_W; any constant would give
     the same reported work) are conservative, so

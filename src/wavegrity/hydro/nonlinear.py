@@ -140,7 +140,20 @@ def subdivisions(face_length: float, k_max: float) -> int:
 @numba.njit(cache=True, fastmath=FASTMATH)
 def _cexpi(x):
     """e^{ix} (complex): Taylor polynomials of a degree set by |x| (truncation < 4e-17) up to
-    |x| < 0.3, else cos + i sin (short polynomials: the phase steps along a face are small)."""
+    |x| < 0.3; for 0.3 ≤ |x| < 0.6 the square of the polynomial at x/2 (error < 3e-16,
+    half the cost of libm's sincos, which the phases at a float's far corner needed in a third
+    of the thesis-sea evaluations); else cos + i sin (short polynomials: the phase steps along a
+    face are small)."""
+    ax = abs(x)
+    if 0.3 <= ax < 0.6:
+        h = _cexpi_small(0.5 * x)
+        return complex(h.real * h.real - h.imag * h.imag, 2.0 * h.real * h.imag)
+    return _cexpi_small(x)
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, inline="always")
+def _cexpi_small(x):
+    """:func:`_cexpi` without the half-angle branch."""
     ax = abs(x)
     x2 = x * x
     if ax < 1e-3:
@@ -568,7 +581,10 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
     e = complex(er, ei)
     length = xb - xa
     height = zt - zb
-    e_abs = abs(e)  # |E| [m], once: a complex modulus per face cost ~15 % of the call
+    # |E| [m], once (a complex modulus per face cost ~15 % of the call), by sqrt rather than abs(e):
+    # numba's complex abs calls libm's hypot, about 10 ns, 3 % of a tensegrity run in the thesis sea
+    # (perf, 2026-12-15); a wave amplitude cannot overflow the squares
+    e_abs = math.sqrt(er * er + ei * ei)
     x0 = xw + xa * c - zb * s
     z0 = zw + xa * s + zb * c
     pzs = (z0, zw + xb * s + zb * c, zw + xb * s + zt * c, zw + xa * s + zt * c)
