@@ -503,6 +503,20 @@ def test_float_out_of_the_water_runs_and_reports_emergence():
     assert int(b.flags[1]) & FLAGS["leaves_water"]
 
 
+def test_a_float_driven_far_below_the_seabed_is_reported_as_diverged():
+    """A 100-km wave (past the breaking limits, accepted) drives the heaving float 16 km down within
+    the first step's stages, where e^{kZ} underflows to 0 and the pressure integrals divide by it.
+    The kernel reports the divergence with the part computed, as for any other one, instead of
+    numba's ZeroDivisionError escaping the parallel loop as a SystemError."""
+    from wavegrity.dynamics.simulate import SimulationError
+
+    case = load_case(HEAVE, {"simulation.duration": 12.0, "wave.allow_breaking": True, "wave.height": 1e5, **BOTH})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with pytest.raises(SimulationError, match="diverged"):
+            simulate(case)
+
+
 def test_tie_past_its_breaking_load_is_flagged():
     over = {"ties.breaking_tension": 500.0, "simulation.duration": 30.0}
     ds = run(TENS, **over)

@@ -166,7 +166,7 @@ def n_state(n_modes: int) -> int:
     return 6 + 2 * n_modes + N_ENERGY
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def ramp_factor(t: float, ramp: float) -> float:
     """r(t) = ½(1 − cos(π t / T_r)) for t < T_r, else 1 (no ramp when T_r = 0)."""
     if ramp <= 0.0 or t >= ramp:
@@ -174,7 +174,7 @@ def ramp_factor(t: float, ramp: float) -> float:
     return 0.5 * (1.0 - math.cos(math.pi * t / ramp))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def forcing(t, p, harm, out, wave=False):
     """out[0:3] = F(t) [N, N, N·m], out[3] = η(t) at the float [m]; ``harm`` (n_comp, N_HARM).
 
@@ -210,7 +210,7 @@ def forcing(t, p, harm, out, wave=False):
     out[3] = eta
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def mechanism_forces(system, y, p, work, full=True):
     """Q_mech into work[0:3] (conservative) and work[3:6] (PTO dampers), PTO power work[7] [W],
     mechanism potential energy work[6] [J], end-stop force work[3:6] share and power work[16].
@@ -236,7 +236,7 @@ def mechanism_forces(system, y, p, work, full=True):
                 work[6] += tensegrity._end_stop_energy(dz, p[HSLO], p[HSHI], p[tensegrity.KSTOP])
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _box_of(p):
     """The box of ``p`` as :mod:`wavegrity.hydro.nonlinear` takes it: ξ_a, ξ_b, ζ_b = −d,
     ζ_t = Z − d, the beam B [m], ρ [kg/m³] and g [m/s²]."""
@@ -244,7 +244,7 @@ def _box_of(p):
     return p[BOXC] - half, p[BOXC] + half, -p[BOXD], p[BOXH] - p[BOXD], p[BOXB], p[RHO], p[GRAV]
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _still_water(xw, zw, c, s, p, out, o):
     """:func:`~wavegrity.hydro.nonlinear.still_water` of the box of ``p`` at the pose (xw, zw) [m],
     c, s = cos θ, sin θ, into out[o : o + 5]."""
@@ -252,7 +252,7 @@ def _still_water(xw, zw, c, s, p, out, o):
     nonlinear.still_water(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, out, o)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo, still=True):
     """:func:`~wavegrity.hydro.nonlinear.box_forces` of the box of ``p`` at the pose into
     out[oo : oo + N_OUT] (``still`` False: the regular path may skip F⁰ and V⁰, the general path
@@ -272,7 +272,7 @@ def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo, still=Tr
         _box_general(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _box_general(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo):
     """:func:`_box_forces` by the general path (several components or sub-segments), its scratch
     the tail of ``out`` beyond N_WORK when the kernel sized it so (else a new array)."""
@@ -290,7 +290,7 @@ def _box_general(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo):
         out[oo + i] = sc[so + i]
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def large_motion(system, y, p, f, work, volume):
     """The large-motion forces of (2) at the state ``y`` and forcing ``f`` into work[W_BOX:W_CONS + 3].
 
@@ -350,7 +350,7 @@ def large_motion(system, y, p, f, work, volume):
         work[W_CONS + 2] = m0 - mg * (p[COGX] * c - p[COGZ] * s)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def still_energy(system, y, p, work) -> float:
     """E⁰(q) + m g Z_G [J]: the stored energy of the body-exact hydrostatics and the weight (2)."""
     c = math.cos(y[2])
@@ -360,7 +360,7 @@ def still_energy(system, y, p, work) -> float:
     return work[W_STILL + 3] + p[BMASS] * p[GRAV] * (zw + p[COGX] * s + p[COGZ] * c)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def wave_work_offset(y, p, work) -> float:
     """E⁰(q) + F⁰(q_r)·(q − q_r) [J] when both large-motion models are body-exact, else 0: what the
     wave-work integral of :func:`rhs` lacks, up to its value at the start: W = y_W + Δ(this).
@@ -381,7 +381,7 @@ def wave_work_offset(y, p, work) -> float:
     return work[W_STILL + 3] + p[FREST] * dx + p[FREST + 1] * dz + p[FREST + 2] * (y[2] - p[QR + 2])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def rhs(system, y, p, f, modes, n_modes, dydt, work, full=True):
     """dy/dt of (1) for the forcing ``f`` = (F_x, F_z, M_θ) already evaluated at this time.
 
@@ -457,7 +457,7 @@ def rhs(system, y, p, f, modes, n_modes, dydt, work, full=True):
     dydt[ne + 4] = work[16]  # lost in end stops
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def stored_energy(system, y, p, work) -> float:
     """½ q̇ᵀ(M + A)q̇ + ½ Δqᵀ C Δq + the mechanism's elastic energy [J] (3-37, 3-47), plus with
     nonlinear hydrostatics the still-water potential E⁰(q) and the weight's m g Z_G (2)."""

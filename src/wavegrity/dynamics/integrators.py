@@ -33,7 +33,12 @@ reports the hits and misses of the kernel's dispatcher.
 A configuration stops at the first non-finite state or the first state
 beyond the system's physical limits; the step is recorded and the rest of
 its output is NaN, which the caller turns into an error after keeping the
-part already computed.
+part already computed. Every kernel function is compiled with numba's
+``error_model="numpy"``: a division by zero (the pressure of a box far below
+the seabed, where e^{kZ} underflows to 0, in a stage of a diverging step)
+gives inf or NaN, which that check catches, instead of a ZeroDivisionError,
+which numba cannot carry out of the parallel loop (it surfaced as a
+SystemError, "returned a result with an exception set").
 """
 
 from __future__ import annotations
@@ -237,7 +242,7 @@ def _borrowed_overload(arr):
     return None
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _monitor(system, t, y, p, work, f, sl, ps, pk, in_contact, dt, draft):
     """Checks and statistics at the start of an output step, on the integrator's state at time ``t``
     [s] (the output time, or less than one step after it when a step crossed it); returns a failure
@@ -307,7 +312,7 @@ def _monitor(system, t, y, p, work, f, sl, ps, pk, in_contact, dt, draft):
     return 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _rk_step(system, h, y, ynew, p, fm, fb, modes, n_modes, k1, k2, k3, k4, k5, tmp, work, atol, rtol, err_e):
     """One classical RK4 step of length ``h`` from y (k1 = dy/dt there) into ``ynew``, with the
     embedded third-order FSAL estimate of its local error; returns the error norm (≤ 1: accept).
@@ -349,7 +354,7 @@ def _rk_step(system, h, y, ynew, p, fm, fb, modes, n_modes, k1, k2, k3, k4, k5, 
     return err
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _hermite(th, h, y0, f0, y1, f1, out):
     """The cubic Hermite interpolant of a step of length ``h`` [s] from (y0, f0 = dy/dt) to
     (y1, f1), at the fraction ``th`` ∈ [0, 1] of it, into ``out``: exact for cubics, its error
@@ -365,7 +370,7 @@ def _hermite(th, h, y0, f0, y1, f1, out):
         out[i] = a0 * y0[i] + a1 * y1[i] + b0 * f0[i] + b1 * f1[i]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _step_factor(err):
     """The step-size controller's factor for an error norm ``err`` (order 4 of the estimate)."""
     if err <= 0.0:
@@ -373,7 +378,7 @@ def _step_factor(err):
     return min(MAX_GROWTH, max(MIN_SHRINK, SAFETY * err**-0.25))
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(parallel=True, cache=True, error_model="numpy")
 def _integrate(
     system,
     y0,

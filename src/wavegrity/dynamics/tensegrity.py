@@ -63,7 +63,7 @@ HM = 37  # rest_z of the full vector: the base depth hm [m]
 W_COS = 44
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _end_stop(s, sdot, lo, hi, k, c):
     """Force along the joint of a stiff, damped end stop [N] and its damping power [W] (zero inside [lo, hi])."""
     if k <= 0.0:
@@ -81,7 +81,7 @@ def _end_stop(s, sdot, lo, hi, k, c):
     return 0.0, 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _end_stop_energy(s, lo, hi, k):
     if k <= 0.0:
         return 0.0
@@ -92,7 +92,7 @@ def _end_stop_energy(s, lo, hi, k):
     return 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     """Tie and PTO generalized forces, and the energies and lengths they depend on.
 
@@ -208,7 +208,7 @@ def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     out[13] = s5dot
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def generator_lengths(q0, q1, q2, p):
     """(1S2, 4S5) [m] at the pose q = (xm, zm, θ): |P1| and |R − P2| (3-10, 3-11)."""
     c = math.cos(q2)

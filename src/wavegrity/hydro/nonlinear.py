@@ -121,7 +121,7 @@ _GS = 36  # then its scratch
 WAVE_COLUMNS = 4
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def scratch_size(n_comp):
     """Length of the float64 block :func:`box_forces` needs (output and scratch) for ``n_comp`` components."""
     return _GS + 3 * _MAXN + 3 * _MAXN * max(n_comp, 1) + 3 * _MAXP + 3 * _MAXN
@@ -137,7 +137,7 @@ def subdivisions(face_length: float, k_max: float) -> int:
 # ---------------------------------------------------------------- small helpers
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _cexpi(x):
     """e^{ix} (complex): Taylor polynomials of a degree set by |x| (truncation < 4e-17) up to
     |x| < 0.3; for 0.3 ≤ |x| < 0.6 the square of the polynomial at x/2 (error < 3e-16,
@@ -151,7 +151,7 @@ def _cexpi(x):
     return _cexpi_small(x)
 
 
-@numba.njit(cache=True, fastmath=FASTMATH, inline="always")
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
 def _cexpi_small(x):
     """:func:`_cexpi` without the half-angle branch."""
     ax = abs(x)
@@ -184,7 +184,7 @@ def _cexpi_small(x):
     return complex(math.cos(x), math.sin(x))
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _exps(x):
     """e^x: Taylor polynomials of a degree set by |x| (truncation < 4e-17 relative) up to
     |x| < 0.3, else math.exp."""
@@ -222,7 +222,7 @@ def _exps(x):
     return math.exp(x)
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _series(alpha):
     """(Σ αⁿ/(n+1)!, Σ αⁿ(n+1)/(n+2)!) = (∫₀¹ e^{αu} du, ∫₀¹ u e^{αu} du) for |α| < 0.02 (truncation < 2e-15)."""
     aa = abs(alpha.real) + abs(alpha.imag)
@@ -237,7 +237,7 @@ def _series(alpha):
     return (s0 + 0.5) * alpha + 1.0, (s1 + 2.0 / 6.0) * alpha + 0.5
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _span_integrals(alpha, pa, pb):
     """(∫₀¹ P(u) du, ∫₀¹ u P(u) du) of P(u) = pa e^{αu}, given pb = pa e^α (complex).
 
@@ -253,7 +253,7 @@ def _span_integrals(alpha, pa, pb):
     return d, (pb - d) * inv
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _span_pair(kdz, kdx, pa, pb, qa, qb):
     """Re of (∫₀¹, ∫₀¹ u·) of pa e^{αu} + qa e^{βu}, α = k(dz + i dx), β = k(−dz + i dx) = −ᾱ,
     given pb = pa e^α and qb = qa e^β: the two depth terms of one component on one piece."""
@@ -269,7 +269,7 @@ def _span_pair(kdz, kdx, pa, pb, qa, qb):
     return (d + e).real, ((pb - d) * ia + (qb - e) * ib).real
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _static(ax, az, bx, bz, nx, nz, xw, zw):
     """(F_x, F_z, M_θ) / (ρ g B) of the static pressure −ρgZ on the piece A→B, its ∫ Z n_z dl [m²]
     and ∫ Z²/2 n_z dl [m³] (the potential's boundary term). The piece lies along the face of
@@ -292,17 +292,19 @@ def _static(ax, az, bx, bz, nx, nz, xw, zw):
 
 #: Inlined twins of the helpers for the regular-wave path (numba-IR inlining there only, where
 #: it pays; the general path calls the plain ones and keeps the compile time down).
-_cexpi_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_cexpi))
-_exps_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_exps))
-_span_pair_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_span_pair))
-_span_integrals_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_span_integrals))
-_static_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_static))
+_cexpi_i = numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")(_python(_cexpi))
+_exps_i = numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")(_python(_exps))
+_span_pair_i = numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")(_python(_span_pair))
+_span_integrals_i = numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")(
+    _python(_span_integrals)
+)
+_static_i = numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")(_python(_static))
 
 
 # ---------------------------------------------------------------- still water
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _still_face(ax, az, bx, bz, nx, nz, xw, zw):
     """:func:`_static` on the part of the face A→B below Z = 0 (zeros if none)."""
     if az < 0.0 and bz < 0.0:
@@ -316,10 +318,10 @@ def _still_face(ax, az, bx, bz, nx, nz, xw, zw):
     return 0.0, 0.0, 0.0, 0.0, 0.0
 
 
-_still_face_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_still_face))
+_still_face_i = numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")(_python(_still_face))
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def still_water(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, out, o):
     """Exact hydrostatics of the box in still water (η ≡ 0) at the pose (xw, zw, θ).
 
@@ -350,7 +352,7 @@ def still_water(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, out, o):
     out[o + 4] = beam * (a[3] + b[3] + d[3] + e[3])
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def still_water_polygon(xw, zw, th, xa, xb, zb, zt, beam, rho, g, out):
     """:func:`still_water` by another route (the reference of the tests): the rectangle clipped at
     Z < 0 (Sutherland–Hodgman) and integrated by the shoelace formulas, A = ½ Σ (X_i Z_{i+1} −
@@ -415,7 +417,7 @@ def still_water_polygon(xw, zw, th, xa, xb, zb, zt, beam, rho, g, out):
 # ---------------------------------------------------------------- the wetted surface under a regular wave
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _root(az, dz, kdx, ep, lo, glo, hi, ghi):
     """(u, e^{i kdx u}): u ∈ (lo, hi) where g(u) = az + u dz − Re(ep e^{i kdx u}) = 0, g(lo) = glo
     and g(hi) = ghi of opposite signs: Newton from the chord's root, kept in the bracket (regula
@@ -458,7 +460,7 @@ def _root(az, dz, kdx, ep, lo, glo, hi, ghi):
     return u, _cexpi_i(kdx * u)
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _extremum(dz, kdx, ep, gpa, gpb):
     """u ∈ (0, 1) where g'(u) = dz + Im(ep e^{i kdx u}) kdx = 0, given g'(0) = gpa, g'(1) = gpb of
     opposite signs (bisection safeguarding Newton; g'' = Re(ep e^{i kdx u}) kdx²)."""
@@ -484,7 +486,7 @@ def _extremum(dz, kdx, ep, gpa, gpb):
     return u
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _dynamic(sx, sz, tx, tz, sp, tp, se, te, nx, nz, xw, zw, e, k, nrm, qd):
     """(F_x, F_z, M_θ) / (ρ g B) of the dynamic pressure (4) of one component on the wet piece S→T of
     a face of normal n: sp, tp = e^{ikX} and se, te = e^{kZ} at its ends; E [m] the component's
@@ -501,7 +503,7 @@ def _dynamic(sx, sz, tx, tz, sp, tp, se, te, nx, nz, xw, zw, e, k, nrm, qd):
     return -ell * nx * i0, -ell * nz * i0, -ell * (c0 * i0 + c1 * i1)
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _dynamic_box(c, s, xa, zb, length, height, ep0, stl, szl, sth, szh, e_kz, k, qd):
     """(F_x, F_z, M_θ) / (ρ g B) of the dynamic pressure (2) of one component on the whole surface
     of the box, wholly wet: by Gauss, −∫_A ∇p dA and −∫_A (x ∂_Z p − z ∂_X p) dA over the
@@ -538,14 +540,14 @@ def _dynamic_box(c, s, xa, zb, length, height, ep0, stl, szl, sth, szh, e_kz, k,
     )
 
 
-_dynamic_box_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_dynamic_box))
+_dynamic_box_i = numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")(_python(_dynamic_box))
 
-_dynamic_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_dynamic))
-_root_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_root))
-_extremum_i = numba.njit(cache=True, fastmath=FASTMATH, inline="always")(_python(_extremum))
+_dynamic_i = numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")(_python(_dynamic))
+_root_i = numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")(_python(_root))
+_extremum_i = numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")(_python(_extremum))
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, vertical, still=True):
     """:func:`box_forces` for one wave component and one segment per face (the regular-wave fast
     path), returned as the tuple of its output block (F⁰ x, z, θ; F_hs; F_FK; V⁰; V; crossings).
@@ -780,7 +782,7 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
 # ---------------------------------------------------------------- the general case
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _surface(sc, pr, pim, f, n_comp, nc, seg, u, dx):
     """η and dη/du at u along sub-segment ``seg`` (start-node phasors in pr/pim, stride nc; ΔX = dx)."""
     eta = 0.0
@@ -799,7 +801,7 @@ def _surface(sc, pr, pim, f, n_comp, nc, seg, u, dx):
     return eta, deta
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _face_of(seg, n_len, n_hgt):
     """Face (0 bottom, 1 fore end, 2 top, 3 aft end) of boundary sub-segment ``seg``."""
     if seg < n_len:
@@ -811,7 +813,7 @@ def _face_of(seg, n_len, n_hgt):
     return 3
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dynamic, volume, sc, so, vertical=False):
     """Pressure forces on the box's wetted surface under the incident wave, (3) and (4).
 

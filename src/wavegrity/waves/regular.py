@@ -52,7 +52,11 @@ def check_breaking(height: float, wavelength: float, depth: float, allow_breakin
         problems.append(
             f"height must be <= 0.78·depth = {MAX_HEIGHT_TO_DEPTH * depth:.4g} m (depth-induced breaking), got {height:g} m"
         )
-    _breaking(problems, allow_breaking, "allow_breaking (CLI: --allow-breaking)")
+    _breaking(
+        problems,
+        allow_breaking,
+        "allow_breaking (a case: wave.allow_breaking = true; the wave commands: --allow-breaking)",
+    )
 
 
 def _breaking(problems: list[str], allow_breaking: bool, how: str) -> None:
