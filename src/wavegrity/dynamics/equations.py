@@ -256,10 +256,11 @@ def _still_water(xw, zw, c, s, p, out, o):
 def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo, still=True):
     """:func:`~wavegrity.hydro.nonlinear.box_forces` of the box of ``p`` at the pose into
     out[oo : oo + N_OUT] (``still`` False: the regular path may skip F⁰ and V⁰, the general path
-    computes them anyway; a caller then must not read them). One regular component and one segment a face take the regular path,
-    called without an array and without binding a scratch array here: numba counts the
-    references of an array passed to a compiled function or bound to a new name, atomic
-    operations of tens of ns an evaluation (docs/performance.md, 2026-12-15)."""
+    computes them anyway; a caller then must not read them). One regular component and one
+    segment a face take the regular path, called without an array and without binding a scratch
+    array here: numba counts the references of an array passed to a compiled function or bound
+    to a new name, atomic operations of tens of ns an evaluation (docs/performance.md,
+    2026-12-15)."""
     if p[NSUBL] == 1.0 and p[NSUBH] == 1.0 and f.shape[0] == N_FORCE + 4:
         xa, xb, zb, zt, beam, rho, g = _box_of(p)
         er, ei, k, qd = f[N_FORCE], f[N_FORCE + 1], f[N_FORCE + 2], f[N_FORCE + 3]
@@ -369,10 +370,10 @@ def wave_work_offset(y, p, work) -> float:
     :func:`rhs` skips it (the box's still-water pass, 3–22 ns of an evaluation) and integrates the
     power of F_D + F_W + F⁰ − F⁰(q_r) instead of F_D + F_W. Both F⁰ = −∂E⁰/∂q and the constant F⁰(q_r)
     (the buoyancy at rest, subtracted to keep the integrand as small as F_W; any constant would give
-    the same reported work) are conservative, so
-    the difference of the two works is exactly the change of this offset; the kernel adds it to
-    what it reports, the work of F_D + F_W as for the other models. The integrand also loses F⁰'s
-    kinks (a corner crossing Z = 0), where the step control rejected steps."""
+    the same reported work) are conservative, so the difference of the two works is exactly the
+    change of this offset; the kernel adds it to what it reports, the work of F_D + F_W as for the
+    other models. The integrand also loses F⁰'s kinks (a corner crossing Z = 0), where the step
+    control rejected steps."""
     if p[HSNL] == 0.0 or p[FKNL] == 0.0:
         return 0.0
     dx = y[0] - p[QR]
