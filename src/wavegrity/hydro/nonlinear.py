@@ -585,7 +585,8 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
     height = zt - zb
     # |E| [m], once (a complex modulus per face cost ~15 % of the call), by sqrt rather than abs(e):
     # numba's complex abs calls libm's hypot, about 10 ns, 3 % of a tensegrity run in the thesis sea
-    # (perf, 2026-12-15); a wave amplitude cannot overflow the squares
+    # (perf, 2026-12-15); only an amplitude beyond 1e154 m (past the breaking limits, accepted)
+    # overflows the squares, to inf, and the kernel's check of the state then stops the run
     e_abs = math.sqrt(er * er + ei * ei)
     x0 = xw + xa * c - zb * s
     z0 = zw + xa * s + zb * c
