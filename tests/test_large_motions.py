@@ -295,14 +295,15 @@ def test_a_box_wholly_under_a_crest_or_over_a_trough_takes_the_shortcut_and_agre
 
 
 def test_the_vertical_only_path_keeps_the_vertical_force_and_volumes_exact():
-    """The heaving float's kernel asks box_forces for the vertical force only (surge and pitch are
-    locked): the ends (n_z = 0 at θ = 0) are skipped, and F⁰_z, F_hs,z, F_FK,z and the volumes are
-    the full call's, bit for bit (the ends add exact zeros to them). Both calls pass ``vertical``, so
-    that they run the same compiled specialisation (fast-math may round another one differently)."""
+    """The heaving float's kernel asks box_forces for the vertical force and the volume only (surge
+    and pitch are locked): the ends (n_z = 0 at θ = 0) are skipped, and F⁰_z, F_hs,z, F_FK,z and the
+    volumes are the full call's, bit for bit (the ends add exact zeros to them). Both calls pass
+    ``vertical``, so that they run the same compiled specialisation (fast-math may round another one
+    differently)."""
     om = 2 * math.pi / 6.0
     k = float(wavenumber(om, 30.0, G))
     rng = np.random.default_rng(11)
-    skipped = 0
+    skipped = skipped_v = 0
     for _ in range(300):
         e = rng.uniform(0, 0.6) * np.exp(1j * rng.uniform(0, 2 * math.pi))
         xw, zw = rng.normal(0, 0.3), rng.uniform(-0.7, 0.7)
@@ -313,11 +314,12 @@ def test_the_vertical_only_path_keeps_the_vertical_force_and_volumes_exact():
         nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, False, part, 0, True)
         assert (part[[1, 4, 7, 9]] == full[[1, 4, 7, 9]]).all()
         skipped += part[3] != full[3]  # the ends' horizontal static force was left out
-        # with the volume wanted, nothing is skipped
+        # with the volume under η wanted too, the ends are still skipped and the volume is the same
         nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, True, full, 0, False)
         nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, True, part, 0, True)
-        assert (part[: nl.N_OUT] == full[: nl.N_OUT]).all()
-    assert skipped > 100
+        assert (part[[1, 4, 7, 9, 10]] == full[[1, 4, 7, 9, 10]]).all()
+        skipped_v += part[3] != full[3]
+    assert skipped > 100 and skipped_v > 100
 
 
 def test_small_motion_mean_power_matches_linear():

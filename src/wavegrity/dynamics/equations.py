@@ -253,6 +253,13 @@ def _still_water(xw, zw, c, s, p, out, o):
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
+def _regular_path(p, f):
+    """Whether the box of ``p`` under the forcing ``f`` takes :mod:`~wavegrity.hydro.nonlinear`'s
+    regular-wave path: one wave component and one segment a face."""
+    return p[NSUBL] == 1.0 and p[NSUBH] == 1.0 and f.shape[0] == N_FORCE + 4
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo, still=True):
     """:func:`~wavegrity.hydro.nonlinear.box_forces` of the box of ``p`` at the pose into
     out[oo : oo + N_OUT] (``still`` False: the regular path may skip F⁰ and V⁰, the general path
@@ -261,7 +268,7 @@ def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo, still=Tr
     array here: numba counts the references of an array passed to a compiled function or bound
     to a new name, atomic operations of tens of ns an evaluation (docs/performance.md,
     2026-12-15)."""
-    if p[NSUBL] == 1.0 and p[NSUBH] == 1.0 and f.shape[0] == N_FORCE + 4:
+    if _regular_path(p, f):
         xa, xb, zb, zt, beam, rho, g = _box_of(p)
         er, ei, k, qd = f[N_FORCE], f[N_FORCE + 1], f[N_FORCE + 2], f[N_FORCE + 3]
         r = nonlinear._box_regular(
@@ -301,8 +308,9 @@ def large_motion(system, y, p, f, work, volume):
     at the centre of gravity (ξ_G, ζ_G) into work[W_CONS:+3], m g Z_G into work[W_GRAV], and
     (without ``froude_krylov``) F⁰, E⁰, V⁰ from :func:`~wavegrity.hydro.nonlinear.still_water`.
     ``volume``: the submerged volume under the wave into work[W_VOL], for every model. The heaving
-    float (surge and pitch locked) gets only the vertical components right except when ``volume``
-    is asked (the full evaluations, whose forces :func:`series` reports).
+    float (surge and pitch locked) gets only the vertical components and the volume right: the
+    box's ends carry no vertical force and bound no volume at θ = 0, and are skipped (the surge
+    force and the moment :func:`series` reports come from a full call of its own).
     """
     xw = y[0] - p[QR]
     zw = y[1] - p[QR + 1]
@@ -318,19 +326,37 @@ def large_motion(system, y, p, f, work, volume):
         s = math.sin(th)
     hs = p[HSNL] != 0.0
     fk = p[FKNL] != 0.0
-    if fk or volume:
-        # surge and pitch of the heaving float are locked: the vertical force is all the dynamics use;
-        # with both models body-exact, F⁰ cancels from the motion and is left out (see below)
-        _box_forces(xw, zw, c, s, p, f, fk, volume, system == HEAVE, work, W_BOX, not (hs and fk))
     for i in range(3):
         work[W_WAVE + i] = 0.0
         work[W_CONS + i] = 0.0
     work[W_GRAV] = 0.0
-    if fk:
-        for i in range(3):
-            # both body-exact: F_W + F⁰ − F⁰(q_r) instead of F_W (F⁰ is not computed; the kernel adds
-            # the difference's work back, :func:`wave_work_offset`); else F_W = F_hs + F_FK − F⁰
-            work[W_WAVE + i] = work[W_HS + i] + work[W_FK + i] - (p[FREST + i] if hs else work[W_BOX + i])
+    # F_W = F_hs + F_FK − F⁰; with both models body-exact, F_W + F⁰ − F⁰(q_r) instead (F⁰ cancels
+    # from the motion and is not computed; the kernel adds the difference's work back,
+    # :func:`wave_work_offset`). The heaving float's surge and pitch are locked: the vertical
+    # force is all its dynamics use.
+    if (fk or volume) and _regular_path(p, f):
+        # one component, one segment a face: the regular path's tuple read where it is used, not
+        # copied whole into ``work`` and read back from there (1–2 % of a body-exact tensegrity
+        # run's kernel time, measured 2026-12-15: docs/performance.md)
+        xa, xb, zb, zt, beam, rho, g = _box_of(p)
+        er, ei, k, qd = f[N_FORCE], f[N_FORCE + 1], f[N_FORCE + 2], f[N_FORCE + 3]
+        r = nonlinear._box_regular(
+            xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, fk, volume, system == HEAVE, not (hs and fk)
+        )
+        work[W_VOL] = r[10]
+        if fk and hs:
+            work[W_WAVE] = r[3] + r[6] - p[FREST]
+            work[W_WAVE + 1] = r[4] + r[7] - p[FREST + 1]
+            work[W_WAVE + 2] = r[5] + r[8] - p[FREST + 2]
+        elif fk:
+            work[W_WAVE] = r[3] + r[6] - r[0]
+            work[W_WAVE + 1] = r[4] + r[7] - r[1]
+            work[W_WAVE + 2] = r[5] + r[8] - r[2]
+    elif fk or volume:
+        _box_general(xw, zw, c, s, p, f, fk, volume, system == HEAVE, work, W_BOX)
+        if fk:
+            for i in range(3):
+                work[W_WAVE + i] = work[W_HS + i] + work[W_FK + i] - (p[FREST + i] if hs else work[W_BOX + i])
     if hs:
         if fk:
             # F⁰ cancels from the motion: the conservative part is F⁰(q_r), constant, and the weight
@@ -544,8 +570,8 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
     f = np.zeros(N_FORCE + 4 * n_comp)
     work = np.zeros(N_WORK + nonlinear.scratch_size(n_comp))
     sc = np.zeros(nonlinear.scratch_size(n_comp))
-    nl = bool(p[HSNL] != 0.0 or p[FKNL] != 0.0)
-    both = bool(p[HSNL] != 0.0 and p[FKNL] != 0.0)
+    fk = bool(p[FKNL] != 0.0)
+    both = bool(p[HSNL] != 0.0 and fk)
     code = np.int64(system)
     stiff = p[STIFF : STIFF + 9].reshape(3, 3)
     modes = np.zeros((0, 6))
@@ -556,10 +582,11 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
         dydt = np.empty(y.size)
         forcing(float(t), p, harm, f, True)
         rhs(code, y, p, f, modes, np.int64(0), dydt, work, True)
-        _box_forces(y[0] - p[QR], y[1] - p[QR + 1], math.cos(y[2]), math.sin(y[2]), p, f, False, True, False, sc, 0)
-        # both body-exact: rhs's F_W holds F⁰ − F⁰(q_r), its conservative forces F⁰(q_r) (wave_work_offset)
+        # every component of the box's forces (rhs's call skips the heaving float's surge and pitch)
+        _box_forces(y[0] - p[QR], y[1] - p[QR + 1], math.cos(y[2]), math.sin(y[2]), p, f, fk, True, False, sc, 0)
+        # both body-exact: rhs's conservative forces hold F⁰(q_r) (wave_work_offset), not F⁰
         f_extra = sc[0:3] - p[FREST : FREST + 3] if both else 0.0
-        out[i, 0:3] = f[0:3] + (work[W_WAVE : W_WAVE + 3] - f_extra if nl else 0.0)
+        out[i, 0:3] = f[0:3] + (sc[3:6] + sc[6:9] - sc[0:3] if fk else 0.0)  # F_D + F_W, F_W = F_hs + F_FK − F⁰
         if system == TENSEGRITY:
             out[i, 5] = work[14]
             out[i, 6] = work[15]

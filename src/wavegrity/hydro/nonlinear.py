@@ -567,10 +567,11 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
     roots; a wholly wet box has its buoyancy in closed form and its dynamic pressure by Gauss
     (:func:`_dynamic_box`), and only a box across Z = 0 still takes the faces' still-water pass.
 
-    ``vertical`` (and not ``volume``): only the vertical force is wanted (the heaving float, whose
+    ``vertical``: only the vertical force and the volumes are wanted (the heaving float, whose
     surge and pitch are locked): the faces along Z (n_z = 0, the ends at θ = 0) are skipped, so
-    the x forces and the moments may be incomplete (they are complete for a box the corners
-    decide); the vertical force and the volumes are exact.
+    the x forces, the moments and the crossing count may be incomplete (they are complete for a
+    box the corners decide); the vertical force and the volumes are exact, since such a face
+    adds nothing to either (its n_z is zero in both volume integrals).
 
     ``still`` False: the still-water pass is skipped (F⁰ and V⁰ are returned as zeros), for a caller
     that needs only the forces under the wave (the kernel with both models body-exact,
@@ -632,7 +633,6 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
     nrm = 1.0 / (1.0 + qd)
     has_wave = er != 0.0 or ei != 0.0
     n_cr = 0
-    skip_ends = vertical and not volume
     # Wholly wet or wholly dry under the wave: on a face g departs from its chord by at most
     # |E| (k ΔX)²/8 ≤ |E| k² max(L, H)²/8, so corners beyond that margin on one side decide the
     # whole surface, and no face needs its roots.
@@ -669,8 +669,8 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
     for fc in range(n_faces):
         nx = fnx[fc]
         nz = fnz[fc]
-        if skip_ends and nz == 0.0:
-            continue  # a face along Z carries no vertical force
+        if vertical and nz == 0.0:
+            continue  # a face along Z carries no vertical force and bounds no volume
         i1 = (fc + 1) % 4
         ax = pxs[fc]
         az = pzs[fc]
@@ -828,7 +828,7 @@ def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dyna
     volume under η [m³], [11] the number of free-surface crossings; the rest of ``sc`` from
     ``so`` (at least :func:`scratch_size` entries) is scratch. ``vertical``: only [1], [4], [7] and
     the volumes are wanted (a heaving float at θ = 0; the regular-wave path then skips the ends, so
-    that the x forces, the moments and the crossing count [11] may be incomplete unless ``volume``).
+    that the x forces, the moments and the crossing count [11] may be incomplete).
     """
     n_comp = (f.shape[0] - 4) // WAVE_COLUMNS
     if n_len == 1 and n_hgt == 1 and n_comp <= 1:
