@@ -88,6 +88,28 @@ def test_atomic_write_keeps_the_old_file_when_the_writer_fails(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["result.txt"]  # no temporary file left
 
 
+def test_an_interruption_as_the_temporary_file_is_created_leaves_no_file(tmp_path, monkeypatch):
+    """Ctrl-C or SIGTERM can be raised between any two bytecodes of the main thread, whichever thread
+    the OS gave the signal to (the compiled kernel's workers are alive when a result is written), so
+    blocking the signals in the main thread did not close the gap between the temporary file's
+    creation and its name being known. Here the interruption comes the moment the file exists: the
+    clean-up must still find and remove it, and leave the existing result as it was."""
+    target = tmp_path / "result.txt"
+    target.write_text("good")
+    real_open = os.open
+
+    def open_then_interrupt(*args, **kwargs):
+        os.close(real_open(*args, **kwargs))
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(os, "open", open_then_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        atomic_write(target, lambda tmp: Path(tmp).write_text("new"))
+    monkeypatch.undo()
+    assert target.read_text() == "good"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result.txt"]
+
+
 def test_write_netcdf_replaces_atomically_and_round_trips(tmp_path, good_run):
     ds = read_netcdf(good_run)
     target = tmp_path / "copy.nc"

@@ -20,7 +20,7 @@ from __future__ import annotations
 import errno
 import json
 import os
-import signal
+import secrets
 import tempfile
 from pathlib import Path
 from typing import Callable
@@ -136,18 +136,20 @@ def atomic_write(path: str | Path, writer: Callable[[Path], object]) -> Path:
     directory = path.parent if str(path.parent) else Path(".")
     existed = path.exists()
     tmp: Path | None = None
-    blocked = {signal.SIGINT, signal.SIGTERM}
     try:
         directory.mkdir(parents=True, exist_ok=True)
-        # signals held while the temporary file is created and named, so that an interruption
-        # always finds it known to the clean-up below
-        signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
-        try:
-            fd, tmp_name = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.", suffix=".tmp")
-            tmp = Path(tmp_name)
-            os.close(fd)
-        finally:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, blocked)
+        # The temporary file is named before it is created, so that an interruption at any point
+        # finds it known to the clean-up below. (Blocking SIGINT/SIGTERM around tempfile.mkstemp
+        # did not do it: the mask holds the calling thread only, so with the compiled kernel's
+        # worker threads alive the signal was taken by one of them, and Python raised its
+        # exception inside mkstemp, after the file existed and before its name was returned.)
+        while True:
+            tmp = directory / f".{path.name}.{secrets.token_hex(6)}.tmp"
+            try:
+                os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+                break
+            except FileExistsError:  # another file's name, 48 random bits: not ours to remove
+                tmp = None
         writer(tmp)
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
