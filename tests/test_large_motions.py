@@ -322,6 +322,37 @@ def test_the_vertical_only_path_keeps_the_vertical_force_and_volumes_exact():
     assert skipped > 100 and skipped_v > 100
 
 
+def test_the_heaving_floats_series_report_the_surge_force_and_moment_the_kernel_skips():
+    """The kernel's vertical-only call leaves out the ends' surge force and moment (the heaving
+    float's surge and pitch are locked); equations.series reports them from a full call of its own.
+    Its surge force and moment agree with the general path's (three and two sub-segments a face,
+    a padded second component), which finds every face's wetted part by its own roots."""
+    from wavegrity.dynamics.simulate import _prepare, _run_kernel
+
+    prep = _prepare(load_case(HEAVE, {"simulation.duration": 12.0, **BOTH}))
+    v, harm = prep.params.vector, prep.params.harmonics
+    traj = _run_kernel([prep], True, 1)["traj"][0]
+    t = np.arange(traj.shape[0]) * prep.dt
+    ser = eq.series(eq.HEAVE, t, traj, v, harm)
+    f = np.zeros(eq.N_FORCE + 4)
+    xa, xb, zb, zt, beam, rho, g = eq._box_of(v)
+    ends = 0.0  # the largest surge force of the pressure on the box (its ends) [N]
+    for i in range(0, len(t), 10):
+        eq.forcing(float(t[i]), v, harm, f, True)
+        y = traj[i]
+        sc = np.zeros(nl.scratch_size(2))
+        f2 = np.concatenate([f, np.zeros(4)])
+        nl.box_forces(
+            y[0] - v[eq.QR], y[1] - v[eq.QR + 1], 1.0, 0.0, xa, xb, zb, zt, beam, rho, g, f2, 3, 2, True, False, sc, 0
+        )
+        general = f[0:3] + sc[3:6] + sc[6:9] - sc[0:3]  # F_D + F_hs + F_FK − F⁰
+        ends = max(ends, abs(general[0] - f[0]))
+        scale = rho * g * beam * (xb - xa) * (zt - zb)
+        assert ser[i, 0] == pytest.approx(general[0], abs=1e-8 * scale)
+        assert ser[i, 2] == pytest.approx(general[2], abs=1e-8 * scale * (xb - xa))
+    assert ends > 10.0  # the ends' part is real: the kernel's vertical-only call would miss it
+
+
 def test_small_motion_mean_power_matches_linear():
     over = {"wave.height": 0.05, "pto.damping": 2000.0, "simulation.duration": 60.0, "simulation.time_step": 0.05}
     lin = run(HEAVE, **over)

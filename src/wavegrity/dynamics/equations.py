@@ -148,7 +148,7 @@ W_STILL = 20  # still water: F⁰_x, F⁰_z, M⁰, E⁰ [J], V⁰ [m³]
 W_GRAV = 25  # m g Z_G [J]
 W_WAVE = 26  # the large-motion part of the wave forces (3): F_W = F_hs + F_FK − F⁰
 W_CONS = 29  # the large-motion conservative forces (3): F⁰ + weight
-W_BOX = 46  # wavegrity.hydro.nonlinear.box_forces's block (12, and 24 of scratch): F⁰ (3), F_hs under η (3), F_FK (3), V⁰, V, crossings
+W_BOX = 46  # wavegrity.hydro.nonlinear.box_forces's block (12, and 24 of scratch): F⁰ (3), F_hs under η (3), F_FK (3), V⁰, V, crossings; rhs fills it on the general path only (large_motion)
 W_HS, W_FK = W_BOX + 3, W_BOX + 6
 W_VOL = (
     W_BOX + 10
@@ -263,11 +263,9 @@ def _regular_path(p, f):
 def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo, still=True):
     """:func:`~wavegrity.hydro.nonlinear.box_forces` of the box of ``p`` at the pose into
     out[oo : oo + N_OUT] (``still`` False: the regular path may skip F⁰ and V⁰, the general path
-    computes them anyway; a caller then must not read them). One regular component and one
-    segment a face take the regular path, called without an array and without binding a scratch
-    array here: numba counts the references of an array passed to a compiled function or bound
-    to a new name, atomic operations of tens of ns an evaluation (docs/performance.md,
-    2026-12-15)."""
+    computes them anyway; a caller then must not read them): every entry of the block, for
+    :func:`series` (the kernel's :func:`large_motion` calls the two paths itself). One regular
+    component and one segment a face take the regular path, called without an array."""
     if _regular_path(p, f):
         xa, xb, zb, zt, beam, rho, g = _box_of(p)
         er, ei, k, qd = f[N_FORCE], f[N_FORCE + 1], f[N_FORCE + 2], f[N_FORCE + 3]
@@ -300,11 +298,12 @@ def _box_general(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo):
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def large_motion(system, y, p, f, work, volume):
-    """The large-motion forces of (2) at the state ``y`` and forcing ``f`` into work[W_BOX:W_CONS + 3].
+    """The large-motion forces of (2) at the state ``y`` and forcing ``f`` into work[W_STILL:W_CONS + 3]
+    and work[W_VOL].
 
-    With ``froude_krylov``: :func:`wavegrity.hydro.nonlinear.box_forces` (the still-water F⁰, the
-    static and dynamic pressure forces under the incident wave) into work[W_BOX:+12], and
-    F_W = F_hs + F_FK − F⁰ into work[W_WAVE:+3]. With ``hydrostatics``: F⁰ plus the weight −m g
+    With ``froude_krylov``: the pressure forces of :mod:`wavegrity.hydro.nonlinear` (the still-water
+    F⁰, the static and dynamic pressure forces under the incident wave; the general path also
+    leaves its whole block in work[W_BOX:+12]), and F_W = F_hs + F_FK − F⁰ into work[W_WAVE:+3]. With ``hydrostatics``: F⁰ plus the weight −m g
     at the centre of gravity (ξ_G, ζ_G) into work[W_CONS:+3], m g Z_G into work[W_GRAV], and
     (without ``froude_krylov``) F⁰, E⁰, V⁰ from :func:`~wavegrity.hydro.nonlinear.still_water`.
     ``volume``: the submerged volume under the wave into work[W_VOL], for every model. The heaving

@@ -569,8 +569,8 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
 
     ``vertical``: only the vertical force and the volumes are wanted (the heaving float, whose
     surge and pitch are locked): the faces along Z (n_z = 0, the ends at θ = 0) are skipped, so
-    the x forces, the moments and the crossing count may be incomplete (they are complete for a
-    box the corners decide); the vertical force and the volumes are exact, since such a face
+    the x forces, the moments and the crossing count may be incomplete (complete to rounding for
+    a box the corners decide); the vertical force and the volumes are exact, since such a face
     adds nothing to either (its n_z is zero in both volume integrals).
 
     ``still`` False: the still-water pass is skipped (F⁰ and V⁰ are returned as zeros), for a caller
