@@ -6,13 +6,15 @@ keeps the compiled library and its function addresses; a kernel loaded from the 
 writes the address of every function the kernel's library defines, runs ``_run_kernel`` over a
 batch of configurations under ``perf record``, and then counts the samples that fall in each
 JIT function (up to the next one's address), in libm, and in numba's reference counting
-(``NRT_incref``/``NRT_decref``). Samples from the compilation (in LLVM and the interpreter) are
-left out: the table covers the kernel's run only.
+(``NRT_incref``/``NRT_decref``). Only the samples of the timed passes count: perf's clock is
+CLOCK_MONOTONIC and the child writes the passes' start and end on that clock, so the compilation
+and the warm-up pass are left out. The passes' other samples (libc, the OS kernel, the
+interpreter) are counted and reported, not attributed.
 
-The shares are of the run's samples, so two models can be compared function by function
-(``--model linear`` against ``hs+fk``): the cost of the large-motion terms is what the nonlinear
-run adds, mostly ``nonlinear._box_regular`` and the part of ``equations.rhs`` that waits for its
-result (docs/performance.md, "Large motions").
+The shares are of the samples in compiled code and libm, so two models can be compared function
+by function (``--model linear`` against ``hs+fk``): the cost of the large-motion terms is what
+the nonlinear run adds, mostly ``nonlinear._box_regular`` and the part of ``equations.rhs`` that
+waits for its result (docs/performance.md, "Large motions").
 
 Run (perf must be installed; the first compilation takes about a minute):
     .venv/bin/python benchmarks/kernel_profile.py [--case thesis_tensegrity] [--model hs+fk|linear]
@@ -41,7 +43,8 @@ NONLINEAR = {"hydro.hydrostatics": "nonlinear", "hydro.froude_krylov": "nonlinea
 
 
 def child(args) -> None:
-    """Compile the kernel in this process, write its functions' addresses, run it ``repeat`` times."""
+    """Compile the kernel in this process, write its functions' addresses, run it ``repeat`` times
+    and write the passes' start and end [s, CLOCK_MONOTONIC] next to the addresses."""
     import warnings
 
     import numba
@@ -53,7 +56,9 @@ def child(args) -> None:
     from wavegrity.dynamics.simulate import NotSettledWarning, _prepare, _run_kernel
 
     warnings.simplefilter("ignore", NotSettledWarning)
-    over = {"simulation.duration": args.duration, **({"wave.height": args.height} if args.height else {})}
+    over = {"simulation.duration": args.duration}
+    if args.height is not None:
+        over["wave.height"] = args.height
     if args.model == "hs+fk":
         over.update(NONLINEAR)
     base = load_case(ROOT / "examples" / f"{args.case}.toml", over)
@@ -62,16 +67,18 @@ def child(args) -> None:
     with open(args.map, "w") as fh:
         for cres in ig._integrate.overloads.values():
             lib = cres.library
+            # numba's private API (tested with numba 0.68): the JIT engine's address of each function
             for fn in lib.get_defined_functions():
                 address = lib._codegen._engine.get_function_address(fn.name)
                 if address:
                     fh.write(f"{address:x} {fn.name}\n")
-    t0 = time.perf_counter()
+    _run_kernel(prepared)  # warm-up pass over the whole batch, not sampled
+    t0 = time.clock_gettime(time.CLOCK_MONOTONIC)
     for _ in range(args.repeat):
         _run_kernel(prepared)
-    print(
-        f"{args.repeat} kernel passes over {args.n} configurations: {time.perf_counter() - t0:.2f} s", file=sys.stderr
-    )
+    t1 = time.clock_gettime(time.CLOCK_MONOTONIC)
+    Path(args.map + ".window").write_text(f"{t0!r} {t1!r}\n")
+    print(f"{args.repeat} kernel passes over {args.n} configurations: {t1 - t0:.2f} s", file=sys.stderr)
 
 
 def short(name: str) -> str:
@@ -90,24 +97,37 @@ def short(name: str) -> str:
 
 
 def attribute(data: Path, mapfile: Path) -> tuple[Counter, int]:
-    """Samples of the run by function: JIT functions by the address map, libm by symbol."""
+    """Samples of the timed passes by function (JIT functions by the address map, libm by symbol),
+    and the number of the passes' other samples. Exits 1 when perf cannot read its data."""
     rows = sorted((int(a, 16), n) for a, n in (line.split(" ", 1) for line in mapfile.read_text().splitlines()))
     starts = [a for a, _ in rows]
-    script = subprocess.run(["perf", "script", "-i", str(data), "-F", "ip,sym,dso"], capture_output=True, text=True)
+    t0, t1 = (float(x) for x in Path(str(mapfile) + ".window").read_text().split())
+    script = subprocess.run(
+        ["perf", "script", "-i", str(data), "-F", "time,ip,sym,dso"], capture_output=True, text=True
+    )
+    if script.returncode != 0:
+        print(f"kernel_profile.py: perf script failed: {script.stderr.strip()[:300]}", file=sys.stderr)
+        sys.exit(1)
     counts: Counter = Counter()
+    other = 0
     for line in script.stdout.splitlines():
         parts = line.split()
         try:
-            ip = int(parts[0], 16)
+            t = float(parts[0].rstrip(":"))
+            ip = int(parts[1], 16)
         except (ValueError, IndexError):
             continue
+        if not t0 <= t <= t1:
+            continue
         i = bisect.bisect_right(starts, ip) - 1
-        if "[unknown]" in line and i >= 0 and (i + 1 == len(starts) or ip < starts[i + 1]) and ip - starts[i] < 1 << 20:
+        if "[unknown]" in line and i >= 0 and ip - starts[i] < 1 << 20:
             name = rows[i][1]
             counts["NRT " + name if name.startswith("NRT_") else short(name)] += 1
         elif "libm" in line:
-            counts["libm " + (parts[1] if len(parts) > 2 else "?")] += 1
-    return counts, sum(counts.values())
+            counts["libm " + (parts[2] if len(parts) > 3 else "?")] += 1
+        else:
+            other += 1
+    return counts, other
 
 
 def main() -> None:
@@ -128,6 +148,9 @@ def main() -> None:
     if not (ROOT / "examples" / f"{args.case}.toml").is_file():
         print(f"kernel_profile.py: no example case {args.case!r} in {ROOT / 'examples'}", file=sys.stderr)
         sys.exit(2)
+    if args.height is not None and not args.height > 0:
+        print(f"kernel_profile.py: --height must be > 0 m, got {args.height}", file=sys.stderr)
+        sys.exit(2)
     if args.child:
         child(args)
         return
@@ -140,22 +163,30 @@ def main() -> None:
         env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp / "numba")}
         cmd = [sys.executable, __file__, "--child", "--map", str(mapfile)]
         cmd += ["--case", args.case, "--model", args.model, "--duration", str(args.duration)]
-        cmd += ["--n", str(args.n), "--repeat", str(args.repeat)] + (
-            ["--height", str(args.height)] if args.height else []
-        )
-        rec = subprocess.run(["perf", "record", "-q", "-F", "2000", "-o", str(data), "--"] + cmd, env=env)
+        cmd += ["--n", str(args.n), "--repeat", str(args.repeat)]
+        cmd += ["--height", str(args.height)] if args.height is not None else []
+        record = ["perf", "record", "-q", "-k", "CLOCK_MONOTONIC", "-F", "2000", "-o", str(data), "--"]
+        rec = subprocess.run(record + cmd, env=env)
         if rec.returncode != 0 or not mapfile.is_file():
             print(f"kernel_profile.py: the profiled run failed (exit {rec.returncode})", file=sys.stderr)
             sys.exit(1)
-        counts, total = attribute(data, mapfile)
+        counts, other = attribute(data, mapfile)
+    total = sum(counts.values())
+    if total == 0:
+        print("kernel_profile.py: no sample of the timed passes fell in compiled code or libm", file=sys.stderr)
+        sys.exit(1)
     print(describe())
+    height = f"{args.height:g} m" if args.height is not None else "of the case"
     print(
-        f"{args.case}, {args.model}, wave height {args.height or 'of the case'}, {args.n} configurations of "
+        f"{args.case}, {args.model}, wave height {height}, {args.n} configurations of "
         f"{args.duration:g} s, {args.repeat} passes, one thread; {time.strftime('%Y-%m-%d %H:%M')}"
     )
-    print(f"{total} samples of the kernel's run (2 kHz)\n\n{'share':>7s}  {'samples':>7s}  function")
+    print(
+        f"{total} samples of the timed passes in compiled code and libm (2 kHz), {other} more elsewhere "
+        f"(libc, the OS, the interpreter: not in the shares)\n\n{'share':>7s}  {'samples':>7s}  function"
+    )
     for name, c in counts.most_common(16):
-        print(f"{100 * c / max(total, 1):6.1f} %  {c:7d}  {name}")
+        print(f"{100 * c / total:6.1f} %  {c:7d}  {name}")
 
 
 if __name__ == "__main__":
