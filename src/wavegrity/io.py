@@ -141,8 +141,9 @@ def atomic_write(path: str | Path, writer: Callable[[Path], object]) -> Path:
         # The temporary file is named before it is created, so that an interruption at any point
         # finds it known to the clean-up below. (Blocking SIGINT/SIGTERM around tempfile.mkstemp
         # did not do it: the mask holds the calling thread only, so with the compiled kernel's
-        # worker threads alive the signal was taken by one of them, and Python raised its
-        # exception inside mkstemp, after the file existed and before its name was returned.)
+        # worker threads alive the OS could give the signal to one of them, and Python then raised
+        # its exception in the main thread inside mkstemp, after the file existed and before its
+        # name was returned.)
         while True:
             tmp = directory / f".{path.name}.{secrets.token_hex(6)}.tmp"
             try:

@@ -303,9 +303,10 @@ def large_motion(system, y, p, f, work, volume):
 
     With ``froude_krylov``: the pressure forces of :mod:`wavegrity.hydro.nonlinear` (the still-water
     F⁰, the static and dynamic pressure forces under the incident wave; the general path also
-    leaves its whole block in work[W_BOX:+12]), and F_W = F_hs + F_FK − F⁰ into work[W_WAVE:+3]. With ``hydrostatics``: F⁰ plus the weight −m g
-    at the centre of gravity (ξ_G, ζ_G) into work[W_CONS:+3], m g Z_G into work[W_GRAV], and
-    (without ``froude_krylov``) F⁰, E⁰, V⁰ from :func:`~wavegrity.hydro.nonlinear.still_water`.
+    leaves its whole block in work[W_BOX:+12]), and F_W = F_hs + F_FK − F⁰ into work[W_WAVE:+3].
+    With ``hydrostatics``: F⁰ plus the weight −m g at the centre of gravity (ξ_G, ζ_G) into
+    work[W_CONS:+3], m g Z_G into work[W_GRAV], and (without ``froude_krylov``) F⁰, E⁰, V⁰ from
+    :func:`~wavegrity.hydro.nonlinear.still_water`.
     ``volume``: the submerged volume under the wave into work[W_VOL], for every model. The heaving
     float (surge and pitch locked) gets only the vertical components and the volume right: the
     box's ends carry no vertical force and bound no volume at θ = 0, and are skipped (the surge
