@@ -647,9 +647,9 @@ def _large_motion_block(case: Case, mm: ModelMatrices, harmonics: np.ndarray) ->
     k_max = float(np.max(harmonics[:, 9])) if harmonics.size else 0.0
     cx = _center_x(case)
     pto = case["pto"]
-    # F⁰ at the rest pose (θ = 0): the buoyancy of the box's part below Z = 0, min(d, Z) high, and its
-    # moment about the reference point, at ξ = ξ_c (equations.wave_work_offset)
-    rest_z = w["rho"] * w["g"] * fl["beam"] * fl["length"] * min(max(fl["draft"], 0.0), fl["height"])
+    # F⁰ at the rest pose (θ = 0): the buoyancy of the box's part below Z = 0, d high (0 < d ≤ Z by the
+    # case's validation), and its moment about the reference point, at ξ = ξ_c (equations.wave_work_offset)
+    rest_z = w["rho"] * w["g"] * fl["beam"] * fl["length"] * fl["draft"]
     return {
         "hydrostatics_nonlinear": 1.0 if h["hydrostatics"] == "nonlinear" else 0.0,
         "froude_krylov_nonlinear": 1.0 if h["froude_krylov"] == "nonlinear" else 0.0,
