@@ -177,6 +177,68 @@ def test_a_superseded_request_is_dropped():
     assert ex.src_series.data == shown and ex.finished == 0
 
 
+def test_every_update_pushed_from_the_worker_thread_runs_on_the_page_loop():
+    """The worker's updates reach the session's loop, all of them, while the loop applies earlier ones.
+
+    A real Panel server in this process, a real session (opened by an HTTP request, as a browser
+    does), and this thread in the worker's place: 5000 pushes, each applied on the loop inside a
+    hold of the document (as every update is). With Bokeh's ``add_next_tick_callback`` called
+    from this thread, as the explorer did before, three runs of this test (2026-12-15) lost 4,
+    0 and 2 of the 5000 updates, and the one without a loss ran some out of order: a hold's
+    ``unhold`` on the loop swaps the list of held events without a lock. A lost last update
+    left the page "busy" for good.
+    """
+    import panel as pn
+
+    from wavegrity.explore.app import Explorer
+    from wavegrity.explore.server import free_port
+
+    raw, source = load_raw(THESIS)
+    made = []
+
+    def app():
+        ex = Explorer(raw, source, doc=pn.state.curdoc, start_worker=False)
+        made.append(ex)
+        return ex.view
+
+    port = free_port()
+    server = pn.serve({"/": app}, port=port, address="127.0.0.1", show=False, threaded=True, verbose=False)
+    interval = sys.getswitchinterval()
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=10) as r:
+                    assert r.status == 200
+                break
+            except OSError:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.1)
+        (ex,) = made
+        applied = []
+
+        def update(i):
+            applied.append(i)
+            ex.status.object = f"<span>{i}</span>"  # a change of the document, held and then sent
+
+        n = 5000
+        sys.setswitchinterval(1e-6)  # let the threads interleave at every few bytecodes
+        for i in range(n):
+            ex._push(update, i)
+        sys.setswitchinterval(interval)
+        deadline = time.monotonic() + 60
+        while len(applied) < n and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.2)
+        missing = n - len(set(applied))
+        assert missing == 0, f"{missing} of {n} updates never ran"
+        assert applied == list(range(n)), "the updates ran out of order"
+    finally:
+        sys.setswitchinterval(interval)
+        server.stop()
+
+
 # ----------------------------------------------------------------- the page in a browser
 
 
@@ -262,8 +324,9 @@ def browser(server):
 class Page:
     """A page of the explorer with its console errors and every URL it requested."""
 
-    def __init__(self, browser, url):
+    def __init__(self, browser, url, server=None):
         self.url = url
+        self.server = server
         self.page = browser.new_page(viewport={"width": 1500, "height": 1000}, accept_downloads=True)
         self.errors, self.requests = [], []
         self.page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
@@ -293,7 +356,10 @@ class Page:
             ):
                 return st
             time.sleep(0.05)
-        raise AssertionError(f"the page did not finish computing: status {st}")
+        log = self.server.stderr().splitlines()[-30:] if self.server is not None else []
+        raise AssertionError(
+            f"the page did not finish computing: status {st}; the server's log ends:\n" + "\n".join(log)
+        )
 
     def requested(self) -> int:
         return int(self.status()["requested"])
@@ -321,7 +387,7 @@ class Page:
 
 @pytest.fixture
 def page(browser, server):
-    p = Page(browser, server.url)
+    p = Page(browser, server.url, server)
     yield p
     p.close()
 

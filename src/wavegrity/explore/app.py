@@ -14,12 +14,14 @@ validates it with the library, simulates, pushes the views to the page,
 then runs the sweep; between stages and on every progress step it checks
 the generation and abandons a computation a newer change has superseded.
 Computations of all sessions share one lock (the compiled kernel runs one
-batch at a time). Library errors (:class:`~wavegrity.errors.WavegrityError`)
+batch at a time). The worker never touches the Bokeh document: it hands each
+update to the session's event loop (:meth:`Explorer._push`). Library errors (:class:`~wavegrity.errors.WavegrityError`)
 are shown in the page as the library worded them.
 """
 
 from __future__ import annotations
 
+import asyncio
 import copy
 import html
 import io
@@ -338,6 +340,9 @@ class Explorer:
         self.raw = copy.deepcopy(raw)
         self.source = source
         self.doc = doc
+        # The session's event loop, the one this constructor runs on (Bokeh builds a session's
+        # document there): :meth:`_push` hands the worker's updates to it.
+        self._loop = asyncio.get_running_loop() if doc is not None else None
         self.generation = 0
         self.finished = 0
         self._shown_sim = -1
@@ -867,11 +872,26 @@ class Explorer:
             raise Superseded
 
     def _push(self, fn, *args):
-        """Run ``fn(*args)`` on the session's event loop (now, without a document)."""
+        """Run ``fn(*args)`` on the session's event loop (now, without a document); from any thread.
+
+        The worker never touches the document itself. Bokeh's ``add_next_tick_callback`` tells the
+        server session of the new callback with an event, and while the loop thread holds the
+        document (Panel holds it around every batch of changes) that event goes to a list that
+        ``unhold`` copies and replaces without a lock: an event added from another thread in that
+        instant is lost, and its callback never runs (a lost last update left the page "busy"
+        for good). So the update goes to the loop thread through the loop's thread-safe
+        ``call_soon_threadsafe``, and :meth:`_schedule` adds the callback there, in order.
+        """
         if self.doc is None:
             fn(*args)
-        else:
-            self.doc.add_next_tick_callback(partial(self._in_doc, fn, *args))
+        elif not self._loop.is_closed():  # closed: the server is stopping, the page is gone
+            self._loop.call_soon_threadsafe(self._schedule, fn, args)
+
+    def _schedule(self, fn, args):
+        """On the loop thread: run ``fn(*args)`` as the document's next-tick callback (under its lock)."""
+        if self._closed or self.doc.session_context is None:  # the session is gone, its document destroyed
+            return
+        self.doc.add_next_tick_callback(partial(self._in_doc, fn, *args))
 
     def _in_doc(self, fn, *args):
         # With the document as Panel's current one, Panel applies the changes now, in order,
