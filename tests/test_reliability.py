@@ -88,12 +88,28 @@ def test_atomic_write_keeps_the_old_file_when_the_writer_fails(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["result.txt"]  # no temporary file left
 
 
-def test_an_interruption_as_the_temporary_file_is_created_leaves_no_file(tmp_path, monkeypatch):
+def _write_bem_cache(target: Path):
+    from wavegrity.hydro.bem import _write_cache
+
+    _write_cache(target.parent / "0123abcd.nc", xr.Dataset())  # interrupted before the dataset is read
+
+
+@pytest.mark.parametrize(
+    "write",
+    [
+        pytest.param(lambda target: atomic_write(target, lambda tmp: Path(tmp).write_text("new")), id="atomic_write"),
+        pytest.param(_write_bem_cache, id="bem_cache"),
+        pytest.param(lambda target: check_output_file(target), id="output_probe"),
+    ],
+)
+def test_an_interruption_as_the_temporary_file_is_created_leaves_no_file(tmp_path, monkeypatch, write):
     """Ctrl-C or SIGTERM can be raised between any two bytecodes of the main thread, whichever thread
     the OS gave the signal to (the compiled kernel's workers are alive when a result is written), so
     blocking the signals in the main thread did not close the gap between the temporary file's
-    creation and its name being known. Here the interruption comes the moment the file exists: the
-    clean-up must still find and remove it, and leave the existing result as it was."""
+    creation and its name being known (``tempfile.mkstemp``). Here the interruption comes the moment
+    the file exists, in each writer of a temporary file (a result, the BEM cache, the check that an
+    output directory is writable): the clean-up must still find and remove it, and leave the
+    existing result as it was."""
     target = tmp_path / "result.txt"
     target.write_text("good")
     real_open = os.open
@@ -104,10 +120,25 @@ def test_an_interruption_as_the_temporary_file_is_created_leaves_no_file(tmp_pat
 
     monkeypatch.setattr(os, "open", open_then_interrupt)
     with pytest.raises(KeyboardInterrupt):
-        atomic_write(target, lambda tmp: Path(tmp).write_text("new"))
+        write(target)
     monkeypatch.undo()
     assert target.read_text() == "good"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["result.txt"]
+
+
+def test_a_temporary_file_is_new_and_removed_unless_renamed(tmp_path):
+    from wavegrity.io import temporary_file
+
+    with temporary_file(tmp_path, "x") as a, temporary_file(tmp_path, "x") as b:
+        assert a != b and a.exists() and b.exists() and a.stat().st_size == 0
+        assert a.name.startswith(".x.") and a.suffix == ".tmp" and (a.stat().st_mode & 0o777) == 0o600
+        os.replace(b, tmp_path / "kept")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["kept"]
+    with pytest.raises(RuntimeError), temporary_file(tmp_path, "y"):
+        raise RuntimeError
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["kept"]
+    with pytest.raises(FileNotFoundError), temporary_file(tmp_path / "absent", "z"):
+        pass
 
 
 def test_write_netcdf_replaces_atomically_and_round_trips(tmp_path, good_run):

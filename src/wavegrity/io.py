@@ -21,9 +21,9 @@ import errno
 import json
 import os
 import secrets
-import tempfile
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterator
 
 import numpy as np
 import xarray as xr
@@ -34,6 +34,7 @@ __all__ = [
     "write_netcdf",
     "read_netcdf",
     "atomic_write",
+    "temporary_file",
     "write_text",
     "write_json",
     "write_dataframe_csv",
@@ -79,9 +80,8 @@ def _probe_directory(directory: Path, option: str) -> None:
     if not directory.is_dir():
         raise InputError(f"{option}: {directory} is not a directory")
     try:
-        fd, probe = tempfile.mkstemp(dir=directory, prefix=".wavegrity-probe-")
-        os.close(fd)
-        os.unlink(probe)
+        with temporary_file(directory, "wavegrity-probe"):
+            pass
     except OSError as exc:
         raise InputError(f"{option}: cannot write in {directory}: {exc.strerror or exc}") from None
 
@@ -125,50 +125,60 @@ def check_output_dir(path: str | Path, option: str = "--out") -> Path:
     return p
 
 
-def atomic_write(path: str | Path, writer: Callable[[Path], object]) -> Path:
-    """Write ``path`` by calling ``writer(temporary_path)``, then rename the temporary file over it.
+@contextmanager
+def temporary_file(directory: str | Path, name: str) -> Iterator[Path]:
+    """An empty new file ``directory/.name.<12 hex digits>.tmp`` (mode 0600), removed on leaving if still there.
 
-    The temporary file lies in the same directory (so the rename is atomic) and is removed on any
-    failure or interruption; an existing ``path`` is untouched until the new file is complete and
-    flushed to disk. A full disk or another OS error becomes an InputError naming the file.
+    The name is chosen before the file is created (``O_CREAT | O_EXCL``: never another's file), so
+    an interruption at any point, even the moment the file comes to exist, finds it known to the
+    clean-up. (``tempfile.mkstemp`` returns the name only after creating the file: Ctrl-C or SIGTERM
+    can be raised in the main thread between the two, whichever thread the OS gave the signal to,
+    and blocking the signals in the main thread does not close that gap while the compiled
+    kernel's worker threads are alive.) A file renamed away inside the block is not touched.
+    Raises OSError when the file cannot be created.
     """
-    path = Path(path)
-    directory = path.parent if str(path.parent) else Path(".")
-    existed = path.exists()
+    directory = Path(directory)
     tmp: Path | None = None
     try:
-        directory.mkdir(parents=True, exist_ok=True)
-        # The temporary file is named before it is created, so that an interruption at any point
-        # finds it known to the clean-up below. (Blocking SIGINT/SIGTERM around tempfile.mkstemp
-        # did not do it: the mask holds the calling thread only, so with the compiled kernel's
-        # worker threads alive the OS could give the signal to one of them, and Python then raised
-        # its exception in the main thread inside mkstemp, after the file existed and before its
-        # name was returned.)
         while True:
-            tmp = directory / f".{path.name}.{secrets.token_hex(6)}.tmp"
+            tmp = directory / f".{name}.{secrets.token_hex(6)}.tmp"
             try:
                 os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
                 break
             except FileExistsError:  # another file's name, 48 random bits: not ours to remove
                 tmp = None
-        writer(tmp)
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        mode = (path.stat().st_mode & 0o7777) if existed else (0o666 & ~_umask())
-        os.chmod(tmp, mode)
-        os.replace(tmp, path)
-    except OSError as exc:
+        yield tmp
+    finally:
         if tmp is not None:
             _remove(tmp)
+
+
+def atomic_write(path: str | Path, writer: Callable[[Path], object]) -> Path:
+    """Write ``path`` by calling ``writer(temporary_path)``, then rename the temporary file over it.
+
+    The temporary file (:func:`temporary_file`) lies in the same directory, so the rename is
+    atomic, and is removed on any failure or interruption; an existing ``path`` is untouched until
+    the new file is complete and flushed to disk. A full disk or another OS error becomes an
+    InputError naming the file.
+    """
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    existed = path.exists()
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        with temporary_file(directory, path.name) as tmp:
+            writer(tmp)
+            with open(tmp, "rb+") as fh:
+                os.fsync(fh.fileno())
+            mode = (path.stat().st_mode & 0o7777) if existed else (0o666 & ~_umask())
+            os.chmod(tmp, mode)
+            os.replace(tmp, path)
+    except OSError as exc:
         what = (
             "the disk is full" if exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT) else (exc.strerror or str(exc))
         )
         kept = f"the existing {path} is unchanged" if existed else "nothing was written"
         raise InputError(f"cannot write {path}: {what}; {kept}") from None
-    except BaseException:
-        if tmp is not None:
-            _remove(tmp)
-        raise
     return path
 
 

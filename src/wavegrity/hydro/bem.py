@@ -23,7 +23,6 @@ import logging
 import math
 import os
 import sys
-import tempfile
 from importlib import metadata
 from pathlib import Path
 
@@ -31,6 +30,7 @@ import numpy as np
 import xarray as xr
 
 from ..errors import InputError, SolutionError
+from ..io import temporary_file
 from ..waves.dispersion import wavenumber
 from .dataset import DOFS, box_hydrostatics, check_hydro_dataset, hydro_dataset, read_hydro_file, to_netcdf_layout
 
@@ -245,19 +245,13 @@ def cache_key(inputs: dict) -> str:
 
 
 def _write_cache(path: Path, ds: xr.Dataset) -> None:
-    """Write ``ds`` to ``path`` atomically: a temporary file in the same directory, then os.replace."""
+    """Write ``ds`` to ``path`` atomically: a temporary file in the same directory
+    (:func:`wavegrity.io.temporary_file`, removed on any failure or interruption), then os.replace.
+    Raises OSError (the caller warns and goes on without the cache)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    with temporary_file(path.parent, path.name) as tmp:
         to_netcdf_layout(ds).to_netcdf(tmp)
         os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 def _plain(value):
