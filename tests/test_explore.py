@@ -181,12 +181,13 @@ def test_every_update_pushed_from_the_worker_thread_runs_on_the_page_loop():
     """The worker's updates reach the session's loop, all of them, while the loop applies earlier ones.
 
     A real Panel server in this process, a real session (opened by an HTTP request, as a browser
-    does), and this thread in the worker's place: 5000 pushes, each applied on the loop inside a
-    hold of the document (as every update is). With Bokeh's ``add_next_tick_callback`` called
-    from this thread, as the explorer did before, three runs of this test (2026-12-15) lost 4,
-    0 and 2 of the 5000 updates, and the one without a loss ran some out of order: a hold's
-    ``unhold`` on the loop swaps the list of held events without a lock. A lost last update
-    left the page "busy" for good.
+    does, but without a browser: the document is never connected), and this thread in the
+    worker's place: 5000 pushes, each applied on the loop inside a hold of the document (as every
+    update is). With Bokeh's ``add_next_tick_callback`` called from this thread, as the explorer
+    did before, three runs of this test (2026-12-15) lost 4, 0 and 2 of the 5000 updates, and
+    the one without a loss ran some out of order: the hold's exit on the loop copies and
+    replaces the list of held events without a lock the worker takes. A lost last update left
+    the page "busy" for good.
     """
     import panel as pn
 
@@ -202,7 +203,18 @@ def test_every_update_pushed_from_the_worker_thread_runs_on_the_page_loop():
         return ex.view
 
     port = free_port()
-    server = pn.serve({"/": app}, port=port, address="127.0.0.1", show=False, threaded=True, verbose=False)
+    # The session is opened by a plain request, never connected: keep it past Bokeh's default
+    # 15 s for unused sessions, or a slow run would see it destroyed (and its updates dropped).
+    server = pn.serve(
+        {"/": app},
+        port=port,
+        address="127.0.0.1",
+        show=False,
+        threaded=True,
+        verbose=False,
+        check_unused_sessions=600_000,
+        unused_session_lifetime=600_000,
+    )
     interval = sys.getswitchinterval()
     try:
         deadline = time.monotonic() + 60
@@ -390,6 +402,57 @@ def page(browser, server):
     p = Page(browser, server.url, server)
     yield p
     p.close()
+
+
+def test_every_update_pushed_from_a_thread_reaches_a_connected_page(browser):
+    """As the in-process test above, with the page open in the browser: the document is connected,
+    so each update leaves through Panel's ``unlocked`` path, as in a real session. The last update
+    must be what the page shows. With the old call from the thread, three runs (2026-12-15) lost
+    1, 1 and 2 of the 3000 updates."""
+    import panel as pn
+
+    from wavegrity.explore.app import Explorer
+    from wavegrity.explore.server import free_port
+
+    raw, source = load_raw(THESIS)
+    made, ready = [], threading.Event()
+
+    def app():
+        ex = Explorer(raw, source, doc=pn.state.curdoc, start_worker=False)
+        made.append(ex)
+        pn.state.onload(ready.set)  # the page's document is connected
+        return ex.view
+
+    port = free_port()
+    server = pn.serve({"/": app}, port=port, address="127.0.0.1", show=False, threaded=True, verbose=False)
+    interval = sys.getswitchinterval()
+    page = browser.new_page()
+    try:
+        page.goto(f"http://127.0.0.1:{port}/", timeout=90_000)
+        assert ready.wait(90), "the page never connected"
+        (ex,) = made
+        applied = []
+
+        def update(i):
+            applied.append(i)
+            ex.status.object = f"<span data-wg='status' data-pushed='{i}'>{i}</span>"
+
+        n = 3000
+        sys.setswitchinterval(1e-6)
+        for i in range(n):
+            ex._push(update, i)
+        sys.setswitchinterval(interval)
+        deadline = time.monotonic() + 60
+        while len(applied) < n and time.monotonic() < deadline:
+            time.sleep(0.05)
+        missing = n - len(set(applied))
+        assert missing == 0, f"{missing} of {n} updates never ran"
+        assert applied == list(range(n)), "the updates ran out of order"
+        page.wait_for_selector(f"[data-pushed='{n - 1}']", timeout=30_000)
+    finally:
+        sys.setswitchinterval(interval)
+        page.close()
+        server.stop()
 
 
 def test_page_loads_offline_without_console_errors(page, case_file):

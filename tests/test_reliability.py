@@ -19,6 +19,7 @@ import xarray as xr
 
 from wavegrity.cli import main
 from wavegrity.errors import InputError
+from wavegrity.hydro.bem import _write_cache
 from wavegrity.io import atomic_write, check_output_file, read_netcdf, result_kind, write_netcdf
 from wavegrity.resources import check_run, estimate_run
 from wavegrity.waves import spectra
@@ -89,8 +90,6 @@ def test_atomic_write_keeps_the_old_file_when_the_writer_fails(tmp_path):
 
 
 def _write_bem_cache(target: Path):
-    from wavegrity.hydro.bem import _write_cache
-
     _write_cache(target.parent / "0123abcd.nc", xr.Dataset())  # interrupted before the dataset is read
 
 
@@ -113,15 +112,19 @@ def test_an_interruption_as_the_temporary_file_is_created_leaves_no_file(tmp_pat
     target = tmp_path / "result.txt"
     target.write_text("good")
     real_open = os.open
+    opened = []
 
-    def open_then_interrupt(*args, **kwargs):
-        os.close(real_open(*args, **kwargs))
+    def open_then_interrupt(path, *args, **kwargs):
+        os.close(real_open(path, *args, **kwargs))
+        opened.append(Path(path))
         raise KeyboardInterrupt
 
     monkeypatch.setattr(os, "open", open_then_interrupt)
     with pytest.raises(KeyboardInterrupt):
         write(target)
     monkeypatch.undo()
+    # the interruption came as the writer's own temporary file was created, not in another open
+    assert len(opened) == 1 and opened[0].parent == tmp_path and opened[0].suffix == ".tmp", opened
     assert target.read_text() == "good"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["result.txt"]
 

@@ -135,18 +135,20 @@ def temporary_file(directory: str | Path, name: str) -> Iterator[Path]:
     can be raised in the main thread between the two, whichever thread the OS gave the signal to,
     and blocking the signals in the main thread does not close that gap while the compiled
     kernel's worker threads are alive.) A file renamed away inside the block is not touched.
-    Raises OSError when the file cannot be created.
+    Raises OSError when the file cannot be created (FileExistsError after 100 names all taken).
     """
     directory = Path(directory)
     tmp: Path | None = None
     try:
-        while True:
+        for _ in range(100):
             tmp = directory / f".{name}.{secrets.token_hex(6)}.tmp"
             try:
                 os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
                 break
             except FileExistsError:  # another file's name, 48 random bits: not ours to remove
                 tmp = None
+        else:
+            raise FileExistsError(errno.EEXIST, f"100 random names for .{name}.*.tmp all taken", str(directory))
         yield tmp
     finally:
         if tmp is not None:

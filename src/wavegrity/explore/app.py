@@ -875,17 +875,23 @@ class Explorer:
         """Run ``fn(*args)`` on the session's event loop (now, without a document); from any thread.
 
         The worker never touches the document itself. Bokeh's ``add_next_tick_callback`` tells the
-        server session of the new callback with an event, and while the loop thread holds the
-        document (Panel holds it around every batch of changes) that event goes to a list that
-        ``unhold`` copies and replaces without a lock: an event added from another thread in that
-        instant is lost, and its callback never runs (a lost last update left the page "busy"
-        for good). So the update goes to the loop thread through the loop's thread-safe
+        server session of the new callback with an event. While the loop thread holds the document
+        (every update is applied under a hold) that event goes to the list of held events, which
+        the hold's exit on the loop (Panel's ``unlocked``, or its dispatch of an unconnected
+        document's events, then Bokeh's ``unhold``) copies and replaces without a lock the worker
+        takes: an event added from another thread in that instant is lost, and its callback never
+        runs (a lost last update left the page "busy" for good), or runs late, out of order. And
+        when the document is not held, the call runs the session's change callbacks on the
+        worker's thread. So the update goes to the loop thread through the loop's thread-safe
         ``call_soon_threadsafe``, and :meth:`_schedule` adds the callback there, in order.
         """
         if self.doc is None:
             fn(*args)
-        elif not self._loop.is_closed():  # closed: the server is stopping, the page is gone
+            return
+        try:
             self._loop.call_soon_threadsafe(self._schedule, fn, args)
+        except RuntimeError:  # the loop is closed: the server is stopping, the page is gone
+            pass
 
     def _schedule(self, fn, args):
         """On the loop thread: run ``fn(*args)`` as the document's next-tick callback (under its lock)."""
@@ -937,13 +943,9 @@ class Explorer:
 
                     sw = sweep_views(case, req.raw, req.source, control, lo, hi, N_SWEEP, progress, check)
                 t3 = time.perf_counter()
+                # Before the push: the status "up to date (… s)" shows this computation's time.
+                self.timings = {"simulate": t1 - t0, "apply_simulate": t2 - t1, "sweep": t3 - t2, "total": t3 - t0}
                 self._push(self._apply_sweep, req.generation, sw, sim)
-                self.timings = {
-                    "simulate": t1 - t0,
-                    "apply_simulate": t2 - t1,
-                    "sweep": t3 - t2,
-                    "total": time.perf_counter() - t0,
-                }
             except Superseded:
                 return
             except WavegrityError as exc:
