@@ -10,6 +10,7 @@ page shows and plots. The screenshot is written to tests/artifacts/explore.png.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -177,6 +178,70 @@ def test_a_superseded_request_is_dropped():
     assert ex.src_series.data == shown and ex.finished == 0
 
 
+@contextlib.contextmanager
+def _explorer_in_this_process():
+    """A real Panel server of the explorer in this process (no worker thread): yields (url, made,
+    ready), ``made`` the sessions' Explorers as they are built, ``ready`` set once a page connects.
+
+    Sessions that never connect are kept past Bokeh's default 15 s for unused ones, or a slow run
+    would see its session destroyed (and its updates dropped)."""
+    import panel as pn
+
+    from wavegrity.explore.app import Explorer
+    from wavegrity.explore.server import free_port
+
+    raw, source = load_raw(THESIS)
+    made, ready = [], threading.Event()
+
+    def app():
+        ex = Explorer(raw, source, doc=pn.state.curdoc, start_worker=False)
+        made.append(ex)
+        pn.state.onload(ready.set)
+        return ex.view
+
+    port = free_port()
+    server = pn.serve(
+        {"/": app},
+        port=port,
+        address="127.0.0.1",
+        show=False,
+        threaded=True,
+        verbose=False,
+        check_unused_sessions=600_000,
+        unused_session_lifetime=600_000,
+    )
+    try:
+        yield f"http://127.0.0.1:{port}/", made, ready
+    finally:
+        server.stop()
+
+
+def _push_from_this_thread(ex, n: int, show) -> None:
+    """Push ``n`` updates from this thread, in the worker's place, while the loop applies the earlier
+    ones; each records its index and calls ``show(i)`` (a change of the document, held, then sent).
+    Asserts that all ran, in order."""
+    applied = []
+
+    def update(i):
+        applied.append(i)
+        show(i)
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)  # let the threads interleave at every few bytecodes
+    try:
+        for i in range(n):
+            ex._push(update, i)
+    finally:
+        sys.setswitchinterval(interval)
+    deadline = time.monotonic() + 60
+    while len(applied) < n and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.2)
+    missing = n - len(set(applied))
+    assert missing == 0, f"{missing} of {n} updates never ran"
+    assert applied == list(range(n)), "the updates ran out of order"
+
+
 def test_every_update_pushed_from_the_worker_thread_runs_on_the_page_loop():
     """The worker's updates reach the session's loop, all of them, while the loop applies earlier ones.
 
@@ -189,38 +254,11 @@ def test_every_update_pushed_from_the_worker_thread_runs_on_the_page_loop():
     replaces the list of held events without a lock the worker takes. A lost last update left
     the page "busy" for good.
     """
-    import panel as pn
-
-    from wavegrity.explore.app import Explorer
-    from wavegrity.explore.server import free_port
-
-    raw, source = load_raw(THESIS)
-    made = []
-
-    def app():
-        ex = Explorer(raw, source, doc=pn.state.curdoc, start_worker=False)
-        made.append(ex)
-        return ex.view
-
-    port = free_port()
-    # The session is opened by a plain request, never connected: keep it past Bokeh's default
-    # 15 s for unused sessions, or a slow run would see it destroyed (and its updates dropped).
-    server = pn.serve(
-        {"/": app},
-        port=port,
-        address="127.0.0.1",
-        show=False,
-        threaded=True,
-        verbose=False,
-        check_unused_sessions=600_000,
-        unused_session_lifetime=600_000,
-    )
-    interval = sys.getswitchinterval()
-    try:
+    with _explorer_in_this_process() as (url, made, _ready):
         deadline = time.monotonic() + 60
         while True:
             try:
-                with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=10) as r:
+                with urllib.request.urlopen(url, timeout=10) as r:
                     assert r.status == 200
                 break
             except OSError:
@@ -228,27 +266,7 @@ def test_every_update_pushed_from_the_worker_thread_runs_on_the_page_loop():
                     raise
                 time.sleep(0.1)
         (ex,) = made
-        applied = []
-
-        def update(i):
-            applied.append(i)
-            ex.status.object = f"<span>{i}</span>"  # a change of the document, held and then sent
-
-        n = 5000
-        sys.setswitchinterval(1e-6)  # let the threads interleave at every few bytecodes
-        for i in range(n):
-            ex._push(update, i)
-        sys.setswitchinterval(interval)
-        deadline = time.monotonic() + 60
-        while len(applied) < n and time.monotonic() < deadline:
-            time.sleep(0.05)
-        time.sleep(0.2)
-        missing = n - len(set(applied))
-        assert missing == 0, f"{missing} of {n} updates never ran"
-        assert applied == list(range(n)), "the updates ran out of order"
-    finally:
-        sys.setswitchinterval(interval)
-        server.stop()
+        _push_from_this_thread(ex, 5000, lambda i: setattr(ex.status, "object", f"<span>{i}</span>"))
 
 
 # ----------------------------------------------------------------- the page in a browser
@@ -409,50 +427,19 @@ def test_every_update_pushed_from_a_thread_reaches_a_connected_page(browser):
     so each update leaves through Panel's ``unlocked`` path, as in a real session. The last update
     must be what the page shows. With the old call from the thread, three runs (2026-12-15) lost
     1, 1 and 2 of the 3000 updates."""
-    import panel as pn
-
-    from wavegrity.explore.app import Explorer
-    from wavegrity.explore.server import free_port
-
-    raw, source = load_raw(THESIS)
-    made, ready = [], threading.Event()
-
-    def app():
-        ex = Explorer(raw, source, doc=pn.state.curdoc, start_worker=False)
-        made.append(ex)
-        pn.state.onload(ready.set)  # the page's document is connected
-        return ex.view
-
-    port = free_port()
-    server = pn.serve({"/": app}, port=port, address="127.0.0.1", show=False, threaded=True, verbose=False)
-    interval = sys.getswitchinterval()
-    page = browser.new_page()
-    try:
-        page.goto(f"http://127.0.0.1:{port}/", timeout=90_000)
-        assert ready.wait(90), "the page never connected"
-        (ex,) = made
-        applied = []
-
-        def update(i):
-            applied.append(i)
-            ex.status.object = f"<span data-wg='status' data-pushed='{i}'>{i}</span>"
-
-        n = 3000
-        sys.setswitchinterval(1e-6)
-        for i in range(n):
-            ex._push(update, i)
-        sys.setswitchinterval(interval)
-        deadline = time.monotonic() + 60
-        while len(applied) < n and time.monotonic() < deadline:
-            time.sleep(0.05)
-        missing = n - len(set(applied))
-        assert missing == 0, f"{missing} of {n} updates never ran"
-        assert applied == list(range(n)), "the updates ran out of order"
-        page.wait_for_selector(f"[data-pushed='{n - 1}']", timeout=30_000)
-    finally:
-        sys.setswitchinterval(interval)
-        page.close()
-        server.stop()
+    n = 3000
+    with _explorer_in_this_process() as (url, made, ready):
+        page = browser.new_page()
+        try:
+            page.goto(url, timeout=90_000)
+            assert ready.wait(90), "the page never connected"
+            (ex,) = made
+            _push_from_this_thread(
+                ex, n, lambda i: setattr(ex.status, "object", f"<span data-wg='status' data-pushed='{i}'>{i}</span>")
+            )
+            page.wait_for_selector(f"[data-pushed='{n - 1}']", timeout=30_000)
+        finally:
+            page.close()
 
 
 def test_page_loads_offline_without_console_errors(page, case_file):
