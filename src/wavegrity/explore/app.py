@@ -15,8 +15,9 @@ then runs the sweep; between stages and on every progress step it checks
 the generation and abandons a computation a newer change has superseded.
 Computations of all sessions share one lock (the compiled kernel runs one
 batch at a time). The worker never touches the Bokeh document: it hands each
-update to the session's event loop (:meth:`Explorer._push`). Library errors (:class:`~wavegrity.errors.WavegrityError`)
-are shown in the page as the library worded them.
+update to the session's event loop (:meth:`Explorer._push`). Library errors
+(:class:`~wavegrity.errors.WavegrityError`) are shown in the page as the
+library worded them.
 """
 
 from __future__ import annotations
