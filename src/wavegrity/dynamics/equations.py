@@ -260,6 +260,17 @@ def _regular_path(p, f):
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
+def _box_regular_of(xw, zw, c, s, p, f, dynamic, volume, vertical, still):
+    """:func:`~wavegrity.hydro.nonlinear._box_regular` of the box of ``p`` under the forcing ``f``
+    (the regular path, :func:`_regular_path`): its tuple of the block's N_OUT entries."""
+    xa, xb, zb, zt, beam, rho, g = _box_of(p)
+    er, ei, k, qd = f[N_FORCE], f[N_FORCE + 1], f[N_FORCE + 2], f[N_FORCE + 3]
+    return nonlinear._box_regular(
+        xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, vertical, still
+    )
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo, still=True):
     """:func:`~wavegrity.hydro.nonlinear.box_forces` of the box of ``p`` at the pose into
     out[oo : oo + N_OUT] (``still`` False: the regular path may skip F⁰ and V⁰, the general path
@@ -267,11 +278,7 @@ def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo, still=Tr
     :func:`series` (the kernel's :func:`large_motion` calls the two paths itself). One regular
     component and one segment a face take the regular path, called without an array."""
     if _regular_path(p, f):
-        xa, xb, zb, zt, beam, rho, g = _box_of(p)
-        er, ei, k, qd = f[N_FORCE], f[N_FORCE + 1], f[N_FORCE + 2], f[N_FORCE + 3]
-        r = nonlinear._box_regular(
-            xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, vertical, still
-        )
+        r = _box_regular_of(xw, zw, c, s, p, f, dynamic, volume, vertical, still)
         for i in range(nonlinear.N_OUT):
             out[oo + i] = r[i]
     else:
@@ -338,11 +345,7 @@ def large_motion(system, y, p, f, work, volume):
         # one component, one segment a face: the regular path's tuple read where it is used, not
         # copied whole into ``work`` and read back from there (1–2 % of a body-exact tensegrity
         # run's kernel time, measured 2026-12-15: docs/performance.md)
-        xa, xb, zb, zt, beam, rho, g = _box_of(p)
-        er, ei, k, qd = f[N_FORCE], f[N_FORCE + 1], f[N_FORCE + 2], f[N_FORCE + 3]
-        r = nonlinear._box_regular(
-            xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, fk, volume, system == HEAVE, not (hs and fk)
-        )
+        r = _box_regular_of(xw, zw, c, s, p, f, fk, volume, system == HEAVE, not (hs and fk))
         work[W_VOL] = r[10]
         if fk and hs:
             work[W_WAVE] = r[3] + r[6] - p[FREST]
