@@ -56,7 +56,7 @@ def main():
     ap.add_argument("--duration", type=float, default=30.0)
     args = ap.parse_args()
     from wavegrity.cases import load_case
-    from wavegrity.dynamics.simulate import NotSettledWarning, SimulationError, reference_powers, simulate
+    from wavegrity.dynamics.run import NotSettledWarning, SimulationError, reference_powers, simulate
 
     print(describe())
     print(f"{args.duration:g}-s runs, last wave period; reference solve_ivp DOP853 rtol = atol = 1e-11\n")

@@ -26,9 +26,10 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def main(steps=(0.005, 0.01, 0.02, 0.05, 0.1), duration=120.0):
     from wavegrity.cases import load_case
+    from wavegrity.dynamics import kernel_interface as ki
     from wavegrity.dynamics.integrators import integrate_batch, reference_solution
     from wavegrity.dynamics.model import initial_state, system_parameters
-    from wavegrity.dynamics.simulate import time_grid
+    from wavegrity.dynamics.run import time_grid
 
     warnings.simplefilter("ignore")
     print(f"machine: {describe()}")
@@ -44,8 +45,8 @@ def main(steps=(0.005, 0.01, 0.02, 0.05, 0.1), duration=120.0):
         params = system_parameters(case)
         y0 = initial_state(params)
         T = params.wave.period
-        act = [1] if params.system == "heave" else [0, 1, 2]
-        cols = act + [3 + i for i in act]
+        act = list(params.model.active)
+        cols = [ki.STATE_POSITION + i for i in act] + [ki.STATE_VELOCITY + i for i in act]
         n_periods = int(np.floor(duration / T + 1e-9))
         t_b = np.arange(n_periods + 1) * T
         ref = reference_solution(
@@ -59,7 +60,7 @@ def main(steps=(0.005, 0.01, 0.02, 0.05, 0.1), duration=120.0):
             rtol=1e-10,
             atol=1e-12,
         )
-        ref_pp = np.diff(ref.y[-5]) / T
+        ref_pp = np.diff(ki.ENERGIES.view(ref.y[-ki.N_ENERGY :].T).wave_work) / T
         for h in steps:
             dt, spp, _ = time_grid(T, h, duration)
             n = n_periods * spp
@@ -75,7 +76,7 @@ def main(steps=(0.005, 0.01, 0.02, 0.05, 0.1), duration=120.0):
                 spp,
                 store=True,
             )
-            pp = np.diff(out["boundaries"][0, :, 0]) / T
+            pp = np.diff(ki.ENERGIES.view(out["boundaries"][0]).wave_work) / T
             rel = np.abs(pp - ref_pp) / np.abs(ref_pp)
             end = np.max(np.abs(out["traj"][0, -1, cols] - ref.y[cols, -1]))
             print(f"{label:<22} {dt:>7.4f} {rel[-1]:>22.2e} {rel.max():>21.2e} {end:>14.2e}")

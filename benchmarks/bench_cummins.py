@@ -30,7 +30,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
     from wavegrity.cases import load_case
-    from wavegrity.dynamics.simulate import NotSettledWarning, _prepare, run_prepared
+    from wavegrity.dynamics.run import NotSettledWarning, prepare, run_prepared
 
     warnings.simplefilter("ignore", NotSettledWarning)
     print(f"machine: {describe()}")
@@ -43,7 +43,7 @@ def main():
                 base.with_overrides({"hydro.memory": memory, "pto.damping": float(c)})
                 for c in np.geomspace(100.0, 4e3, args.n)
             ]
-            prepared = [_prepare(c) for c in cases]
+            prepared = [prepare(c) for c in cases]
             run_prepared(prepared[:2])
             best = np.inf
             for _ in range(args.repeat):
@@ -51,7 +51,7 @@ def main():
                 run_prepared(prepared)
                 best = min(best, time.perf_counter() - t0)
             times[memory] = best / args.n
-            p = prepared[0][0]
+            p = prepared[0].params
             print(
                 f"{name}, memory = {memory}: {p.modes.shape[0]} radiation modes ({p.n_state} states), {times[memory] * 1e3:.3f} ms per configuration"
                 + (f", fit error {p.radiation.get('radiation_fit_error', 0):.3g}" if memory == "cummins" else "")

@@ -1,7 +1,7 @@
 """Benchmark: response time of `wavegrity explore` after a change (issue #13: < 0.5 s, warm).
 
 The thesis tensegrity case, 60 s regular wave (dt = 0.05 s), the live sweep
-over pto.damping with 50 points (one run_batch call, plus the current
+over pto.damping with 50 points (one evaluate_batch call, plus the current
 configuration). A change is a new pto.damping.
 
 1. In process, through the page's own code path: ``Explorer.compute`` (validate,
@@ -173,7 +173,7 @@ def main():
     totals, sims, sweeps = bench_in_process(raw, source, args.repeat)
     print(f"in process (Explorer.compute, the page's code path, no server): total {summary(totals)}")
     print(
-        f"  of which simulation + views: median {statistics.median(sims):.3f} s; live sweep (one run_batch of 51): median {statistics.median(sweeps):.3f} s"
+        f"  of which simulation + views: median {statistics.median(sims):.3f} s; live sweep (one evaluate_batch of 51): median {statistics.median(sweeps):.3f} s"
     )
     if args.no_browser or not os.path.exists(CHROMIUM):
         print("browser: skipped" + ("" if args.no_browser else f" ({CHROMIUM} absent; `make chromium`)"))

@@ -9,11 +9,11 @@ output step) of the thesis tensegrity and the thesis heaving float, with
 - ``hs+fk``: both nonlinear (the incident-wave pressure on the wetted surface under the wave);
 - ``linear+stops`` and ``hs+fk+stops``: the same with generator (heave: stroke) end stops.
 
-For each: the time per configuration of one kernel pass (``_run_kernel``: the compiled kernel
+For each: the time per configuration of one kernel pass (``run_kernel``: the compiled kernel
 alone, no refinement) and of ``run_prepared`` (the kernel plus the accuracy checks and any
 refinement runs, what ``simulate``/``sweep`` pay), best of --repeat rounds after one untimed
 warm-up call, the variants taking turns in each round; the ratio to ``linear``; the accepted and rejected steps per configuration
-(``step_stats[:, 0:2]``: the step control may take more steps for the nonlinear model, and does
+(``STEP_STATS`` accepted_steps and rejected_steps: the step control may take more steps for the nonlinear model, and does
 for the end stops); and the kernel cost per attempted step, which separates the cost of the
 terms from the number of steps. The goal: the nonlinear terms cost at most 2× the
 linear run.
@@ -87,7 +87,8 @@ def main():
 
         numba.set_num_threads(args.threads)
     from wavegrity.cases import load_case
-    from wavegrity.dynamics.simulate import NotSettledWarning, _prepare, _run_kernel, run_prepared
+    from wavegrity.dynamics import kernel_interface as ki
+    from wavegrity.dynamics.run import NotSettledWarning, prepare, run_kernel, run_prepared
 
     warnings.simplefilter("ignore", NotSettledWarning)
     print(f"machine: {describe()}")
@@ -111,17 +112,17 @@ def main():
         prepared = {}
         for model, over in variants.items():
             cases = [base.with_overrides({**over, "pto.damping": float(c)}) for c in np.geomspace(100.0, 4e3, args.n)]
-            prepared[model] = [_prepare(c) for c in cases]
+            prepared[model] = [prepare(c) for c in cases]
         t_kernel, out_kernel = interleaved_best(
-            {m: (lambda p=p: _run_kernel(p)) for m, p in prepared.items()}, args.repeat
+            {m: (lambda p=p: run_kernel(p)) for m, p in prepared.items()}, args.repeat
         )
         t_run, out_run = interleaved_best({m: (lambda p=p: run_prepared(p)) for m, p in prepared.items()}, args.repeat)
         ref = None
         for model in variants:
             out_k, out_r = out_kernel[model], out_run[model]
-            st = out_k["step_stats"]
-            acc = float(np.mean(st[:, 0]))
-            rej = float(np.mean(st[:, 1]))
+            st = ki.STEP_STATS.view(out_k["step_stats"])
+            acc = float(np.mean(st.accepted_steps))
+            rej = float(np.mean(st.rejected_steps))
             per_cfg = t_kernel[model] / args.n
             per_step = per_cfg / (acc + rej)
             run_cfg = t_run[model] / args.n
@@ -137,7 +138,7 @@ def main():
             )
     print(f"\nload average at the end: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(
-        "kernel ms: one _run_kernel pass per configuration; run ms: run_prepared (checks and refinements);"
+        "kernel ms: one run_kernel pass per configuration; run ms: run_prepared (checks and refinements);"
         " µs/step: kernel time per attempted (accepted + rejected) step; refined: configurations run again by the checks;"
         " failed: configurations the kernel stopped (the motion diverged), whose time covers only the steps before"
     )

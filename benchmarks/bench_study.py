@@ -11,7 +11,7 @@ a grid of tie stiffness × generator damping × base length sized to reach
   second, peak memory (the sum of the client's and the workers' resident
   memory, sampled every 0.2 s), and the Dask overhead from the workers'
   task stream: study wall time × workers / time spent computing chunks − 1;
-- the same chunks through ``run_batch`` in this process (numba on every
+- the same chunks through ``evaluate_batch`` in this process (numba on every
   core, no Dask, no store): the batched kernel's own rate, and the ratio of
   the two (noisy on a shared machine: the runs meet different loads);
 - the study in-process (Dask's synchronous scheduler, Zarr writes): the cost
@@ -135,7 +135,7 @@ def main():
     ap.add_argument("--keep", action="store_true", help="keep the temporary folder")
     args = ap.parse_args()
 
-    from wavegrity.dynamics.batch import run_batch
+    from wavegrity.harvest.evaluation import evaluate_batch
     from wavegrity.studies.study import chunk_block, load_study, run_study
 
     print(describe())
@@ -153,7 +153,7 @@ def main():
     st = load_study(path)
     g = st.grid
     print(f"study: {dict(zip(g.dims, g.shape))} = {g.size} configurations, chunk shape from chunk_size {st.chunk_size}")
-    run_batch(g.cases(tuple(slice(0, 1) for _ in g.shape)))  # compile / load the kernels here once
+    evaluate_batch(g.cases(tuple(slice(0, 1) for _ in g.shape)))  # compile / load the kernels here once
     results = {"configurations": g.size, "workers": args.workers}
 
     # 1. The study on a LocalCluster, end to end (as `--workers N` makes it), with the workers' task stream.
@@ -202,16 +202,16 @@ def main():
         f"workers computing chunks {100 * busy:.1f} % of the study's wall time x {args.workers}: Dask overhead (scheduling, transfers, the probe, the last chunks' imbalance) {100 * (1 / busy - 1):+.1f} %"
     )
 
-    # 2. The same chunks through run_batch in this process, no Dask, no store.
+    # 2. The same chunks through evaluate_batch in this process, no Dask, no store.
     import zarr as _z
 
     cshape = tuple(_z.open_group(out, mode="r").attrs["chunk_shape"])
     t0 = time.perf_counter()
     for k in range(s["chunks"]):
-        run_batch([c for c in g.cases(chunk_block(g.shape, cshape, k)) if not isinstance(c, str)])
+        evaluate_batch([c for c in g.cases(chunk_block(g.shape, cshape, k)) if not isinstance(c, str)])
     t_direct = time.perf_counter() - t0
     results.update(inprocess_batch_s=t_direct, inprocess_rate=g.size / t_direct, dask_overhead=t_cluster / t_direct - 1)
-    print(f"run_batch in-process on the same chunks: {t_direct:.1f} s, {g.size / t_direct:.0f} configurations/s")
+    print(f"evaluate_batch in-process on the same chunks: {t_direct:.1f} s, {g.size / t_direct:.0f} configurations/s")
     print(
         f"LocalCluster study end to end / in-process batches - 1: {100 * (t_cluster / t_direct - 1):+.1f} % (the two runs meet different loads on a shared machine)"
     )

@@ -1,7 +1,8 @@
 """Benchmark: the thesis tensegrity case, 120 s, swept over 1,000 tie stiffnesses (200 to 2000 N/m).
 
 Measures (issue: dynamics, performance):
-- the batched RK4 sweep (numba, all configurations in one batch, 2 threads);
+- the batched RK4 sweep (numba, all configurations in one batch, 2 threads): the one sweep of
+  wavegrity (``wavegrity.studies.sweep.sweep``), with its bounds and flags;
 - the baseline: a loop of solve_ivp(method="RK45", rtol=1e-6, atol=1e-9) over the
   same right-hand side run as plain Python (numba's JIT disabled in a subprocess),
   timed on a sample of configurations and reported per configuration;
@@ -36,6 +37,7 @@ import json, sys, time
 import numpy as np
 from scipy.integrate import solve_ivp
 from wavegrity.cases import load_case
+from wavegrity.dynamics import kernel_interface as ki
 from wavegrity.dynamics.model import system_parameters, initial_state
 from wavegrity.dynamics.integrators import plain_rhs
 stiff = json.loads(sys.argv[1]); duration = float(sys.argv[2]); path = sys.argv[3]
@@ -47,7 +49,8 @@ for k in stiff:
     t0 = time.perf_counter()
     sol = solve_ivp(fun, (0.0, duration), y0, method="RK45", rtol=1e-6, atol=1e-9, t_eval=[duration - 6.0, duration])
     times.append(time.perf_counter() - t0)
-    powers.append((sol.y[-5, 1] - sol.y[-5, 0]) / 6.0)
+    work = ki.ENERGIES.view(sol.y[-ki.N_ENERGY :].T).wave_work
+    powers.append((work[1] - work[0]) / 6.0)
 print(json.dumps({"times": times, "powers": powers}))
 """
 
@@ -68,9 +71,11 @@ def main():
     args = ap.parse_args()
 
     from wavegrity.cases import load_case
+    from wavegrity.dynamics import kernel_interface as ki
     from wavegrity.dynamics.integrators import reference_solution
     from wavegrity.dynamics.model import initial_state, system_parameters
-    from wavegrity.dynamics.simulate import NotSettledWarning, sweep
+    from wavegrity.dynamics.run import NotSettledWarning
+    from wavegrity.studies.sweep import sweep
 
     print(f"machine: {describe()}")
     print(f"date: {time.strftime('%Y-%m-%d')}")
@@ -113,7 +118,8 @@ def main():
             rtol=1e-10,
             atol=1e-12,
         )
-        p_ref = (ref.y[-5, 1] - ref.y[-5, 0]) / T
+        work = ki.ENERGIES.view(ref.y[-ki.N_ENERGY :].T).wave_work
+        p_ref = (work[1] - work[0]) / T
         err = abs(float(ds.mean_excitation_power.values[i]) - p_ref) / abs(p_ref)
         if err > worst:
             worst, worst_k = err, float(stiff[i])

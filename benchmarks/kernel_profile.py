@@ -3,7 +3,7 @@
 ``perf`` cannot name numba's JIT-compiled functions: their code lives in anonymous memory. This
 script compiles the kernel afresh in a child process (an empty ``NUMBA_CACHE_DIR``, so that numba
 keeps the compiled library and its function addresses; a kernel loaded from the cache has none),
-writes the address of every function the kernel's library defines, runs ``_run_kernel`` over a
+writes the address of every function the kernel's library defines, runs ``run_kernel`` over a
 batch of configurations under ``perf record``, and then counts the samples that fall in each
 JIT function (up to the next one's address), in libm, and in numba's reference counting
 (``NRT_incref``/``NRT_decref``). Only the samples of the timed passes count: perf's clock is
@@ -53,7 +53,7 @@ def child(args) -> None:
     numba.set_num_threads(1)
     from wavegrity.cases import load_case
     from wavegrity.dynamics import integrators as ig
-    from wavegrity.dynamics.simulate import NotSettledWarning, _prepare, _run_kernel
+    from wavegrity.dynamics.run import NotSettledWarning, prepare, run_kernel
 
     warnings.simplefilter("ignore", NotSettledWarning)
     over = {"simulation.duration": args.duration}
@@ -62,8 +62,8 @@ def child(args) -> None:
     if args.model == "hs+fk":
         over.update(NONLINEAR)
     base = load_case(ROOT / "examples" / f"{args.case}.toml", over)
-    prepared = [_prepare(base.with_overrides({"pto.damping": float(c)})) for c in np.geomspace(100.0, 4e3, args.n)]
-    _run_kernel(prepared[:2])  # compiles
+    prepared = [prepare(base.with_overrides({"pto.damping": float(c)})) for c in np.geomspace(100.0, 4e3, args.n)]
+    run_kernel(prepared[:2])  # compiles
     with open(args.map, "w") as fh:
         for cres in ig._integrate.overloads.values():
             lib = cres.library
@@ -72,10 +72,10 @@ def child(args) -> None:
                 address = lib._codegen._engine.get_function_address(fn.name)
                 if address:
                     fh.write(f"{address:x} {fn.name}\n")
-    _run_kernel(prepared)  # warm-up pass over the whole batch, not sampled
+    run_kernel(prepared)  # warm-up pass over the whole batch, not sampled
     t0 = time.clock_gettime(time.CLOCK_MONOTONIC)
     for _ in range(args.repeat):
-        _run_kernel(prepared)
+        run_kernel(prepared)
     t1 = time.clock_gettime(time.CLOCK_MONOTONIC)
     Path(args.map + ".window").write_text(f"{t0!r} {t1!r}\n")
     print(f"{args.repeat} kernel passes over {args.n} configurations: {t1 - t0:.2f} s", file=sys.stderr)

@@ -35,7 +35,9 @@ def main():
     args = ap.parse_args()
     warnings.simplefilter("ignore")
     from wavegrity.cases import load_case
-    from wavegrity.dynamics.simulate import _prepare, _run_kernel, _window_powers, run_prepared
+    from wavegrity.dynamics import kernel_interface as ki
+    from wavegrity.dynamics.run import prepare, run_kernel, run_prepared
+    from wavegrity.dynamics.statistics import window_powers
 
     print(f"machine: {describe()}")
     print(f"date: {time.strftime('%Y-%m-%d %H:%M')}")
@@ -48,15 +50,15 @@ def main():
             load_case(ROOT / f"examples/{name}.toml", {**BOTH, "pto.damping": float(d)})
             for d in np.linspace(100, 4000, args.n)
         ]
-        prep = [_prepare(c) for c in cases]
+        prep = [prepare(c) for c in cases]
         out = run_prepared(prep)
         tol = prep[0].tolerance
-        passes = {t: _run_kernel([p._replace(tolerance=t) for p in prep]) for t in (tol * 10, tol, tol / 10, 1e-8)}
+        passes = {t: run_kernel([p._replace(tolerance=t) for p in prep]) for t in (tol * 10, tol, tol / 10, 1e-8)}
         for i, p in enumerate(prep):
             period = p.params.wave.period
 
             def powers(o, i=i, period=period):
-                return np.asarray(_window_powers(o["boundaries"][i], period, False))
+                return np.asarray(window_powers(o["boundaries"][i], period, False))
 
             ref = powers(passes[1e-8])
             scale = max(abs(ref[0]), abs(ref[1]))
@@ -64,11 +66,11 @@ def main():
             loose = float(np.max(np.abs(powers(passes[tol * 10]) - powers(passes[tol])))) / 9 / scale
             tight = float(np.max(np.abs(powers(passes[tol]) - powers(passes[tol / 10])))) * 10 / 9 / scale
             est = float(out["power_error"][i])
-            st = out["step_stats"][i]
+            st = ki.STEP_STATS.view(out["step_stats"][i])
             ratio = actual / est if est > 0 else float("nan")
             worst = max(worst, ratio) if np.isfinite(ratio) else worst
             print(
-                f"{name[7:]:10s} {cases[i]['pto']['damping']:6.0f} {st[1] / st[0] * 100:7.1f}% {est:11.1e} "
+                f"{name[7:]:10s} {cases[i]['pto']['damping']:6.0f} {st.rejected_steps / st.accepted_steps * 100:7.1f}% {est:11.1e} "
                 f"{actual:8.1e} {ratio:6.1f} {loose:8.1e} {tight:8.1e}"
             )
     print(f"largest actual / power_error: {worst:.0f}")

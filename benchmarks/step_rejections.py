@@ -48,7 +48,8 @@ def main() -> None:
     from wavegrity.cases import load_case
     from wavegrity.dynamics import equations as eq
     from wavegrity.dynamics import integrators as ig
-    from wavegrity.dynamics.simulate import _prepare, _run_kernel, error_scales
+    from wavegrity.dynamics import kernel_interface as ki
+    from wavegrity.dynamics.run import error_scales, prepare, run_kernel
     from wavegrity.errors import InputError
 
     over = {
@@ -61,25 +62,28 @@ def main() -> None:
         over["wave.height"] = args.height
     try:
         case = load_case(ROOT / "examples" / f"{args.case}.toml", over)
-        prep = _prepare(case)
+        prep = prepare(case)
     except InputError as e:
         print(f"step_rejections.py: {e}", file=sys.stderr)
         sys.exit(2)
     mp = prep.params
     p, hb = mp.vector, mp.harmonics
+    pv = mp.kernel
     n_modes = mp.modes.shape[0]
-    modes = mp.modes if n_modes else np.array([[-1.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
-    system = eq.TENSEGRITY if mp.system == "tensegrity" else eq.HEAVE
+    padding = ki.MODE.new(1)  # a decaying pole and no residue: the kernel's padding mode
+    padding.pole = (-1.0, 0.0)
+    modes = mp.modes if n_modes else padding.array
+    system = np.int64(mp.model.code)
     atol, rtol = error_scales(mp, n_modes, prep.tolerance, prep.length, prep.dt)
     dt, spp, n_steps = prep.dt, prep.steps_per_period, prep.n_steps
 
     y = prep.y0.copy()
     n = y.size
-    n_f = eq.N_FORCE + 4 * hb.shape[0]
-    work = np.zeros(eq.N_WORK + ig.nonlinear.scratch_size(hb.shape[0]))
+    n_f = ki.N_FORCE + ki.WAVE_COLUMNS * hb.shape[0]
+    work = np.zeros(ki.N_WORK + ig.nonlinear.scratch_size(hb.shape[0]))
     fa, fm, fb = np.zeros(n_f), np.zeros(n_f), np.zeros(n_f)
     k1, k2, k3, k4, k5, tmp, ynew = (np.zeros(n) for _ in range(7))
-    err_e = np.zeros(eq.N_ENERGY)
+    err_e = np.zeros(ki.N_ENERGY)
     eq.forcing(0.0, p, hb, fa, True)
     eq.rhs(system, y, p, fa, modes, n_modes, k1, work, True)
 
@@ -91,31 +95,32 @@ def main() -> None:
         """(corner under η?) × 4 + (corner under Z = 0?) × 4 at time t [s] and pose ``state``."""
         f = np.zeros(n_f)
         eq.forcing(t, p, hb, f, True)
-        e = complex(f[eq.N_FORCE], f[eq.N_FORCE + 1])
-        k = f[eq.N_FORCE + 2]
-        xw, zw = state[0] - p[eq.QR], state[1] - p[eq.QR + 1]
+        e = complex(f[ki.N_FORCE], f[ki.N_FORCE + 1])  # the first component's block: Re E, Im E, k, e^{−2kh}
+        k = f[ki.N_FORCE + 2]
+        xw, zw = state[0] - pv.rest_pose[0], state[1] - pv.rest_pose[1]
         c, s = math.cos(state[2]), math.sin(state[2])
         xs = [xw + u * c - v * s for u, v in corners]
         zs = [zw + u * s + v * c for u, v in corners]
         under = tuple(z < (e * np.exp(1j * k * x)).real for x, z in zip(xs, zs)) + tuple(z < 0.0 for z in zs)
         # and how many times the surface crosses the box's outline (a crest touching the deck
         # between two dry corners changes no corner)
-        r = ig.nonlinear._box_regular(xw, zw, c, s, *box, e.real, e.imag, k, f[eq.N_FORCE + 3], False, False, False)
+        r = ig.nonlinear._box_regular(xw, zw, c, s, *box, e.real, e.imag, k, f[ki.N_FORCE + 3], False, False, False)
         return under + (r[11],)
 
     w2 = np.zeros_like(work)
 
     def slack(state):
         """(tie A slack?, tie B slack?) of the tensegrity at ``state`` (always (False, False) for the heave)."""
-        if system != eq.TENSEGRITY:
+        if system != ki.SYSTEM_TENSEGRITY:
             return (False, False)
         eq.mechanism_forces(system, state, p, w2, True)
-        return (w2[8] < p[eq.tensegrity.LA0], w2[9] < p[eq.tensegrity.LB0])
+        length, free = ki.WORK.view(w2[: ki.N_WORK]).tie_length, pv.tie_free_length
+        return (bool(length[0] < free[0]), bool(length[1] < free[1]))
 
     # the state's components, as error_scales orders them
     names = ["x", "z", "θ", "ẋ", "ż", "θ̇"] + ["a radiation mode"] * (2 * n_modes)
     names += ["wave work", "dissipated", "radiated", "absorbed", "end-stop loss"]
-    ne = n - eq.N_ENERGY
+    ne = n - ki.N_ENERGY
 
     def setter(hs, y0, y1):
         """(the component whose scaled error is largest, the error norm of the motion and modes alone)
@@ -181,7 +186,7 @@ def main() -> None:
     acc = a[:, 3] == 1.0
     chg = a[:, 4] == 1.0
     tie = (a[:, 5] == 1.0) & ~chg
-    kernel = _run_kernel([prep])["step_stats"][0]
+    kernel = ki.STEP_STATS.view(run_kernel([prep])["step_stats"][0])
     print(describe())
     print(
         f"{args.case}, PTO damping {args.damping:g} N·s/m, {args.duration:g} s, "
@@ -228,9 +233,9 @@ def main() -> None:
     print(
         f"  accepted across a change: {int((acc & chg).sum())}; accepted shorter than 0.99 dt: {int((acc & (a[:, 1] < 0.99 * dt)).sum())}"
     )
-    same = int(kernel[0]) == int(acc.sum()) and int(kernel[1]) == int((~acc).sum())
+    same = int(kernel.accepted_steps) == int(acc.sum()) and int(kernel.rejected_steps) == int((~acc).sum())
     print(
-        f"the kernel's step_stats: accepted {int(kernel[0])}, rejected {int(kernel[1])}: "
+        f"the kernel's step_stats: accepted {int(kernel.accepted_steps)}, rejected {int(kernel.rejected_steps)}: "
         + (
             "the replay matches"
             if same

@@ -10,23 +10,25 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from wavegrity.cases import load_case
+from wavegrity.dynamics import kernel_interface as ki
 from wavegrity.dynamics.equations import gravity_vector
 from wavegrity.dynamics.model import system_parameters
-from wavegrity.dynamics.simulate import simulate
+from wavegrity.dynamics.run import simulate
 
 warnings.simplefilter("ignore")
 root = Path(__file__).resolve().parent.parent
 case = load_case(root / "examples" / "thesis_tensegrity.toml", {"simulation.duration": 600.0})
 params = system_parameters(case)
-n = params.named()
-q0 = np.array([0.5 * n["base_length"], n["rest_z"], 0.0])
+n = params.kernel
+q0 = np.array([0.5 * n.base_length, n.rest_pose[1], 0.0])
 h = 1e-6
 k_surge = (
-    gravity_vector(2, q0 + [h, 0, 0], params.vector)[0] - gravity_vector(2, q0 - [h, 0, 0], params.vector)[0]
+    gravity_vector(ki.SYSTEM_TENSEGRITY, q0 + [h, 0, 0], params.vector)[0]
+    - gravity_vector(ki.SYSTEM_TENSEGRITY, q0 - [h, 0, 0], params.vector)[0]
 ) / (2 * h)
-m_surge = n["mass_00"]
+m_surge = n.mass[0, 0]
 w_surge = np.sqrt(k_surge / m_surge)
-zeta = n["damping_00"] / (2 * np.sqrt(k_surge * m_surge))
+zeta = n.damping[0, 0] / (2 * np.sqrt(k_surge * m_surge))
 print(
     f"surge stiffness at rest {k_surge:.1f} N/m, mass {m_surge:.1f} kg, natural period {2 * np.pi / w_surge:.2f} s "
     f"(wave period {params.wave.period:g} s, ratio {2 * np.pi / w_surge / params.wave.period:.3f}), damping ratio {zeta:.4f}"

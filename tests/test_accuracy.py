@@ -14,9 +14,10 @@ import numpy as np
 import pytest
 
 from wavegrity.cases import load_case
-from wavegrity.dynamics.batch import FLAGS, run_batch
-from wavegrity.dynamics.simulate import NotSettledWarning, SimulationError, simulate
-from wavegrity.dynamics.simulate import reference_powers as reference_of_case
+from wavegrity.dynamics.run import NotSettledWarning, SimulationError, simulate
+from wavegrity.dynamics.run import reference_powers as reference_of_case
+from wavegrity.flags import RUN_FLAG_BITS as FLAGS
+from wavegrity.harvest.evaluation import evaluate_batch
 
 HEAVE = "examples/thesis_heave.toml"
 TENS = "examples/thesis_tensegrity.toml"
@@ -100,7 +101,7 @@ def test_a_run_that_cannot_meet_its_energy_tolerance_is_refused():
         run(HEAVE, over)
     assert err.value.partial is not None and np.isfinite(err.value.partial.position.values).all()
     assert float(err.value.partial.tolerance) == pytest.approx(1e-6)  # 1e-4 refined twice by 10
-    ds = run_batch([load_case(HEAVE, over), load_case(HEAVE, {**over, "simulation.energy_tolerance": 1e-4})])
+    ds = evaluate_batch([load_case(HEAVE, over), load_case(HEAVE, {**over, "simulation.energy_tolerance": 1e-4})])
     assert ds.failed.values.tolist() == [True, False]
     assert int(ds.flags[0]) & FLAGS["inaccurate"] and not int(ds.flags[1]) & FLAGS["inaccurate"]
     assert np.isnan(float(ds.mean_absorbed_power[0])) and np.isfinite(float(ds.mean_absorbed_power[1]))
@@ -120,7 +121,7 @@ def test_a_run_too_stiff_for_the_step_control_is_refused():
         SimulationError, match=r"^refused: the (step control could not meet|energy balance closes only to)"
     ):
         run(HEAVE, over)
-    ds = run_batch([load_case(HEAVE, over)])
+    ds = evaluate_batch([load_case(HEAVE, over)])
     assert (
         bool(ds.failed[0]) and int(ds.flags[0]) & FLAGS["inaccurate"] and np.isnan(float(ds.mean_excitation_power[0]))
     )

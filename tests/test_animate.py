@@ -13,7 +13,7 @@ from PIL import Image
 
 from wavegrity.cases import load_case
 from wavegrity.cli import main
-from wavegrity.dynamics.simulate import simulate
+from wavegrity.dynamics.run import simulate
 from wavegrity.errors import InputError
 from wavegrity.io import write_netcdf
 from wavegrity.plots.animation import animate_run, ffmpeg_executable, frame_times

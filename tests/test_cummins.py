@@ -11,11 +11,11 @@ import pytest
 
 from wavegrity.cases import load_case
 from wavegrity.cli import main
-from wavegrity.dynamics import equations as eq
 from wavegrity.dynamics.frequency_domain import complex_conjugate_power, linear_system, optimal_linear_pto, response
+from wavegrity.dynamics.hydrodynamics import case_hydro_dataset
 from wavegrity.dynamics.integrators import integrate_batch
-from wavegrity.dynamics.model import case_hydro_dataset, initial_state, system_parameters
-from wavegrity.dynamics.simulate import NotSettledWarning, simulate, time_grid
+from wavegrity.dynamics.model import initial_state, system_parameters
+from wavegrity.dynamics.run import NotSettledWarning, simulate, time_grid
 from wavegrity.harvest.bounds import budal_upper_bound, point_absorber_limit
 from wavegrity.hydro.dataset import model_matrices
 from wavegrity.hydro.radiation import impulse_response
@@ -131,7 +131,7 @@ def test_cummins_free_decay_matches_direct_convolution_of_the_impulse_response()
     # integral of K(t) (from B(ω) by impulse_response) summed directly over the history.
     case = load_case(BEM_HEAVE, {"coefficients.heave_force_amplitude": 0.0, "hydro.memory_tolerance": 0.01})
     p = system_parameters(case)
-    n = p.named()
+    n = p.kernel
     y0 = initial_state(p)
     y0[1] = 0.1
     dt, spp, steps = time_grid(6.0, 0.005, 20.0)
@@ -141,7 +141,7 @@ def test_cummins_free_decay_matches_direct_convolution_of_the_impulse_response()
     t = np.arange(steps + 1) * dt
     k = impulse_response(ds.omega.values, ds.radiation_damping.values[:, 1, 1], t)
     k = k.reshape(t.size, -1)[:, 0]
-    m, c, bv = n["mass_11"], n["stiffness_11"], n["damping_11"]
+    m, c, bv = n.mass[1, 1], n.stiffness[1, 1], n.damping[1, 1]
     z = np.zeros(t.size)
     v = np.zeros(t.size)
     z[0] = 0.1
@@ -175,7 +175,7 @@ def test_bem_tensegrity_is_coupled_and_forced_in_surge():
     assert abs(mm.added_mass[0, 2]) > 0 and mm.added_mass[0, 2] == pytest.approx(
         mm.added_mass[2, 0], rel=0.1
     )  # symmetric to the BEM's discretisation
-    inv = p.vector[eq.MINV : eq.MINV + 9].reshape(3, 3)
+    inv = p.kernel.inverse_mass
     assert abs(inv[0, 2]) > 0  # surge-pitch coupling in the inverse mass matrix
     ds = quiet(simulate, case)
     assert np.all(np.isfinite(ds.position.values))

@@ -8,21 +8,22 @@ import pytest
 
 from wavegrity.cases import load_case
 from wavegrity.dynamics import equations as eq
+from wavegrity.dynamics import kernel_interface as ki
 from wavegrity.dynamics import tensegrity
 from wavegrity.dynamics.heave_steady_state import heave_steady_state
-from wavegrity.dynamics.integrators import STEP_STATS, integrate_batch, reference_solution
+from wavegrity.dynamics.integrators import integrate_batch, reference_solution
 from wavegrity.dynamics.model import initial_state, static_equilibrium, system_parameters
-from wavegrity.dynamics.simulate import (
+from wavegrity.dynamics.run import (
     NotSettledWarning,
     SimulationError,
-    _prepare,
-    _run_kernel,
+    prepare,
+    run_kernel,
     simulate,
-    sweep,
     time_grid,
 )
 from wavegrity.hydro import RectangularFloat, float_coefficients
 from wavegrity.mechanism import XFrame, jacobian, reverse_position
+from wavegrity.studies.sweep import sweep
 from wavegrity.waves import RegularWave
 
 HEAVE = "examples/thesis_heave.toml"
@@ -51,8 +52,8 @@ def test_heave_free_decay_matches_damped_oscillator():
     # No wave force; start displaced is emulated by a short run from rest with an initial velocity:
     # integrate directly with the kernel from z0 = 0.1 m and compare with the closed form.
     params = system_parameters(load_case(HEAVE, {"coefficients.heave_force_amplitude": 0.0}))
-    n = params.named()
-    m, c, k = n["mass_11"], n["damping_11"], n["stiffness_11"]
+    n = params.kernel
+    m, c, k = n.mass[1, 1], n.damping[1, 1], n.stiffness[1, 1]
     y0 = np.zeros(params.n_state)
     y0[1] = 0.1
     dt, spp, steps = time_grid(6.0, 0.005, 20.0)
@@ -156,10 +157,17 @@ def test_gravity_vector_is_gradient_of_potential_energy():
     rng = np.random.default_rng(4)
     for _ in range(20):
         q = np.array([3.0, 6.0, 0.0]) + rng.normal(scale=[0.5, 0.5, 0.2])
-        g = eq.gravity_vector(2, q, p)
+        g = eq.gravity_vector(ki.SYSTEM_TENSEGRITY, q, p)
         h = 1e-6
         num = np.array(
-            [(eq.potential_energy(2, q + h * e, p) - eq.potential_energy(2, q - h * e, p)) / (2 * h) for e in np.eye(3)]
+            [
+                (
+                    eq.potential_energy(ki.SYSTEM_TENSEGRITY, q + h * e, p)
+                    - eq.potential_energy(ki.SYSTEM_TENSEGRITY, q - h * e, p)
+                )
+                / (2 * h)
+                for e in np.eye(3)
+            ]
         )
         assert np.allclose(g, num, rtol=1e-6, atol=1e-6)
 
@@ -167,20 +175,20 @@ def test_gravity_vector_is_gradient_of_potential_energy():
 def test_gravity_vector_matches_printed_3_48_to_3_50():
     # With taut ties, Lpxz = L/2 and the hm offset, G(q) is the thesis's (3-48)-(3-50).
     p = system_parameters(load_case(TENS)).vector
-    n = dict(zip(eq.PARAMS, p))
+    n = ki.PARAMETERS.view(p)
     q1, q2, q3 = 3.1, 6.2, 0.05
-    L, L0 = n["platform_length"], n["base_length"]
+    L, L0 = n.platform_length, n.base_length
     la = math.hypot(q1 - L / 2 * math.cos(q3), q2 - L / 2 * math.sin(q3))
     lb = math.hypot(q1 + L / 2 * math.cos(q3) - L0, q2 + L / 2 * math.sin(q3))
-    ka, kb, a0, b0 = n["k_a"], n["k_b"], n["free_length_a"], n["free_length_b"]
+    (ka, kb), (a0, b0) = n.tie_stiffness, n.tie_free_length
     g1 = ka * (la - a0) * (q1 - L / 2 * math.cos(q3)) / la + kb * (lb - b0) * (q1 + L / 2 * math.cos(q3) - L0) / lb
     g2 = (
-        n["stiffness_11"] * (q2 - n["rest_z"])
+        n.stiffness[1, 1] * (q2 - n.rest_pose[1])
         + ka * (la - a0) * (q2 - L / 2 * math.sin(q3)) / la
         + kb * (lb - b0) * (q2 + L / 2 * math.sin(q3)) / lb
     )
     g3 = (
-        n["stiffness_22"] * q3
+        n.stiffness[2, 2] * q3
         + ka
         * (la - a0)
         * ((q1 - L / 2 * math.cos(q3)) * L / 2 * math.sin(q3) - (q2 - L / 2 * math.sin(q3)) * L / 2 * math.cos(q3))
@@ -193,15 +201,16 @@ def test_gravity_vector_matches_printed_3_48_to_3_50():
         )
         / lb
     )
-    assert np.allclose(eq.gravity_vector(2, np.array([q1, q2, q3]), p), [g1, g2, g3], rtol=1e-12)
+    assert np.allclose(eq.gravity_vector(ki.SYSTEM_TENSEGRITY, np.array([q1, q2, q3]), p), [g1, g2, g3], rtol=1e-12)
 
 
 def test_slack_tie_pulls_nothing():
     p = system_parameters(load_case(TENS, {"ties.free_length_a": 20.0})).vector  # tie A always slack
     q = np.array([3.0, 6.0, 0.0])
-    w = np.zeros(eq.N_WORK)
+    w = np.zeros(ki.N_WORK)
     tensegrity.generalized_forces(*q, 0.0, 0.0, 0.0, p, w)
-    assert w[14] == 0.0 and w[6] > 0  # tension A = 0, tie B still stores energy
+    work = ki.WORK.view(w)
+    assert work.tie_tension[0] == 0.0 and work.mechanism_energy > 0  # tension A = 0, tie B still stores energy
     ds = run(TENS, **{"ties.free_length_a": 6.4, "simulation.duration": 30.0})
     assert np.isfinite(float(ds.slack_time_a))  # LA = 6.32 m at rest < 6.4 m: slack from the start
     assert float(ds.slack_time_a) == 0.0
@@ -211,25 +220,27 @@ def test_slack_tie_pulls_nothing():
 def test_generator_rows_equal_screw_jacobian():
     # The PTO's closed-form rows d(1S2)/dq, d(4S5)/dq against the screw-theory Jacobian (3-29 to 3-32).
     p = system_parameters(load_case(TENS, {"pto.damping": 1.0})).vector
-    n = dict(zip(eq.PARAMS, p))
-    frame = XFrame(n["platform_length"], n["base_length"], n["point_offset"])
+    n = ki.PARAMETERS.view(p)
+    frame = XFrame(n.platform_length, n.base_length, n.point_offset)
     q = np.array([2.8, 6.3, 0.1])
     st = reverse_position(frame, q[0], q[1], q[2] + math.pi)
     J = jacobian(frame, st)  # rows (v2, v5, omega1) per (xdot, zdot, phidot)
     for k, v in enumerate(np.eye(3)):
-        w = np.zeros(eq.N_WORK)
+        w = np.zeros(ki.N_WORK)
         tensegrity.generalized_forces(*q, *v, p, w)
-        assert w[12] == pytest.approx(J[0, k], abs=1e-12)
-        assert w[13] == pytest.approx(J[1, k], abs=1e-12)
+        rate = ki.WORK.view(w).generator_rate
+        assert rate[0] == pytest.approx(J[0, k], abs=1e-12)
+        assert rate[1] == pytest.approx(J[1, k], abs=1e-12)
 
 
 def test_pto_virtual_work():
     # Q_pto . qdot = -(c2 s2dot^2 + c5 s5dot^2): the generator forces do the power the dampers absorb.
     p = system_parameters(load_case(TENS, {"pto.damping_2": 900.0, "pto.damping_5": 300.0})).vector
-    w = np.zeros(eq.N_WORK)
+    w = np.zeros(ki.N_WORK)
     q, v = np.array([2.9, 6.1, -0.05]), np.array([0.3, -0.7, 0.2])
     tensegrity.generalized_forces(*q, *v, p, w)
-    assert np.dot(w[3:6], v) == pytest.approx(-w[7], rel=1e-12)
+    work = ki.WORK.view(w)
+    assert np.dot(work.pto_force, v) == pytest.approx(-work.pto_power, rel=1e-12)
     ds = run(TENS, **{"pto.damping": 2000.0, "simulation.duration": 60.0})
     assert float(ds.absorbed[-1]) > 0
     assert_energy_balance(ds)
@@ -246,8 +257,8 @@ def test_rk4_against_solve_ivp():
     )
     t_b = np.arange(steps // spp + 1) * 6.0
     ref = reference_solution("tensegrity", y0, params.vector, params.harmonics, params.modes, 60.0, t_eval=t_b)
-    rk_pp = np.diff(out["boundaries"][0, :, 0]) / 6.0
-    ref_pp = np.diff(ref.y[-5]) / 6.0
+    rk_pp = np.diff(ki.ENERGIES.view(out["boundaries"][0]).wave_work) / 6.0
+    ref_pp = np.diff(ki.ENERGIES.view(ref.y[-ki.N_ENERGY :].T).wave_work) / 6.0
     assert np.max(np.abs(rk_pp - ref_pp) / np.abs(ref_pp)) < 1e-4
     assert np.max(np.abs(out["traj"][0, :, :6] - ref.y[:6].T)) < 1e-5
 
@@ -259,11 +270,11 @@ def test_steps_that_cross_an_output_time_interpolate_it_to_the_reference():
     boundaries are always reached by a step) to the stated accuracy."""
     over = {"simulation.duration": 30.0, "hydro.hydrostatics": "nonlinear", "hydro.froude_krylov": "nonlinear"}
     # a tight tolerance, so that the global error leaves the interpolation's visible
-    p = _prepare(load_case(TENS, {**over, "pto.damping": 600.0, "simulation.tolerance": 1e-8}))
-    out = _run_kernel([p], True, 1)
+    p = prepare(load_case(TENS, {**over, "pto.damping": 600.0, "simulation.tolerance": 1e-8}))
+    out = run_kernel([p], True, 1)
     assert out["fail_step"][0] < 0
-    st = dict(zip(STEP_STATS, out["step_stats"][0]))
-    assert st["interpolated_outputs"] > 0.05 * p.n_steps and st["min_step"] < p.dt
+    st = ki.STEP_STATS.view(out["step_stats"][0])
+    assert st.interpolated_outputs > 0.05 * p.n_steps and st.min_step < p.dt
     t = np.arange(p.n_steps + 1) * p.dt
     pv = p.params
     ref = reference_solution(
@@ -272,8 +283,8 @@ def test_steps_that_cross_an_output_time_interpolate_it_to_the_reference():
     err = np.abs(out["traj"][0, :, :3] - ref.y[:3].T) / 0.3  # on the wave amplitude [m] (pitch: an end moving by it)
     assert np.max(err) < 1e-5  # measured 1.8e-6 (2026-12-15)
     spp = round(6.0 / p.dt)
-    rk_pp = np.diff(out["boundaries"][0, :, 3]) / 6.0
-    ref_pp = np.diff(ref.y[-2][::spp]) / 6.0
+    rk_pp = np.diff(ki.ENERGIES.view(out["boundaries"][0]).absorbed) / 6.0
+    ref_pp = np.diff(ki.ENERGIES.view(ref.y[-ki.N_ENERGY :].T).absorbed[::spp]) / 6.0
     assert np.max(np.abs(rk_pp - ref_pp)) < 1e-3 * np.max(np.abs(ref_pp))
 
 

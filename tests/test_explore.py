@@ -4,7 +4,7 @@ The browser tests start the server in a subprocess (`python -m wavegrity
 explore CASE`) and drive Debian's headless Chromium (/usr/bin/chromium,
 installed by `make chromium`, a prerequisite of `make test`) through
 Playwright. Expected values are computed here with the library
-(:func:`wavegrity.dynamics.simulate.simulate`) and compared with what the
+(:func:`wavegrity.dynamics.run.simulate`) and compared with what the
 page shows and plots. The screenshot is written to tests/artifacts/explore.png.
 """
 
@@ -39,7 +39,7 @@ THESIS = ROOT / "examples" / "thesis_tensegrity.toml"
 
 
 def _simulate(case):
-    from wavegrity.dynamics.simulate import simulate
+    from wavegrity.dynamics.run import simulate
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

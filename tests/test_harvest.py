@@ -9,11 +9,11 @@ import pytest
 
 from wavegrity.cases import load_case
 from wavegrity.cli import main
-from wavegrity.dynamics import equations as eq
+from wavegrity.dynamics import kernel_interface as ki
 from wavegrity.dynamics import tensegrity
 from wavegrity.dynamics.heave_steady_state import heave_steady_state
 from wavegrity.dynamics.model import system_parameters
-from wavegrity.dynamics.simulate import NotSettledWarning, simulate
+from wavegrity.dynamics.run import NotSettledWarning, simulate
 from wavegrity.errors import InputError
 from wavegrity.harvest import budal_upper_bound, check_power, optimal_heave_damping, optimize_pto, point_absorber_limit
 from wavegrity.hydro import FloatCoefficients
@@ -97,17 +97,18 @@ def test_generator_forces_by_virtual_work():
     # Q = J^T f: the generalized force of generator forces f equals f . ds/dq by finite differences.
     p = system_parameters(load_case(TENS, {"pto.stiffness_2": 400.0, "pto.stiffness_5": 900.0})).vector
     q = np.array([3.2, 5.8, 0.07])
-    work = np.zeros(eq.N_WORK)
+    work = np.zeros(ki.N_WORK)
     tensegrity.generalized_forces(*q, 0.0, 0.0, 0.0, p, work)
-    n = dict(zip(eq.PARAMS, p))
+    n = ki.PARAMETERS.view(p)
 
     def lengths(qq):
-        w = np.zeros(eq.N_WORK)
+        w = np.zeros(ki.N_WORK)
         tensegrity.generalized_forces(*qq, 0.0, 0.0, 0.0, p, w)
-        return w[10], w[11]
+        return tuple(ki.WORK.view(w).generator_length)
 
     s2, s5 = lengths(q)
-    f2, f5 = -400.0 * (s2 - n["neutral_2"]), -900.0 * (s5 - n["neutral_5"])
+    neutral_2, neutral_5 = n.generator_neutral_length
+    f2, f5 = -400.0 * (s2 - neutral_2), -900.0 * (s5 - neutral_5)
     h = 1e-6
     for k in range(3):
         dq = np.zeros(3)
@@ -116,17 +117,19 @@ def test_generator_forces_by_virtual_work():
         ds2, ds5 = (a[0] - b[0]) / (2 * h), (a[1] - b[1]) / (2 * h)
         # springs' share of the conservative force (ties' share removed)
         p0 = p.copy()
-        p0[eq.PARAMS.index("pto_stiffness_2")] = 0.0
-        p0[eq.PARAMS.index("pto_stiffness_5")] = 0.0
-        w0 = np.zeros(eq.N_WORK)
+        ki.PARAMETERS.view(p0).generator_stiffness = (0.0, 0.0)
+        w0 = np.zeros(ki.N_WORK)
         tensegrity.generalized_forces(*q, 0.0, 0.0, 0.0, p0, w0)
-        assert work[k] - w0[k] == pytest.approx(f2 * ds2 + f5 * ds5, rel=1e-6, abs=1e-8)
+        mechanism, mechanism0 = ki.WORK.view(work).mechanism_force, ki.WORK.view(w0).mechanism_force
+        assert mechanism[k] - mechanism0[k] == pytest.approx(f2 * ds2 + f5 * ds5, rel=1e-6, abs=1e-8)
     # Damper forces likewise: Q_pto . v = -(c2 s2dot^2 + c5 s5dot^2) for any v.
     pd = system_parameters(load_case(TENS, {"pto.damping_2": 700.0, "pto.damping_5": 1300.0})).vector
     v = np.array([0.2, -0.5, 0.3])
-    w = np.zeros(eq.N_WORK)
+    w = np.zeros(ki.N_WORK)
     tensegrity.generalized_forces(*q, *v, pd, w)
-    assert np.dot(w[3:6], v) == pytest.approx(-(700.0 * w[12] ** 2 + 1300.0 * w[13] ** 2), rel=1e-12)
+    wv = ki.WORK.view(w)
+    rate = wv.generator_rate
+    assert np.dot(wv.pto_force, v) == pytest.approx(-(700.0 * rate[0] ** 2 + 1300.0 * rate[1] ** 2), rel=1e-12)
 
 
 def test_bounds_formulas():

@@ -14,7 +14,7 @@ import pytest
 import xarray as xr
 
 from wavegrity.cases import load_case
-from wavegrity.dynamics.batch import run_batch
+from wavegrity.harvest.evaluation import evaluate_batch
 
 ROOT = Path(__file__).resolve().parent.parent
 EXE = Path(sys.executable).with_name("wavegrity")
@@ -44,7 +44,7 @@ def test_a_signal_keeps_the_completed_chunks(tmp_path, sig, code, word):
     done = ds.sizes["configuration"]
     assert 0 < done < n and f"{done} of {n} configurations completed" in ds.attrs["partial"]
     # The completed configurations are the first ones of the grid, with their real results.
-    first = run_batch(
+    first = evaluate_batch(
         [
             load_case(ROOT / "examples/thesis_heave.toml", {"pto.damping": float(d)})
             for d in np.linspace(100, 5000, n)[[0, done - 1]]

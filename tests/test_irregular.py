@@ -9,7 +9,7 @@ import pytest
 
 from wavegrity.cases import load_case
 from wavegrity.cli import main
-from wavegrity.dynamics.simulate import NotSettledWarning, simulate
+from wavegrity.dynamics.run import NotSettledWarning, simulate
 from wavegrity.errors import InputError
 from wavegrity.studies.power_matrix import HOURS_PER_YEAR, annual_energy, power_matrix, read_scatter
 from wavegrity.waves import spectra
@@ -264,7 +264,7 @@ def test_a_spectrum_file_sea_gets_the_breaking_check(tmp_path):
     """A user spectrum past the breaking limits is refused like a parametric sea of the same H_m0
     and T_p (here H_m0 = 8 m at T_p = 4 s, where 1.86 H_m0 is steeper than 1/7), and accepted with
     wave.allow_breaking; a line below the limits runs as before (test_narrow_line_reproduces_regular_wave)."""
-    from wavegrity.dynamics.model import sea_state
+    from wavegrity.waves import sea_state
 
     df = 0.01
     p = tmp_path / "steep.csv"
@@ -272,6 +272,6 @@ def test_a_spectrum_file_sea_gets_the_breaking_check(tmp_path):
     over = {"wave.type": "spectrum_file", "wave.height": None, "wave.period": None, "wave.spectrum_file": str(p)}
     case = load_case("examples/thesis_heave.toml", over)
     with pytest.raises(InputError, match="steeper than the breaking limit"):
-        sea_state(case)
+        sea_state(case["wave"])
     with pytest.warns(UserWarning, match="breaking"):
-        sea_state(load_case("examples/thesis_heave.toml", {**over, "wave.allow_breaking": True}))
+        sea_state(load_case("examples/thesis_heave.toml", {**over, "wave.allow_breaking": True})["wave"])

@@ -11,7 +11,7 @@ SNIPPET = r"""
 import json, warnings
 warnings.simplefilter("ignore")
 from wavegrity.cases import load_case
-from wavegrity.dynamics.simulate import simulate
+from wavegrity.dynamics.run import simulate
 from wavegrity.dynamics.integrators import cache_stats
 ds = simulate(load_case("examples/thesis_tensegrity.toml", {"simulation.duration": 12.0}))
 print(json.dumps({**cache_stats(), "mean_excitation_power": float(ds.mean_excitation_power)}))
@@ -94,14 +94,14 @@ import json
 import numpy as np
 from numba.core.runtime import rtsys
 from wavegrity.cases import load_case
-from wavegrity.dynamics.simulate import _prepare, _run_kernel
+from wavegrity.dynamics.run import prepare, run_kernel
 out = {}
 for name, over in (("linear", {}), ("hs+fk", {"hydro.hydrostatics": "nonlinear", "hydro.froude_krylov": "nonlinear"})):
     base = load_case("examples/thesis_tensegrity.toml", {"simulation.duration": 12.0, **over})
-    prep = [_prepare(base.with_overrides({"pto.damping": float(c)})) for c in np.geomspace(100, 4e3, 20)]
-    _run_kernel(prep)
+    prep = [prepare(base.with_overrides({"pto.damping": float(c)})) for c in np.geomspace(100, 4e3, 20)]
+    run_kernel(prep)
     s0 = rtsys.get_allocation_stats()
-    res = _run_kernel(prep, True, 1)
+    res = run_kernel(prep, True, 1)
     finite = bool(np.isfinite(res["traj"]).all() and np.isfinite(res["boundaries"]).all())
     del res
     s1 = rtsys.get_allocation_stats()
@@ -122,7 +122,7 @@ def test_the_kernel_frees_what_it_allocates_with_its_borrowed_arrays():
 NOJIT_SNIPPET = """
 import json, warnings
 from wavegrity.cases import load_case
-from wavegrity.dynamics.simulate import NotSettledWarning, simulate
+from wavegrity.dynamics.run import NotSettledWarning, simulate
 warnings.simplefilter("ignore", NotSettledWarning)
 over = {"simulation.duration": 6.0, "simulation.time_step": 0.5, "pto.damping": 2000.0}
 ds = simulate(load_case("examples/thesis_heave.toml", over))
@@ -143,11 +143,11 @@ PERTURB_SNIPPET = """
 import hashlib
 import numpy as np
 from wavegrity.cases import load_case
-from wavegrity.dynamics.simulate import _prepare, _run_kernel
+from wavegrity.dynamics.run import prepare, run_kernel
 over = {"simulation.duration": 12.0, "hydro.hydrostatics": "nonlinear", "hydro.froude_krylov": "nonlinear"}
 base = load_case("examples/thesis_tensegrity.toml", over)
-prep = [_prepare(base.with_overrides({"pto.damping": float(c)})) for c in np.geomspace(100, 4e3, 24)]
-out = _run_kernel(prep, True, 1)
+prep = [prepare(base.with_overrides({"pto.damping": float(c)})) for c in np.geomspace(100, 4e3, 24)]
+out = run_kernel(prep, True, 1)
 print(hashlib.sha256(out["traj"].tobytes() + out["boundaries"].tobytes()).hexdigest())
 """
 

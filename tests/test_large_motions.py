@@ -14,11 +14,14 @@ from scipy.optimize import brentq
 
 from wavegrity.cases import load_case
 from wavegrity.dynamics import equations as eq
-from wavegrity.dynamics.batch import FLAGS, run_batch
+from wavegrity.dynamics import kernel_interface as ki
 from wavegrity.dynamics.model import static_equilibrium, system_parameters
-from wavegrity.dynamics.simulate import NotSettledWarning, simulate, sweep
+from wavegrity.dynamics.run import NotSettledWarning, prepare, run_kernel, simulate
 from wavegrity.errors import InputError
+from wavegrity.flags import RUN_FLAG_BITS as FLAGS
+from wavegrity.harvest.evaluation import evaluate_batch
 from wavegrity.hydro import nonlinear as nl
+from wavegrity.studies.sweep import sweep
 from wavegrity.waves.dispersion import wavenumber
 
 HEAVE = "examples/thesis_heave.toml"
@@ -29,6 +32,8 @@ L, B, Z, D = 2.0, 1.0, 0.5, 0.25  # the thesis float
 XA, XB, ZB, ZT = -L / 2, L / 2, -D, Z - D
 #: The box's hydrostatic pitch stiffness ρ g (I_wp + V z_B) − m g z_G with z_G = 0 (docs/thesis-audit.md).
 C55 = RHO * G * (B * L**3 / 12 - L * B * D * D / 2)
+#: The leading entries of the forcing vectors these tests build (F_x, F_z, M_θ, η), before the wave blocks.
+WO = 4
 
 
 def run(path, **over):
@@ -39,9 +44,9 @@ def run(path, **over):
 
 def box(xw, zw, th, f=None, n_len=1, n_hgt=1):
     """box_forces' block at a pose (water coordinates), in still water unless ``f``."""
-    f = np.zeros(4) if f is None else f
-    sc = np.zeros(nl.scratch_size(max((f.size - 4) // 4, 1)))
-    nl.box_forces(xw, zw, math.cos(th), math.sin(th), XA, XB, ZB, ZT, B, RHO, G, f, n_len, n_hgt, True, True, sc, 0)
+    f = np.zeros(WO) if f is None else f
+    sc = np.zeros(nl.scratch_size(max((f.size - WO) // nl.WAVE_COLUMNS, 1)))
+    nl.box_forces(xw, zw, math.cos(th), math.sin(th), XA, XB, ZB, ZT, B, RHO, G, f, WO, n_len, n_hgt, True, True, sc, 0)
     return sc[: nl.N_OUT].copy()
 
 
@@ -144,24 +149,25 @@ def test_hydrostatic_stiffness_is_the_box_s():
     p = system_parameters(load_case(TENS, {"hydro.hydrostatics": "nonlinear"})).vector
     q0 = np.array([3.0, 6.0, 0.0])
     h = 1e-6
+    tens = ki.SYSTEM_TENSEGRITY
     k = np.array(
         [
-            -(eq.conservative_forces(2, q0 + h * e, p) - eq.conservative_forces(2, q0 - h * e, p)) / (2 * h)
+            -(eq.conservative_forces(tens, q0 + h * e, p) - eq.conservative_forces(tens, q0 - h * e, p)) / (2 * h)
             for e in np.eye(3)
         ]
     ).T
     pl = system_parameters(load_case(TENS)).vector
     kl = np.array(
         [
-            -(eq.conservative_forces(2, q0 + h * e, pl) - eq.conservative_forces(2, q0 - h * e, pl)) / (2 * h)
+            -(eq.conservative_forces(tens, q0 + h * e, pl) - eq.conservative_forces(tens, q0 - h * e, pl)) / (2 * h)
             for e in np.eye(3)
         ]
     ).T
-    ties = kl - np.diag([0.0, RHO * G * L * B, pl[eq.IDX["stiffness_22"]]])
+    ties = kl - np.diag([0.0, RHO * G * L * B, ki.PARAMETERS.view(pl).stiffness[2, 2]])
     assert k[1, 1] - ties[1, 1] == pytest.approx(RHO * G * L * B, rel=1e-6)
     assert k[2, 2] - ties[2, 2] == pytest.approx(C55, rel=1e-6)
     # at rest the weight balances the buoyancy: the same net force as the linear model
-    assert np.allclose(eq.conservative_forces(2, q0, p), eq.conservative_forces(2, q0, pl), atol=1e-6)
+    assert np.allclose(eq.conservative_forces(tens, q0, p), eq.conservative_forces(tens, q0, pl), atol=1e-6)
 
 
 # ---------------------------------------------------------------- small motions: the linear model
@@ -310,13 +316,13 @@ def test_the_vertical_only_path_keeps_the_vertical_force_and_volumes_exact():
         f = np.array([0, 0, 0, 0, e.real, e.imag, k, math.exp(-60 * k)])
         full = np.zeros(nl.scratch_size(1))
         part = np.zeros(nl.scratch_size(1))
-        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, False, full, 0, False)
-        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, False, part, 0, True)
+        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, WO, 1, 1, True, False, full, 0, False)
+        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, WO, 1, 1, True, False, part, 0, True)
         assert (part[[1, 4, 7, 9]] == full[[1, 4, 7, 9]]).all()
         skipped += part[3] != full[3]  # the ends' horizontal static force was left out
         # with the volume under η wanted too, the ends are still skipped and the volume is the same
-        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, True, full, 0, False)
-        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, 1, 1, True, True, part, 0, True)
+        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, WO, 1, 1, True, True, full, 0, False)
+        nl.box_forces(xw, zw, 1.0, 0.0, XA, XB, ZB, ZT, B, RHO, G, f, WO, 1, 1, True, True, part, 0, True)
         assert (part[[1, 4, 7, 9, 10]] == full[[1, 4, 7, 9, 10]]).all()
         skipped_v += part[3] != full[3]
     assert skipped > 100 and skipped_v > 100
@@ -327,29 +333,47 @@ def test_the_heaving_floats_series_report_the_surge_force_and_moment_the_kernel_
     float's surge and pitch are locked); equations.series reports them from a full call of its own.
     Its surge force and moment agree with the general path's (three and two sub-segments a face,
     a padded second component), which finds every face's wetted part by its own roots."""
-    from wavegrity.dynamics.simulate import _prepare, _run_kernel
-
-    prep = _prepare(load_case(HEAVE, {"simulation.duration": 12.0, **BOTH}))
+    prep = prepare(load_case(HEAVE, {"simulation.duration": 12.0, **BOTH}))
     v, harm = prep.params.vector, prep.params.harmonics
-    traj = _run_kernel([prep], True, 1)["traj"][0]
+    rest = prep.params.kernel.rest_pose
+    traj = run_kernel([prep], True, 1)["traj"][0]
     t = np.arange(traj.shape[0]) * prep.dt
-    ser = eq.series(eq.HEAVE, t, traj, v, harm)
-    f = np.zeros(eq.N_FORCE + 4)
+    ser = ki.SERIES.view(eq.series(ki.SYSTEM_HEAVE, t, traj, v, harm))
+    f = np.zeros(ki.N_FORCE + ki.WAVE_COLUMNS)
     xa, xb, zb, zt, beam, rho, g = eq._box_of(v)
     ends = 0.0  # the largest surge force of the pressure on the box (its ends) [N]
     for i in range(0, len(t), 10):
         eq.forcing(float(t[i]), v, harm, f, True)
         y = traj[i]
         sc = np.zeros(nl.scratch_size(2))
-        f2 = np.concatenate([f, np.zeros(4)])
+        f2 = np.concatenate([f, np.zeros(ki.WAVE_COLUMNS)])
         nl.box_forces(
-            y[0] - v[eq.QR], y[1] - v[eq.QR + 1], 1.0, 0.0, xa, xb, zb, zt, beam, rho, g, f2, 3, 2, True, False, sc, 0
+            y[0] - rest[0],
+            y[1] - rest[1],
+            1.0,
+            0.0,
+            xa,
+            xb,
+            zb,
+            zt,
+            beam,
+            rho,
+            g,
+            f2,
+            ki.N_FORCE,
+            3,
+            2,
+            True,
+            False,
+            sc,
+            0,
         )
-        general = f[0:3] + sc[3:6] + sc[6:9] - sc[0:3]  # F_D + F_hs + F_FK − F⁰
-        ends = max(ends, abs(general[0] - f[0]))
+        wave_force = ki.FORCING.view(f[: ki.N_FORCE]).wave_force
+        general = wave_force + sc[3:6] + sc[6:9] - sc[0:3]  # F_D + F_hs + F_FK − F⁰
+        ends = max(ends, abs(general[0] - wave_force[0]))
         scale = rho * g * beam * (xb - xa) * (zt - zb)
-        assert ser[i, 0] == pytest.approx(general[0], abs=1e-8 * scale)
-        assert ser[i, 2] == pytest.approx(general[2], abs=1e-8 * scale * (xb - xa))
+        assert ser.wave_force[i, 0] == pytest.approx(general[0], abs=1e-8 * scale)
+        assert ser.wave_force[i, 2] == pytest.approx(general[2], abs=1e-8 * scale * (xb - xa))
     assert ends > 10.0  # the ends' part is real: the kernel's vertical-only call would miss it
 
 
@@ -381,12 +405,12 @@ def test_static_equilibrium_small_and_large_loads():
     big = {"ties.stiffness": 3000.0}
     p = system_parameters(load_case(TENS, {**big, "hydro.hydrostatics": "nonlinear"}))
     q = static_equilibrium(p)
-    n = p.named()
-    half = 0.5 * (n["base_length"] - L)  # the ties run from the base joints to the platform's ends
+    n = p.kernel
+    half = 0.5 * (n.base_length - L)  # the ties run from the base joints to the platform's ends
 
     def net(z):  # buoyancy ρ g V − weight − the two ties' pull, the float fully under water
         la = math.hypot(half, z)
-        return RHO * G * L * B * Z - n["body_mass"] * G - 2 * 3000.0 * (la - 4.32) * z / la
+        return RHO * G * L * B * Z - n.body_mass * G - 2 * 3000.0 * (la - 4.32) * z / la
 
     z_exact = brentq(net, 1.0, 6.0)
     assert z_exact < 6.0 - (Z - D)  # below the depth where the deck submerges
@@ -404,9 +428,9 @@ def test_static_equilibrium_small_and_large_loads():
     q = static_equilibrium(p)
     fz, m = prism(q[1] - 6.0, q[2])
     v = p.vector.copy()
-    v[eq.HSNL] = 0.0  # the ties alone (no hydrostatic stiffness in this vector)
-    ties = eq.conservative_forces(2, q, v)
-    weight = n["body_mass"] * G
+    ki.PARAMETERS.view(v).hydrostatics_nonlinear = 0.0  # the ties alone (no hydrostatic stiffness in this vector)
+    ties = eq.conservative_forces(ki.SYSTEM_TENSEGRITY, q, v)
+    weight = n.body_mass * G
     assert abs(q[2]) > 0.05
     assert ties[1] + fz - weight == pytest.approx(0.0, abs=1e-6)
     assert ties[2] + m == pytest.approx(0.0, abs=1e-6)
@@ -441,8 +465,8 @@ def test_energy_balance_with_end_stops():
     assert float(ds.absorbed[-1]) == pytest.approx(gen, rel=2e-3)
     assert float(ds.end_stop_loss[-1]) > 1e-3 * float(ds.absorbed[-1])
     # the stroke stays near the stops: beyond them only by the stops' compliance
-    n = system_parameters(load_case(TENS, over)).named()
-    assert float(ds.s2.max()) < n["neutral_2"] + 0.25 + float(ds.max_end_stop_force) / 2e4 + 1e-6
+    n = system_parameters(load_case(TENS, over)).kernel
+    assert float(ds.s2.max()) < n.generator_neutral_length[0] + 0.25 + float(ds.max_end_stop_force) / 2e4 + 1e-6
     # the heaving float's stops, with the body-exact model
     hv = run(
         HEAVE,
@@ -478,26 +502,27 @@ def test_the_wave_work_of_the_body_exact_model_is_the_work_of_the_wave_forces():
     from scipy.integrate import solve_ivp
 
     from wavegrity.dynamics.integrators import plain_rhs, reference_solution
-    from wavegrity.dynamics.simulate import _prepare, _run_kernel
 
     case = load_case(TENS, {"simulation.duration": 12.0, "pto.damping": 800.0, "simulation.tolerance": 1e-9, **BOTH})
-    prep = _prepare(case)
+    prep = prepare(case)
     pv = prep.params
     v = pv.vector
+    kv = pv.kernel
+    rest, rest_buoyancy = kv.rest_pose, kv.rest_buoyancy
     st = np.zeros(5)
     # the buoyancy at rest, subtracted from the integrand: the still-water force at the rest pose
     eq._still_water(0.0, 0.0, 1.0, 0.0, v, st, 0)
-    assert v[eq.FREST : eq.FREST + 3] == pytest.approx(st[0:3], rel=1e-12, abs=1e-9) and st[1] > 0.0
-    out = _run_kernel([prep], True, 1)
+    assert rest_buoyancy == pytest.approx(st[0:3], rel=1e-12, abs=1e-9) and st[1] > 0.0
+    out = run_kernel([prep], True, 1)
     assert out["fail_step"][0] < 0
     t = np.arange(prep.n_steps + 1) * prep.dt
-    ne = prep.y0.size - eq.N_ENERGY
+    ne = prep.y0.size - ki.N_ENERGY + ki.ENERGY_WAVE_WORK  # the wave work's entry of the state
     fun = plain_rhs(pv.system, v, pv.harmonics, pv.modes)
 
     def direct(time, y):
         d = fun(time, y)
-        eq._still_water(y[0] - v[eq.QR], y[1] - v[eq.QR + 1], math.cos(y[2]), math.sin(y[2]), v, st, 0)
-        d[ne] -= (st[0:3] - v[eq.FREST : eq.FREST + 3]) @ y[3:6]  # the power of F_D + F_W
+        eq._still_water(y[0] - rest[0], y[1] - rest[1], math.cos(y[2]), math.sin(y[2]), v, st, 0)
+        d[ne] -= (st[0:3] - rest_buoyancy) @ y[3:6]  # the power of F_D + F_W
         return d
 
     # tight: the direct integrand keeps F⁰'s kinks, and at rtol 1e-11 DOP853's own error reached 1e-6
@@ -513,10 +538,11 @@ def test_the_wave_work_of_the_body_exact_model_is_the_work_of_the_wave_forces():
     ds = run(TENS, **{"simulation.duration": 12.0, "pto.damping": 800.0, **BOTH})
     i = len(ds.time) // 2
     q = ds.position.values[i]
-    eq._still_water(q[0] - v[eq.QR], q[1] - v[eq.QR + 1], math.cos(q[2]), math.sin(q[2]), v, st, 0)
-    mg = v[eq.BMASS] * v[eq.GRAV]
+    eq._still_water(q[0] - rest[0], q[1] - rest[1], math.cos(q[2]), math.sin(q[2]), v, st, 0)
+    mg = kv.body_mass * kv.gravity
     c, s = math.cos(q[2]), math.sin(q[2])
-    weight = np.array([0.0, -mg, -mg * (v[eq.COGX] * c - v[eq.COGZ] * s)])
+    cog_x, cog_z = kv.center_of_gravity
+    weight = np.array([0.0, -mg, -mg * (cog_x * c - cog_z * s)])
     assert ds.hydrostatic_restoring.values[i] == pytest.approx(st[0:3] + weight, rel=1e-12, abs=1e-9)
 
 
@@ -531,7 +557,9 @@ def test_float_out_of_the_water_runs_and_reports_emergence():
     assert float(ds.submerged_volume.max()) <= L * B * Z + 1e-12
     # The body-exact model follows the wetted surface: it reports the emergence, and the flag that
     # says linear theory no longer holds is the linear model's only.
-    b = run_batch([load_case(HEAVE, {"wave.height": 0.9, "simulation.duration": 30.0, **over}) for over in (BOTH, {})])
+    b = evaluate_batch(
+        [load_case(HEAVE, {"wave.height": 0.9, "simulation.duration": 30.0, **over}) for over in (BOTH, {})]
+    )
     assert np.isfinite(float(b.full_emergence_time[0])) and not int(b.flags[0]) & FLAGS["leaves_water"]
     assert int(b.flags[1]) & FLAGS["leaves_water"]
 
@@ -541,7 +569,7 @@ def test_a_float_driven_far_below_the_seabed_is_reported_as_diverged():
     the first step's stages, where e^{kZ} underflows to 0 and the pressure integrals divide by it.
     The kernel reports the divergence with the part computed, as for any other one, instead of
     numba's ZeroDivisionError escaping the parallel loop as a SystemError."""
-    from wavegrity.dynamics.simulate import SimulationError
+    from wavegrity.dynamics.run import SimulationError
 
     case = load_case(HEAVE, {"simulation.duration": 12.0, "wave.allow_breaking": True, "wave.height": 1e5, **BOTH})
     with warnings.catch_warnings():
@@ -562,7 +590,7 @@ def test_tie_past_its_breaking_load_is_flagged():
     ten = ds[f"tension_{side}"].values
     first = ds.time.values[np.argmax(ten > 500.0)]
     assert abs(first - float(ds[f"break_time_{side}"])) <= 0.05 + 1e-9
-    b = run_batch([load_case(TENS, over), load_case(TENS, {**over, "ties.breaking_tension": 1e6})])
+    b = evaluate_batch([load_case(TENS, over), load_case(TENS, {**over, "ties.breaking_tension": 1e6})])
     assert int(b.flags[0]) & FLAGS["tie_breaking_load"] and not int(b.flags[1]) & FLAGS["tie_breaking_load"]
     assert float(b.max_tension_a[1]) == pytest.approx(float(ds.max_tension_a), rel=1e-12)
     sw = sweep(load_case(TENS, {"simulation.duration": 30.0}), [("ties.breaking_tension", np.array([500.0, 1e6]))])
@@ -647,12 +675,12 @@ def test_mixed_model_divergence_says_why():
     """Body-exact hydrostatics with a linear Froude–Krylov force: the thesis tensegrity in its sea
     leaves the water and the linear wave force drives it past the physical limits. The error says
     so and names the key that fixes it; a batch reports the same reason; the body-exact pair runs."""
-    from wavegrity.dynamics.simulate import SimulationError
+    from wavegrity.dynamics.run import SimulationError
 
     over = {"hydro.hydrostatics": "nonlinear", "simulation.duration": 30.0}
     with pytest.raises(SimulationError, match="diverged.*hydro.froude_krylov = 'nonlinear' too"):
         run(TENS, **over)
-    b = run_batch([load_case(TENS, over)])
+    b = evaluate_batch([load_case(TENS, over)])
     assert bool(b.failed.values[0]) and "froude_krylov = 'nonlinear' too" in str(b.failure.values[0])
     ok = run(TENS, **{**over, "hydro.froude_krylov": "nonlinear"})
     assert np.isfinite(float(ok.mean_absorbed_power))
@@ -662,7 +690,7 @@ def test_a_configuration_that_diverges_after_a_full_period_gets_no_power():
     """PTO 4000 N·s/m: the mixed model diverges at 6.2 s, after the first 6-s wave period was
     complete. A batch must not report that period's mean power as a result: NaN where failed."""
     case = load_case(TENS, {"hydro.hydrostatics": "nonlinear", "simulation.duration": 30.0, "pto.damping": 4000.0})
-    b = run_batch([case])
+    b = evaluate_batch([case])
     assert bool(b.failed.values[0]) and int(b.flags.values[0]) & FLAGS["diverged"]
     for name in ("mean_excitation_power", "mean_dissipated_power", "mean_absorbed_power", "capture_width"):
         assert np.isnan(b[name].values[0]), name

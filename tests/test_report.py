@@ -17,6 +17,7 @@ from _quick_report import quick_report
 
 from wavegrity.plots.dynamics import run_figures
 from wavegrity.plots.mechanism import figure_3_5, figure_3_6
+from wavegrity.studies.mechanism_examples import TABLE_3_2_FRAME, circle_example
 
 PAGE_WIDTH_PX = 1100  # the report's text column (body max-width, content box)
 
@@ -208,7 +209,7 @@ def test_absorbed_figure_markers_lie_on_their_curves():
     """The figure's own construction: a marker at the optimum of a refined search sits on the drawn line."""
     from types import SimpleNamespace
 
-    from wavegrity.studies.reproduce import _absorbed_figure
+    from wavegrity.studies.reproduce.optimal_pto import absorbed_figure
 
     grid = np.geomspace(10, 2e5, 9)
     curve = 1000 * np.exp(-(np.log(grid / 3000) ** 2))
@@ -227,7 +228,7 @@ def test_absorbed_figure_markers_lie_on_their_curves():
     res["tensegrity_per_generator"] = SimpleNamespace(
         optimal_damping=[2000.0, 2e5], mean_power=850.0, mean_absorbed_power=850.0, bounds=bounds
     )
-    fig = _absorbed_figure(res, {"heave": "heave", "tensegrity": "tens", "tensegrity_per_generator": "per gen"})
+    fig = absorbed_figure(res, {"heave": "heave", "tensegrity": "tens", "tensegrity_per_generator": "per gen"})
     ax = fig.axes[0]
     lines = {ln.get_label(): ln for ln in ax.get_lines()}
     for label, power in (("heave", 1000.0), ("tens", 800.0)):
@@ -249,14 +250,15 @@ def _legend_px(fig) -> float:
 
 def test_legends_readable_at_the_page_width():
     from wavegrity.cases import load_case
-    from wavegrity.dynamics.simulate import simulate
-    from wavegrity.studies.reproduce import _examples_dir
+    from wavegrity.dynamics.run import simulate
+    from wavegrity.studies.reproduce.common import examples_dir
 
-    figs = {"figure_3-5": figure_3_5(), "figure_3-6": figure_3_6()}
+    circle = circle_example()
+    figs = {"figure_3-5": figure_3_5(circle, TABLE_3_2_FRAME), "figure_3-6": figure_3_6(circle)}
     for name in ("thesis_heave", "thesis_tensegrity"):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # a 6-s run has not settled, and says so
-            ds = simulate(load_case(_examples_dir() / f"{name}.toml", {"simulation.duration": 6.0}))
+            ds = simulate(load_case(examples_dir() / f"{name}.toml", {"simulation.duration": 6.0}))
         figs.update(run_figures(ds, 6.0))
     for name, fig in figs.items():
         if any(ax.get_legend() for ax in fig.axes):
@@ -265,12 +267,12 @@ def test_legends_readable_at_the_page_width():
 
 def test_figure_4_8_draws_the_free_lengths():
     from wavegrity.cases import load_case
-    from wavegrity.dynamics.simulate import simulate
-    from wavegrity.studies.reproduce import _examples_dir
+    from wavegrity.dynamics.run import simulate
+    from wavegrity.studies.reproduce.common import examples_dir
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ds = simulate(load_case(_examples_dir() / "thesis_tensegrity.toml", {"simulation.duration": 6.0}))
+        ds = simulate(load_case(examples_dir() / "thesis_tensegrity.toml", {"simulation.duration": 6.0}))
     fig = run_figures(ds, 6.0)["figure_4-8"]  # no free lengths given: fitted from the tie tensions
     labels = {ln.get_label(): ln for ax in fig.axes for ln in ax.get_lines()}
     for key in ("$L_{A0}$ = 4.32 m (free length)", "$L_{B0}$ = 4.32 m (free length)"):

@@ -14,8 +14,8 @@ import pytest
 
 from wavegrity.cases import load_case
 from wavegrity.cli import main
-from wavegrity.dynamics.batch import run_batch
 from wavegrity.errors import InputError
+from wavegrity.harvest.evaluation import evaluate_batch
 from wavegrity.studies.design_optimization import load_optimization, optimize
 from wavegrity.studies.study import chunk_shape, load_study, open_study, run_study
 
@@ -174,9 +174,9 @@ def test_study_runs_into_zarr_with_units_and_failures(tmp_path, capsys):
     assert bool(ds.completed.all())
     # No NaN silently: every missing number is a failed configuration with its cause.
     assert (np.isnan(p) == ds.failed).all() and (ds.failure.values[ds.failed.values] != "").all()
-    # The numbers are run_batch's, configuration by configuration.
+    # The numbers are evaluate_batch's, configuration by configuration.
     base = load_case(TENS, {"simulation.duration": 30.0})
-    direct = run_batch([base.with_overrides({"ties.stiffness": 500.0, "pto.damping": d}) for d in (500.0, 2000.0)])
+    direct = evaluate_batch([base.with_overrides({"ties.stiffness": 500.0, "pto.damping": d}) for d in (500.0, 2000.0)])
     for name in ("mean_absorbed_power", "capture_width", "max_stroke", "flags"):
         assert np.array_equal(
             ds[name].sel(ties_stiffness=500.0, pto_damping=[500.0, 2000.0]).values, direct[name].values
@@ -246,7 +246,7 @@ scatter_units = "hours"
             "wave.tp": None,
         }
     )
-    assert float(ds.mean_absorbed_power[1, 1, 1, 0]) == float(run_batch([c]).mean_absorbed_power[0])
+    assert float(ds.mean_absorbed_power[1, 1, 1, 0]) == float(evaluate_batch([c]).mean_absorbed_power[0])
 
 
 # ----------------------------------------------------------------- Dask, kills and resume

@@ -21,10 +21,21 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
+from .io import read_error
 from .waves.regular import check_sea_breaking
 from .waves.spectra import check_gamma, peak_period_from_energy_period
 
-__all__ = ["SCHEMA", "Case", "load_case", "case_from_dict", "apply_override", "parse_override", "vary_values"]
+__all__ = [
+    "SCHEMA",
+    "Case",
+    "load_case",
+    "case_from_dict",
+    "check_value",
+    "split_key",
+    "apply_override",
+    "parse_override",
+    "vary_values",
+]
 
 _POS = "positive"
 _NONNEG = "non-negative"
@@ -359,7 +370,28 @@ def _is_default(section: str, key: str, value) -> bool:
     return default is not REQUIRED and default is not None and value == default
 
 
-def _check_value(section: str, key: str, value):
+def check_value(section: str, key: str, value):
+    """``value`` checked against the schema of ``section.key``: its type, its choices, its sign.
+
+    Parameters
+    ----------
+    section, key : str
+        A key of :data:`SCHEMA` (``"pto"``, ``"damping"``); not checked here
+        (see :func:`split_key`).
+    value
+        The value as given (from TOML, a CSV cell, a study range).
+
+    Returns
+    -------
+    The value, a float for a real key (an int given for it is converted).
+
+    Raises
+    ------
+    InputError
+        Naming the key, its unit and the value: a value of the wrong type, a
+        non-finite number, a value outside the key's choices, or a negative
+        (or zero, for a positive key) number.
+    """
     typ, _default, check, unit, _help = SCHEMA[section][key]
     name = f"{section}.{key}"
     u = f" {unit}" if unit and unit != "-" else ""
@@ -405,7 +437,7 @@ def case_from_dict(raw: dict, source: str = "") -> Case:
         out = {}
         for key, (_typ, default, *_rest) in spec.items():
             if key in given:
-                out[key] = _check_value(section, key, given[key])
+                out[key] = check_value(section, key, given[key])
             elif default is REQUIRED:
                 if section in ("case", "wave", "float") or (section in raw):
                     raise InputError(f"missing required key {section}.{key}")
@@ -584,10 +616,8 @@ def load_case(path: str | Path, overrides: dict[str, Any] | None = None) -> Case
     path = Path(path)
     try:
         raw = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(f"case file not found: {path}") from None
-    except IsADirectoryError:
-        raise InputError(f"case file {path} is a directory") from None
+    except (FileNotFoundError, IsADirectoryError) as exc:
+        raise read_error(exc, path, "case file") from None
     except UnicodeDecodeError as exc:
         raise InputError(f"case file {path} is not UTF-8 text (byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
@@ -635,15 +665,48 @@ def parse_override(text: str) -> tuple[str, Any]:
     return dotted, value
 
 
-def apply_override(raw: dict, dotted: str, value) -> None:
-    """Set ``raw[section][key] = value`` for ``dotted = "section.key"``, checking the names."""
-    if dotted.count(".") != 1:
-        raise InputError(f"override key must be section.key, got {dotted!r}")
+def split_key(dotted: str, where: str | None = None) -> tuple[str, str]:
+    """``"section.key"`` → ``(section, key)``, both names checked against :data:`SCHEMA`.
+
+    Parameters
+    ----------
+    dotted : str
+        A dotted case key, such as ``"pto.damping"``.
+    where : str, optional
+        Where the key was given (``"[vary]"``, ``"table of cases cases.csv"``),
+        the start of every message; None for an override (``--set``,
+        :meth:`Case.with_overrides`), whose messages say "override".
+
+    Returns
+    -------
+    tuple of str
+        The section and the key.
+
+    Raises
+    ------
+    InputError
+        When ``dotted`` is not ``section.key`` (or, with ``where``, not a
+        string), or names an unknown section or key; the message lists the
+        known ones.
+    """
+    if where is None:
+        head, subject, noun, known = "", "override key", "override", ""
+    else:
+        head, subject, noun, known = f"{where}: ", "a key", "key", f" (known: {', '.join(SCHEMA)})"
+    # An override's key is a string by contract; a study's comes from any parsed document: checked.
+    if (where is not None and not isinstance(dotted, str)) or dotted.count(".") != 1:
+        raise InputError(f"{head}{subject} must be section.key, got {dotted!r}")
     section, key = dotted.split(".")
     if section not in SCHEMA:
-        raise InputError(f"unknown section [{section}] in override {dotted!r}")
+        raise InputError(f"{head}unknown section [{section}] in {noun} {dotted!r}{known}")
     if key not in SCHEMA[section]:
-        raise InputError(f"unknown key {dotted} (known in [{section}]: {', '.join(SCHEMA[section])})")
+        raise InputError(f"{head}unknown key {dotted} (known in [{section}]: {', '.join(SCHEMA[section])})")
+    return section, key
+
+
+def apply_override(raw: dict, dotted: str, value) -> None:
+    """Set ``raw[section][key] = value`` for ``dotted = "section.key"``, checking the names."""
+    section, key = split_key(dotted)
     if value is None:  # remove the key (back to its default)
         raw.get(section, {}).pop(key, None)
         return

@@ -19,7 +19,19 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CODES", "flag", "merge", "from_bits", "bits", "cf_attrs", "as_text"]
+__all__ = [
+    "CODES",
+    "RUN_FLAGS",
+    "RUN_FLAG_BITS",
+    "MERGED",
+    "flag",
+    "merge",
+    "from_bits",
+    "bits",
+    "flag_names",
+    "cf_attrs",
+    "as_text",
+]
 
 #: Every flag code, its bit in NetCDF, and what it means.
 CODES: dict[str, tuple[int, str]] = {
@@ -48,6 +60,12 @@ CODES: dict[str, tuple[int, str]] = {
         "refused: the integration did not meet its tolerance (step control or energy balance); its powers are not reported",
     ),
 }
+
+#: The codes a run or a configuration of a batch can carry (``optimum_at_search_bound`` is an
+#: optimiser's): the bits of every batch's ``flags`` variable.
+RUN_FLAGS = tuple(code for code in CODES if code != "optimum_at_search_bound")
+#: Their bits, by code.
+RUN_FLAG_BITS = {code: CODES[code][0] for code in RUN_FLAGS}
 
 #: The text-and-JSON code for leaves_water and submerged set together (one amplitude, one flag).
 MERGED = "leaves_water_and_submerged"
@@ -90,13 +108,20 @@ def from_bits(value: int, messages: dict[str, str] | None = None) -> list[dict]:
     return merge([flag(c, messages.get(c)) for c, (bit, _) in CODES.items() if int(value) & bit])
 
 
-def cf_attrs(long_name: str = "validity flags (bit field)") -> dict:
-    """CF attributes of a ``flags`` bit-field variable (int32 for netCDF3)."""
+def flag_names(value: int) -> list[str]:
+    """The codes whose bits are set in the bit field ``value``, in the order of :data:`CODES`."""
+    return [code for code, (bit, _) in CODES.items() if int(value) & bit]
+
+
+def cf_attrs(long_name: str = "validity flags (bit field)", codes=None, dtype=np.int32) -> dict:
+    """CF attributes of a ``flags`` bit-field variable: the masks (``dtype``; int32 for netCDF3)
+    and meanings of ``codes`` (default: every code)."""
+    codes = tuple(CODES) if codes is None else tuple(codes)
     return {
         "units": "1",
         "long_name": long_name,
-        "flag_masks": np.array([b for b, _ in CODES.values()], dtype=np.int32),
-        "flag_meanings": " ".join(CODES),
+        "flag_masks": np.array([CODES[c][0] for c in codes], dtype=dtype),
+        "flag_meanings": " ".join(codes),
     }
 
 

@@ -44,6 +44,7 @@ __all__ = [
     "figure_formats",
     "result_kind",
     "read_text",
+    "read_error",
     "RESULT_VARIABLES",
 ]
 
@@ -285,17 +286,39 @@ def result_kind(ds: xr.Dataset, path: str | Path = "the dataset") -> str:
     return kind
 
 
+def read_error(exc: OSError, path: str | Path, what: str = "file") -> InputError:
+    """The one-line :class:`~wavegrity.errors.InputError` for an OSError raised reading an input file.
+
+    Parameters
+    ----------
+    exc : OSError
+        What reading ``path`` raised.
+    path : str or Path
+        The file, as named in the message.
+    what : str
+        What the file is (``"case file"``, ``"study file"``), the message's subject.
+
+    Returns
+    -------
+    InputError
+        ``"{what} not found: {path}"`` for a missing file, ``"{what} {path}
+        is a directory"`` for a directory, ``"cannot read {what} {path}:
+        {reason}"`` for any other OSError; to be raised ``from None``.
+    """
+    if isinstance(exc, FileNotFoundError):
+        return InputError(f"{what} not found: {path}")
+    if isinstance(exc, IsADirectoryError):
+        return InputError(f"{what} {path} is a directory")
+    return InputError(f"cannot read {what} {path}: {exc.strerror or exc}")
+
+
 def read_text(path: str | Path, what: str = "file") -> str:
     """The UTF-8 text of ``path``; InputError (one line) if missing, a directory, or not UTF-8."""
     path = Path(path)
     try:
         data = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"{what} not found: {path}") from None
-    except IsADirectoryError:
-        raise InputError(f"{what} {path} is a directory") from None
     except OSError as exc:
-        raise InputError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+        raise read_error(exc, path, what) from None
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:

@@ -3,7 +3,7 @@ import warnings
 
 warnings.simplefilter("ignore")
 from wavegrity.cases import load_case  # noqa: E402 - after the warnings filter
-from wavegrity.dynamics.simulate import simulate  # noqa: E402
+from wavegrity.dynamics.run import simulate  # noqa: E402
 
 out = {}
 for name, over in [

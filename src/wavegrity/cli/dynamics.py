@@ -10,19 +10,21 @@ import click
 import numpy as np
 from tqdm import tqdm
 
-from ..api import _attach_flags, flag_lists, load_case, parse_vary, run_flags
+from ..api import flag_lists, load_case, parse_vary
+from ..api import run as run_case
 from ..api import sweep as sweep_cases
 from ..cases import parse_override, vary_values
 from ..dynamics.frequency_domain import optimal_linear_pto, response
-from ..dynamics.model import case_hydro_dataset
-from ..dynamics.simulate import NotSettledWarning, SimulationError
-from ..dynamics.simulate import simulate as simulate_case
+from ..dynamics.hydrodynamics import case_hydro_dataset
+from ..dynamics.results import PEAK_VARIABLES
+from ..dynamics.run import NotSettledWarning, SimulationError
+from ..dynamics.systems import system_model
 from ..errors import InputError
-from ..harvest.bounds import budal_upper_bound, point_absorber_limit, run_bounds
+from ..harvest.bounds import budal_upper_bound, point_absorber_limit
 from ..hydro.dataset import coefficients_at, to_netcdf_layout
 from ..io import check_output_file, write_netcdf
 from ..resources import check_case
-from ..waves import RegularWave, wave_power
+from ..waves import RegularWave, incident_wave_power
 from ._common import emit, json_option, out_file_option
 
 set_option = click.option(
@@ -114,7 +116,7 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", NotSettledWarning)
-            ds = simulate_case(case)
+            evaluation = run_case(case)  # the run, its bounds and its flags: the API's wavegrity.run
     except SimulationError as exc:
         bar.close()
         if out_path and exc.partial is not None:
@@ -125,14 +127,7 @@ def simulate(case_path, duration, overrides, out_path, as_json):
     bar.set_postfix_str(stages[1])
     for w in caught:
         click.echo(f"wavegrity: warning: {w.message}", err=True)
-    bounds = run_bounds(ds, case)
-    flags = run_flags(ds, case, bounds)
-    ds["capture_width"] = (
-        (),
-        bounds.capture_width,
-        {"units": "m", "long_name": "capture width, mean absorbed power / incident wave power per metre"},
-    )
-    _attach_flags(ds, flags)
+    ds, bounds, flags = evaluation.dataset, evaluation.bounds, evaluation.flags
     bar.update(1)
     if out_path:
         bar.set_postfix_str(stages[2])
@@ -360,19 +355,9 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
         result[k] = [_finite_or_none(x) for x in ds[k].values.ravel()]
     result["settled"] = [bool(x) for x in ds.settled.values.ravel()]
     result["flags"] = flags
-    peaks = [
-        k
-        for k in (
-            "max_tension_a",
-            "max_tension_b",
-            "break_time_a",
-            "break_time_b",
-            "max_end_stop_force",
-            "end_stop_contact_time",
-            "emergence_time",
-        )
-        if k in ds
-    ]
+    # the peaks of the sweep's JSON: tensions and break times, end-stop peak and contact, emergence
+    shown = ("max_tension", "break_time", "max_end_stop_force", "end_stop_contact_time", "emergence_time")
+    peaks = [k for k in PEAK_VARIABLES if k.startswith(shown) and k in ds]
     for k in peaks:
         result[k] = [_finite_or_none(x) for x in ds[k].values.ravel()]
     n_unsettled = int((~ds.settled.values).sum())
@@ -598,14 +583,12 @@ def rao(case_path, periods, optimal, per_generator, overrides, as_json):
         w = case["wave"]
         wave = RegularWave(w["height"], w["period"], w["depth"], w["rho"], w["g"], allow_breaking=w["allow_breaking"])
         f = case["float"]
-        j = float(wave_power(wave.height, wave.period, wave.depth, wave.rho, wave.g))
+        j = incident_wave_power(wave)
         out["optimal"] = opt.as_dict()
         out["budal_bound"] = budal_upper_bound(
             wave.height, wave.period, f["length"] * f["beam"] * f["height"], wave.rho, wave.g
         )
-        out["point_absorber_limit"] = point_absorber_limit(
-            j, wave.wavelength, "heave" if case.system == "heave" else "all"
-        )
+        out["point_absorber_limit"] = point_absorber_limit(j, wave.wavelength, system_model(case).point_absorber_modes)
         flags = []
         if opt.mean_absorbed_power > out["budal_bound"]:
             flags.append(

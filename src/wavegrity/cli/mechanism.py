@@ -167,7 +167,7 @@ def examples(out_dir):
     from ..io import check_output_dir, write_dataframe_csv, write_netcdf
     from ..plots import save_figure
     from ..plots.mechanism import figure_3_4, figure_3_5, figure_3_6
-    from ..studies.mechanism_examples import circle_example, table_3_2_data
+    from ..studies.mechanism_examples import TABLE_3_2_FRAME, circle_example, table_3_2_data
 
     out = check_output_dir(Path(out_dir))  # before computing
     table = table_3_2_data()
@@ -176,8 +176,8 @@ def examples(out_dir):
     write_netcdf(table, out / "table_3-2.nc")
     write_netcdf(circle, out / "section_3-3-3_circle.nc")
     written = [out / "table_3-2.csv", out / "table_3-2.nc", out / "section_3-3-3_circle.nc"]
-    written += save_figure(figure_3_4(table), out, "figure_3-4")
-    written += save_figure(figure_3_5(circle), out, "figure_3-5")
+    written += save_figure(figure_3_4(table, TABLE_3_2_FRAME), out, "figure_3-4")
+    written += save_figure(figure_3_5(circle, TABLE_3_2_FRAME), out, "figure_3-5")
     written += save_figure(figure_3_6(circle), out, "figure_3-6")
     for path in written:
         click.echo(str(path))

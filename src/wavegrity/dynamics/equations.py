@@ -70,100 +70,23 @@ import numba
 import numpy as np
 
 from ..hydro import nonlinear
+from . import kernel_interface as ki
 from . import tensegrity
 
 __all__ = [
-    "SYSTEMS",
-    "PARAMS",
-    "N_PARAMS",
-    "N_ENERGY",
-    "n_state",
     "rhs",
     "forcing",
+    "ramp_factor",
+    "mechanism_forces",
+    "large_motion",
     "stored_energy",
+    "still_energy",
+    "wave_work_offset",
     "conservative_forces",
+    "gravity_vector",
+    "potential_energy",
     "series",
-    "SERIES",
 ]
-
-#: System codes of the compiled kernel.
-SYSTEMS = {"heave": 0, "float": 1, "tensegrity": 2}
-HEAVE, FREE, TENSEGRITY = 0, 1, 2
-
-#: The large-motion block: model switches (0/1), the box in body coordinates (ξ along the platform
-#: from the reference point, ζ normal to it), its centre of gravity, the body mass for the weight
-#: (only with nonlinear hydrostatics), ρ, g, the faces' sub-segments, the heave end stops.
-# fmt: off
-HYDRO_PARAMS = (
-    "hydrostatics_nonlinear", "froude_krylov_nonlinear",   # 0: linear, 1: body-exact
-    "box_length", "box_beam", "box_height", "box_draft",  # L, B, Z, d [m]
-    "box_center_x",                                        # ξ of the box's centre [m] (tensegrity: Lpxz − L/2)
-    "cog_x", "cog_z",                                      # (ξ_G, ζ_G) of the centre of gravity [m]
-    "body_mass", "rho", "g",                               # m [kg], ρ [kg/m³], g [m/s²]
-    "subdivisions_length", "subdivisions_height",         # sub-segments of the bottom/top and of the ends
-    "stroke_min_heave", "stroke_max_heave",                # heaving float's end stops, z − z_r [m] (used when end_stop_stiffness > 0)
-    "rest_buoyancy_x", "rest_buoyancy_z", "rest_buoyancy_theta",  # F⁰(q_r) [N, N, N·m] (wave_work_offset)
-)
-# fmt: on
-
-
-def _MAT(name):
-    return tuple(f"{name}_{i}{j}" for i in range(3) for j in range(3))
-
-
-#: The parameter vector of one configuration (SI). Matrices row-major, [equation, coordinate].
-PARAMS = (
-    _MAT("inverse_mass")  # (M + A)⁻¹, zero rows/columns for locked dofs [1/kg, 1/(kg·m), 1/(kg·m²)]
-    + _MAT("mass")  # M + A [kg, kg·m, kg·m²], for the kinetic energy
-    + _MAT("damping")  # B [N·s/m, N·s, N·m·s]
-    + _MAT("stiffness")  # C [N/m, N, N·m]
-    + ("rest_x", "rest_z", "rest_theta")  # q_r [m, m, rad]
-    + ("drag_x", "drag_z", "drag_theta")  # b̂ [N·s²/m², N·s²/m², N·m·s²]
-    + ("ramp",)  # start-up ramp duration [s] (0: none)
-    + ("pto_heave", "pto_stiffness_heave")  # heaving float PTO [N·s/m, N/m]
-    + tensegrity.MECH_PARAMS  # X-frame, ties and generators
-    + HYDRO_PARAMS  # large motions (docs/large-motions.md)
-)
-N_PARAMS = len(PARAMS)
-IDX = {name: i for i, name in enumerate(PARAMS)}
-MINV, MASS, DAMP, STIFF = 0, 9, 18, 27
-QR = 36
-DRAG = 39
-RAMP = 42
-HPTO, HPTOK = 43, 44
-MECH = 45
-assert PARAMS[MECH] == tensegrity.MECH_PARAMS[0]
-HYD = MECH + len(tensegrity.MECH_PARAMS)
-(HSNL, FKNL, BOXL, BOXB, BOXH, BOXD, BOXC, COGX, COGZ, BMASS, RHO, GRAV, NSUBL, NSUBH, HSLO, HSHI, FREST) = range(
-    HYD, HYD + len(HYDRO_PARAMS) - 2
-)
-assert PARAMS[HYD] == HYDRO_PARAMS[0] and N_PARAMS == FREST + 3
-#: Energy integrals at the end of the state: work, dissipated, radiated, absorbed, end stops.
-N_ENERGY = 5
-#: Length of the scratch array the right-hand side fills (see :func:`tensegrity.generalized_forces`);
-#: [20:32] and [46:82] the large-motion quantities (W_* below), [44:46] cos θ, sin θ (tensegrity).
-#: A longer array gives the irregular-sea geometry its scratch.
-N_WORK = 82
-W_STILL = 20  # still water: F⁰_x, F⁰_z, M⁰, E⁰ [J], V⁰ [m³]
-W_GRAV = 25  # m g Z_G [J]
-W_WAVE = 26  # the large-motion part of the wave forces (3): F_W = F_hs + F_FK − F⁰
-W_CONS = 29  # the large-motion conservative forces (3): F⁰ + weight
-W_BOX = 46  # wavegrity.hydro.nonlinear.box_forces's block (12, and 24 of scratch): F⁰ (3), F_hs under η (3), F_FK (3), V⁰, V, crossings; rhs fills it on the general path only (large_motion)
-W_HS, W_FK = W_BOX + 3, W_BOX + 6
-W_VOL = (
-    W_BOX + 10
-)  # the submerged volume of the model's buoyancy [m³]: under η (Froude–Krylov body-exact), else in still water
-assert tensegrity.W_COS == 44 and W_BOX + 36 == N_WORK
-#: Columns of a forcing component: ω, (a, b) for x, z, θ, (a, b) of the elevation η at the float,
-#: the wavenumber k [rad/m] and e^{−2kh} (depth h).
-N_HARM = 11
-#: Leading entries of the forcing vector (F_x, F_z, M_θ, η); then 4 per component (Re E, Im E, k, e^{−2kh}).
-N_FORCE = 4
-
-
-def n_state(n_modes: int) -> int:
-    """Length of the state vector with ``n_modes`` radiation modes."""
-    return 6 + 2 * n_modes + N_ENERGY
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -176,72 +99,89 @@ def ramp_factor(t: float, ramp: float) -> float:
 
 @numba.njit(cache=True, error_model="numpy")
 def forcing(t, p, harm, out, wave=False):
-    """out[0:3] = F(t) [N, N, N·m], out[3] = η(t) at the float [m]; ``harm`` (n_comp, N_HARM).
+    """out[0:3] = F(t) [N, N, N·m], out[3] = η(t) at the float [m]; ``harm`` (n_comp, ki.N_HARM).
 
     With ``wave`` (the large-motion models need the incident wave itself), out[4 + 4j : 8 + 4j] =
     (Re E_j, Im E_j, k_j, e^{−2 k_j h}) of each component, E_j = r(t) (a_j + i b_j) e^{−iω_j t} [m]
     the ramped complex elevation at the phase origin (:mod:`wavegrity.hydro.nonlinear`, (1));
-    ``out`` then needs N_FORCE + 4 n_comp entries.
+    ``out`` then needs ki.N_FORCE + 4 n_comp entries.
     """
     f0 = 0.0
     f1 = 0.0
     f2 = 0.0
     eta = 0.0
-    r = ramp_factor(t, p[RAMP])
+    r = ramp_factor(t, p[ki.RAMP_DURATION])
     for k in range(harm.shape[0]):
-        w = harm[k, 0]
+        w = harm[k, ki.HARMONIC_OMEGA]
         c = math.cos(w * t)
         s = math.sin(w * t)
-        f0 += harm[k, 1] * c + harm[k, 2] * s
-        f1 += harm[k, 3] * c + harm[k, 4] * s
-        f2 += harm[k, 5] * c + harm[k, 6] * s
-        eta += harm[k, 7] * c + harm[k, 8] * s
+        f0 += harm[k, ki.HARMONIC_FORCE] * c + harm[k, ki.HARMONIC_FORCE + 1] * s
+        f1 += harm[k, ki.HARMONIC_FORCE + 2] * c + harm[k, ki.HARMONIC_FORCE + 3] * s
+        f2 += harm[k, ki.HARMONIC_FORCE + 4] * c + harm[k, ki.HARMONIC_FORCE + 5] * s
+        eta += harm[k, ki.HARMONIC_ELEVATION] * c + harm[k, ki.HARMONIC_ELEVATION + 1] * s
         if wave:
-            a = harm[k, 7]
-            b = harm[k, 8]
-            o = N_FORCE + 4 * k
+            a = harm[k, ki.HARMONIC_ELEVATION]
+            b = harm[k, ki.HARMONIC_ELEVATION + 1]
+            o = ki.N_FORCE + ki.WAVE_COLUMNS * k
             out[o] = r * (a * c + b * s)
             out[o + 1] = r * (b * c - a * s)
-            out[o + 2] = harm[k, 9]
-            out[o + 3] = harm[k, 10]
-    out[0] = r * f0
-    out[1] = r * f1
-    out[2] = r * f2
-    out[3] = eta
+            out[o + 2] = harm[k, ki.HARMONIC_WAVENUMBER]
+            out[o + 3] = harm[k, ki.HARMONIC_DEPTH_FACTOR]
+    out[ki.FORCING_WAVE_FORCE] = r * f0
+    out[ki.FORCING_WAVE_FORCE + 1] = r * f1
+    out[ki.FORCING_WAVE_FORCE + 2] = r * f2
+    out[ki.FORCING_ELEVATION] = eta
 
 
 @numba.njit(cache=True, error_model="numpy")
 def mechanism_forces(system, y, p, work, full=True):
-    """Q_mech into work[0:3] (conservative) and work[3:6] (PTO dampers), PTO power work[7] [W],
-    mechanism potential energy work[6] [J], end-stop force work[3:6] share and power work[16].
+    """Q_mech into work[0:3] (conservative) and work[3:6] (PTO dampers), PTO power work[ki.WORK_PTO_POWER] [W],
+    mechanism potential energy work[ki.WORK_MECHANISM_ENERGY] [J], end-stop force work[3:6] share and power work[ki.WORK_END_STOP_POWER].
     ``full=False``: the tensegrity may skip the generator quantities when they transmit nothing."""
-    if system == TENSEGRITY:
+    if system == ki.SYSTEM_TENSEGRITY:
         tensegrity.generalized_forces(y[0], y[1], y[2], y[3], y[4], y[5], p, work, full)
     else:
-        for i in range(N_WORK):
+        for i in range(ki.N_WORK):
             work[i] = 0.0
-        if system == HEAVE:
-            dz = y[1] - p[QR + 1]
-            work[1] = -p[HPTOK] * dz
-            work[4] = -p[HPTO] * y[4]
-            work[6] = 0.5 * p[HPTOK] * dz * dz
-            work[7] = p[HPTO] * y[4] * y[4]
-            work[10] = y[1]  # the PTO's stroke coordinate
-            work[12] = y[4]
-            if p[tensegrity.KSTOP] > 0.0:  # end stops on the heave stroke z − z_r
-                e, loss = tensegrity._end_stop(dz, y[4], p[HSLO], p[HSHI], p[tensegrity.KSTOP], p[tensegrity.CSTOP])
-                work[4] += e
-                work[16] = loss
-                work[17] = e
-                work[6] += tensegrity._end_stop_energy(dz, p[HSLO], p[HSHI], p[tensegrity.KSTOP])
+        if system == ki.SYSTEM_HEAVE:
+            dz = y[1] - p[ki.REST_POSE + 1]
+            work[ki.WORK_MECHANISM_FORCE + 1] = -p[ki.HEAVE_PTO_STIFFNESS] * dz
+            work[ki.WORK_PTO_FORCE + 1] = -p[ki.HEAVE_PTO_DAMPING] * y[4]
+            work[ki.WORK_MECHANISM_ENERGY] = 0.5 * p[ki.HEAVE_PTO_STIFFNESS] * dz * dz
+            work[ki.WORK_PTO_POWER] = p[ki.HEAVE_PTO_DAMPING] * y[4] * y[4]
+            work[ki.WORK_GENERATOR_LENGTH] = y[1]  # the PTO's stroke coordinate
+            work[ki.WORK_GENERATOR_RATE] = y[4]
+            if p[ki.END_STOP_STIFFNESS] > 0.0:  # end stops on the heave stroke z − z_r
+                e, loss = tensegrity.end_stop_force(
+                    dz,
+                    y[4],
+                    p[ki.HEAVE_STROKE_LIMITS],
+                    p[ki.HEAVE_STROKE_LIMITS + 1],
+                    p[ki.END_STOP_STIFFNESS],
+                    p[ki.END_STOP_DAMPING],
+                )
+                work[ki.WORK_PTO_FORCE + 1] += e
+                work[ki.WORK_END_STOP_POWER] = loss
+                work[ki.WORK_END_STOP_FORCE] = e
+                work[ki.WORK_MECHANISM_ENERGY] += tensegrity.end_stop_energy(
+                    dz, p[ki.HEAVE_STROKE_LIMITS], p[ki.HEAVE_STROKE_LIMITS + 1], p[ki.END_STOP_STIFFNESS]
+                )
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def _box_of(p):
     """The box of ``p`` as :mod:`wavegrity.hydro.nonlinear` takes it: ξ_a, ξ_b, ζ_b = −d,
     ζ_t = Z − d, the beam B [m], ρ [kg/m³] and g [m/s²]."""
-    half = 0.5 * p[BOXL]
-    return p[BOXC] - half, p[BOXC] + half, -p[BOXD], p[BOXH] - p[BOXD], p[BOXB], p[RHO], p[GRAV]
+    half = 0.5 * p[ki.BOX_LENGTH]
+    return (
+        p[ki.BOX_CENTER_X] - half,
+        p[ki.BOX_CENTER_X] + half,
+        -p[ki.BOX_DRAFT],
+        p[ki.BOX_HEIGHT] - p[ki.BOX_DRAFT],
+        p[ki.BOX_BEAM],
+        p[ki.WATER_DENSITY],
+        p[ki.GRAVITY],
+    )
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -256,7 +196,11 @@ def _still_water(xw, zw, c, s, p, out, o):
 def _regular_path(p, f):
     """Whether the box of ``p`` under the forcing ``f`` takes :mod:`~wavegrity.hydro.nonlinear`'s
     regular-wave path: one wave component and one segment a face."""
-    return p[NSUBL] == 1.0 and p[NSUBH] == 1.0 and f.shape[0] == N_FORCE + 4
+    return (
+        p[ki.FACE_SUBDIVISIONS] == 1.0
+        and p[ki.FACE_SUBDIVISIONS + 1] == 1.0
+        and f.shape[0] == ki.N_FORCE + ki.WAVE_COLUMNS
+    )
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -264,7 +208,7 @@ def _box_regular_of(xw, zw, c, s, p, f, dynamic, volume, vertical, still):
     """:func:`~wavegrity.hydro.nonlinear._box_regular` of the box of ``p`` under the forcing ``f``
     (the regular path, :func:`_regular_path`): its tuple of the block's N_OUT entries."""
     xa, xb, zb, zt, beam, rho, g = _box_of(p)
-    er, ei, k, qd = f[N_FORCE], f[N_FORCE + 1], f[N_FORCE + 2], f[N_FORCE + 3]
+    er, ei, k, qd = f[ki.N_FORCE], f[ki.N_FORCE + 1], f[ki.N_FORCE + 2], f[ki.N_FORCE + 3]
     return nonlinear._box_regular(
         xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dynamic, volume, vertical, still
     )
@@ -288,55 +232,57 @@ def _box_forces(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo, still=Tr
 @numba.njit(cache=True, error_model="numpy")
 def _box_general(xw, zw, c, s, p, f, dynamic, volume, vertical, out, oo):
     """:func:`_box_forces` by the general path (several components or sub-segments), its scratch
-    the tail of ``out`` beyond N_WORK when the kernel sized it so (else a new array)."""
-    n_comp = (f.shape[0] - N_FORCE) // 4
-    if out.shape[0] >= N_WORK + nonlinear.scratch_size(n_comp):
+    the tail of ``out`` beyond ki.N_WORK when the kernel sized it so (else a new array)."""
+    n_comp = (f.shape[0] - ki.N_FORCE) // ki.WAVE_COLUMNS
+    if out.shape[0] >= ki.N_WORK + nonlinear.scratch_size(n_comp):
         sc = out
-        so = N_WORK
+        so = ki.N_WORK
     else:
         sc = np.empty(nonlinear.scratch_size(n_comp))
         so = 0
     xa, xb, zb, zt, beam, rho, g = _box_of(p)
-    n_len, n_hgt = int(p[NSUBL]), int(p[NSUBH])
-    nonlinear.box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dynamic, volume, sc, so, vertical)
+    n_len, n_hgt = int(p[ki.FACE_SUBDIVISIONS]), int(p[ki.FACE_SUBDIVISIONS + 1])
+    nonlinear.box_forces(
+        xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, ki.N_FORCE, n_len, n_hgt, dynamic, volume, sc, so, vertical
+    )
     for i in range(nonlinear.N_OUT):
         out[oo + i] = sc[so + i]
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def large_motion(system, y, p, f, work, volume):
-    """The large-motion forces of (2) at the state ``y`` and forcing ``f`` into work[W_STILL:W_CONS + 3]
-    and work[W_VOL].
+    """The large-motion forces of (2) at the state ``y`` and forcing ``f`` into work[ki.WORK_STILL_WATER:ki.WORK_RESTORING + 3]
+    and work[ki.WORK_SUBMERGED_VOLUME].
 
     With ``froude_krylov``: the pressure forces of :mod:`wavegrity.hydro.nonlinear` (the still-water
     F⁰, the static and dynamic pressure forces under the incident wave; the general path also
-    leaves its whole block in work[W_BOX:+12]), and F_W = F_hs + F_FK − F⁰ into work[W_WAVE:+3].
+    leaves its whole block in work[ki.WORK_BOX:+12]), and F_W = F_hs + F_FK − F⁰ into work[ki.WORK_WAVE_FORCE:+3].
     With ``hydrostatics``: F⁰ plus the weight −m g at the centre of gravity (ξ_G, ζ_G) into
-    work[W_CONS:+3], m g Z_G into work[W_GRAV], and (without ``froude_krylov``) F⁰, E⁰, V⁰ from
+    work[ki.WORK_RESTORING:+3], m g Z_G into work[ki.WORK_WEIGHT_ENERGY], and (without ``froude_krylov``) F⁰, E⁰, V⁰ from
     :func:`~wavegrity.hydro.nonlinear.still_water`.
-    ``volume``: the submerged volume under the wave into work[W_VOL], for every model. The heaving
+    ``volume``: the submerged volume under the wave into work[ki.WORK_SUBMERGED_VOLUME], for every model. The heaving
     float (surge and pitch locked) gets only the vertical components and the volume right: the
     box's ends carry no vertical force and bound no volume at θ = 0, and are skipped (the surge
     force and the moment :func:`series` reports come from a full call of its own).
     """
-    xw = y[0] - p[QR]
-    zw = y[1] - p[QR + 1]
+    xw = y[0] - p[ki.REST_POSE]
+    zw = y[1] - p[ki.REST_POSE + 1]
     th = y[2]
     if th == 0.0:
         c = 1.0
         s = 0.0
-    elif system == TENSEGRITY:
-        c = work[tensegrity.W_COS]  # from the mechanism, at the same θ
-        s = work[tensegrity.W_COS + 1]
+    elif system == ki.SYSTEM_TENSEGRITY:
+        c = work[ki.WORK_PITCH_COS_SIN]  # from the mechanism, at the same θ
+        s = work[ki.WORK_PITCH_COS_SIN + 1]
     else:
         c = math.cos(th)
         s = math.sin(th)
-    hs = p[HSNL] != 0.0
-    fk = p[FKNL] != 0.0
+    hs = p[ki.HYDROSTATICS_NONLINEAR] != 0.0
+    fk = p[ki.FROUDE_KRYLOV_NONLINEAR] != 0.0
     for i in range(3):
-        work[W_WAVE + i] = 0.0
-        work[W_CONS + i] = 0.0
-    work[W_GRAV] = 0.0
+        work[ki.WORK_WAVE_FORCE + i] = 0.0
+        work[ki.WORK_RESTORING + i] = 0.0
+    work[ki.WORK_WEIGHT_ENERGY] = 0.0
     # F_W = F_hs + F_FK − F⁰; with both models body-exact, F_W + F⁰ − F⁰(q_r) instead (F⁰ cancels
     # from the motion and is not computed; the kernel adds the difference's work back,
     # :func:`wave_work_offset`). The heaving float's surge and pitch are locked: the vertical
@@ -345,39 +291,46 @@ def large_motion(system, y, p, f, work, volume):
         # one component, one segment a face: the regular path's tuple read where it is used, not
         # copied whole into ``work`` and read back from there (1–2 % of a body-exact tensegrity
         # run's kernel time, measured 2026-12-15: docs/performance.md)
-        r = _box_regular_of(xw, zw, c, s, p, f, fk, volume, system == HEAVE, not (hs and fk))
-        work[W_VOL] = r[10]
+        # the block's entries, in hydro.nonlinear.box_forces's order (kernel_interface.BOX_*)
+        still_x, still_z, still_m, hs_x, hs_z, hs_m, fk_x, fk_z, fk_m, _, vol, _ = _box_regular_of(
+            xw, zw, c, s, p, f, fk, volume, system == ki.SYSTEM_HEAVE, not (hs and fk)
+        )
+        work[ki.WORK_SUBMERGED_VOLUME] = vol
         if fk and hs:
-            work[W_WAVE] = r[3] + r[6] - p[FREST]
-            work[W_WAVE + 1] = r[4] + r[7] - p[FREST + 1]
-            work[W_WAVE + 2] = r[5] + r[8] - p[FREST + 2]
+            work[ki.WORK_WAVE_FORCE] = hs_x + fk_x - p[ki.REST_BUOYANCY]
+            work[ki.WORK_WAVE_FORCE + 1] = hs_z + fk_z - p[ki.REST_BUOYANCY + 1]
+            work[ki.WORK_WAVE_FORCE + 2] = hs_m + fk_m - p[ki.REST_BUOYANCY + 2]
         elif fk:
-            work[W_WAVE] = r[3] + r[6] - r[0]
-            work[W_WAVE + 1] = r[4] + r[7] - r[1]
-            work[W_WAVE + 2] = r[5] + r[8] - r[2]
+            work[ki.WORK_WAVE_FORCE] = hs_x + fk_x - still_x
+            work[ki.WORK_WAVE_FORCE + 1] = hs_z + fk_z - still_z
+            work[ki.WORK_WAVE_FORCE + 2] = hs_m + fk_m - still_m
     elif fk or volume:
-        _box_general(xw, zw, c, s, p, f, fk, volume, system == HEAVE, work, W_BOX)
+        _box_general(xw, zw, c, s, p, f, fk, volume, system == ki.SYSTEM_HEAVE, work, ki.WORK_BOX)
         if fk:
             for i in range(3):
-                work[W_WAVE + i] = work[W_HS + i] + work[W_FK + i] - (p[FREST + i] if hs else work[W_BOX + i])
+                work[ki.WORK_WAVE_FORCE + i] = (
+                    work[ki.WORK_BOX + ki.BOX_STATIC_FORCE + i]
+                    + work[ki.WORK_BOX + ki.BOX_FROUDE_KRYLOV + i]
+                    - (p[ki.REST_BUOYANCY + i] if hs else work[ki.WORK_BOX + ki.BOX_STILL_FORCE + i])
+                )
     if hs:
         if fk:
             # F⁰ cancels from the motion: the conservative part is F⁰(q_r), constant, and the weight
-            f0x = p[FREST]
-            f0z = p[FREST + 1]
-            m0 = p[FREST + 2]
+            f0x = p[ki.REST_BUOYANCY]
+            f0z = p[ki.REST_BUOYANCY + 1]
+            m0 = p[ki.REST_BUOYANCY + 2]
         else:
-            _still_water(xw, zw, c, s, p, work, W_STILL)
-            f0x = work[W_STILL]
-            f0z = work[W_STILL + 1]
-            m0 = work[W_STILL + 2]
+            _still_water(xw, zw, c, s, p, work, ki.WORK_STILL_WATER)
+            f0x = work[ki.WORK_STILL_WATER + ki.STILL_FORCE]
+            f0z = work[ki.WORK_STILL_WATER + ki.STILL_FORCE + 1]
+            m0 = work[ki.WORK_STILL_WATER + ki.STILL_FORCE + 2]
             if not volume:  # the volume of this model's buoyancy (the monitor's)
-                work[W_VOL] = work[W_STILL + 4]
-        mg = p[BMASS] * p[GRAV]
-        work[W_GRAV] = mg * (zw + p[COGX] * s + p[COGZ] * c)
-        work[W_CONS] = f0x
-        work[W_CONS + 1] = f0z - mg
-        work[W_CONS + 2] = m0 - mg * (p[COGX] * c - p[COGZ] * s)
+                work[ki.WORK_SUBMERGED_VOLUME] = work[ki.WORK_STILL_WATER + ki.STILL_VOLUME]
+        mg = p[ki.BODY_MASS] * p[ki.GRAVITY]
+        work[ki.WORK_WEIGHT_ENERGY] = mg * (zw + p[ki.CENTER_OF_GRAVITY] * s + p[ki.CENTER_OF_GRAVITY + 1] * c)
+        work[ki.WORK_RESTORING] = f0x
+        work[ki.WORK_RESTORING + 1] = f0z - mg
+        work[ki.WORK_RESTORING + 2] = m0 - mg * (p[ki.CENTER_OF_GRAVITY] * c - p[ki.CENTER_OF_GRAVITY + 1] * s)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -385,9 +338,11 @@ def still_energy(system, y, p, work) -> float:
     """E⁰(q) + m g Z_G [J]: the stored energy of the body-exact hydrostatics and the weight (2)."""
     c = math.cos(y[2])
     s = math.sin(y[2])
-    zw = y[1] - p[QR + 1]
-    _still_water(y[0] - p[QR], zw, c, s, p, work, W_STILL)
-    return work[W_STILL + 3] + p[BMASS] * p[GRAV] * (zw + p[COGX] * s + p[COGZ] * c)
+    zw = y[1] - p[ki.REST_POSE + 1]
+    _still_water(y[0] - p[ki.REST_POSE], zw, c, s, p, work, ki.WORK_STILL_WATER)
+    return work[ki.WORK_STILL_WATER + ki.STILL_ENERGY] + p[ki.BODY_MASS] * p[ki.GRAVITY] * (
+        zw + p[ki.CENTER_OF_GRAVITY] * s + p[ki.CENTER_OF_GRAVITY + 1] * c
+    )
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -403,12 +358,17 @@ def wave_work_offset(y, p, work) -> float:
     change of this offset; the kernel adds it to what it reports, the work of F_D + F_W as for the
     other models. The integrand also loses F⁰'s kinks (a corner crossing Z = 0), where the step
     control rejected steps."""
-    if p[HSNL] == 0.0 or p[FKNL] == 0.0:
+    if p[ki.HYDROSTATICS_NONLINEAR] == 0.0 or p[ki.FROUDE_KRYLOV_NONLINEAR] == 0.0:
         return 0.0
-    dx = y[0] - p[QR]
-    dz = y[1] - p[QR + 1]
-    _still_water(dx, dz, math.cos(y[2]), math.sin(y[2]), p, work, W_STILL)
-    return work[W_STILL + 3] + p[FREST] * dx + p[FREST + 1] * dz + p[FREST + 2] * (y[2] - p[QR + 2])
+    dx = y[0] - p[ki.REST_POSE]
+    dz = y[1] - p[ki.REST_POSE + 1]
+    _still_water(dx, dz, math.cos(y[2]), math.sin(y[2]), p, work, ki.WORK_STILL_WATER)
+    return (
+        work[ki.WORK_STILL_WATER + ki.STILL_ENERGY]
+        + p[ki.REST_BUOYANCY] * dx
+        + p[ki.REST_BUOYANCY + 1] * dz
+        + p[ki.REST_BUOYANCY + 2] * (y[2] - p[ki.REST_POSE + 2])
+    )
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -416,37 +376,37 @@ def rhs(system, y, p, f, modes, n_modes, dydt, work, full=True):
     """dy/dt of (1) for the forcing ``f`` = (F_x, F_z, M_θ) already evaluated at this time.
 
     ``modes`` (≥ n_modes, 6): (Re λ, Im λ, Re r, Im r, i, j) of each radiation mode.
-    ``work`` (N_WORK,) receives the mechanism's quantities (lengths, tensions, strokes; with
+    ``work`` (ki.N_WORK,) receives the mechanism's quantities (lengths, tensions, strokes; with
     ``full=False`` the generator lengths may be skipped when the generators transmit nothing).
     """
     mechanism_forces(system, y, p, work, full)
-    f0 = f[0]
-    f1 = f[1]
-    f2 = f[2]
+    f0 = f[ki.FORCING_WAVE_FORCE]
+    f1 = f[ki.FORCING_WAVE_FORCE + 1]
+    f2 = f[ki.FORCING_WAVE_FORCE + 2]
     h0 = 0.0
     h1 = 0.0
     h2 = 0.0
-    if p[HSNL] != 0.0 or p[FKNL] != 0.0:
-        large_motion(system, y, p, f, work, full and p[FKNL] != 0.0)
-        f0 += work[W_WAVE]
-        f1 += work[W_WAVE + 1]
-        f2 += work[W_WAVE + 2]
-        h0 = work[W_CONS]
-        h1 = work[W_CONS + 1]
-        h2 = work[W_CONS + 2]
-    ne = 6 + 2 * n_modes
+    if p[ki.HYDROSTATICS_NONLINEAR] != 0.0 or p[ki.FROUDE_KRYLOV_NONLINEAR] != 0.0:
+        large_motion(system, y, p, f, work, full and p[ki.FROUDE_KRYLOV_NONLINEAR] != 0.0)
+        f0 += work[ki.WORK_WAVE_FORCE]
+        f1 += work[ki.WORK_WAVE_FORCE + 1]
+        f2 += work[ki.WORK_WAVE_FORCE + 2]
+        h0 = work[ki.WORK_RESTORING]
+        h1 = work[ki.WORK_RESTORING + 1]
+        h2 = work[ki.WORK_RESTORING + 2]
+    ne = ki.STATE_MODES + 2 * n_modes
     mu0 = 0.0
     mu1 = 0.0
     mu2 = 0.0
     for k in range(n_modes):
-        zr = y[6 + 2 * k]
-        zi = y[7 + 2 * k]
-        lr = modes[k, 0]
-        li = modes[k, 1]
-        rr = modes[k, 2]
-        ri = modes[k, 3]
-        i = int(modes[k, 4])
-        j = int(modes[k, 5])
+        zr = y[ki.STATE_MODES + 2 * k]
+        zi = y[ki.STATE_MODES + 1 + 2 * k]
+        lr = modes[k, ki.MODE_POLE]
+        li = modes[k, ki.MODE_POLE + 1]
+        rr = modes[k, ki.MODE_RESIDUE]
+        ri = modes[k, ki.MODE_RESIDUE + 1]
+        i = int(modes[k, ki.MODE_INFLUENCED])
+        j = int(modes[k, ki.MODE_RADIATING])
         m = rr * zr - ri * zi  # Re(r z)
         if i == 0:
             mu0 += m
@@ -454,37 +414,39 @@ def rhs(system, y, p, f, modes, n_modes, dydt, work, full=True):
             mu1 += m
         else:
             mu2 += m
-        u = y[3 + j]
-        dydt[6 + 2 * k] = lr * zr - li * zi + u  # ż = λ z + q̇_j
-        dydt[7 + 2 * k] = lr * zi + li * zr
+        u = y[ki.STATE_VELOCITY + j]
+        dydt[ki.STATE_MODES + 2 * k] = lr * zr - li * zi + u  # ż = λ z + q̇_j
+        dydt[ki.STATE_MODES + 1 + 2 * k] = lr * zi + li * zr
     v0 = y[3]
     v1 = y[4]
     v2 = y[5]
-    d0 = y[0] - p[QR]
-    d1 = y[1] - p[QR + 1]
-    d2 = y[2] - p[QR + 2]
-    g0 = p[DRAG] * v0 * abs(v0)
-    g1 = p[DRAG + 1] * v1 * abs(v1)
-    g2 = p[DRAG + 2] * v2 * abs(v2)
-    b = DAMP
-    c = STIFF
+    d0 = y[0] - p[ki.REST_POSE]
+    d1 = y[1] - p[ki.REST_POSE + 1]
+    d2 = y[2] - p[ki.REST_POSE + 2]
+    g0 = p[ki.QUADRATIC_DRAG] * v0 * abs(v0)
+    g1 = p[ki.QUADRATIC_DRAG + 1] * v1 * abs(v1)
+    g2 = p[ki.QUADRATIC_DRAG + 2] * v2 * abs(v2)
+    b = ki.DAMPING
+    c = ki.STIFFNESS
     bv0 = p[b] * v0 + p[b + 1] * v1 + p[b + 2] * v2
     bv1 = p[b + 3] * v0 + p[b + 4] * v1 + p[b + 5] * v2
     bv2 = p[b + 6] * v0 + p[b + 7] * v1 + p[b + 8] * v2
-    r0 = f0 + work[0] + work[3] + h0 - bv0 - g0 - mu0 - (p[c] * d0 + p[c + 1] * d1 + p[c + 2] * d2)
-    r1 = f1 + work[1] + work[4] + h1 - bv1 - g1 - mu1 - (p[c + 3] * d0 + p[c + 4] * d1 + p[c + 5] * d2)
-    r2 = f2 + work[2] + work[5] + h2 - bv2 - g2 - mu2 - (p[c + 6] * d0 + p[c + 7] * d1 + p[c + 8] * d2)
+    wm = ki.WORK_MECHANISM_FORCE
+    wp = ki.WORK_PTO_FORCE
+    r0 = f0 + work[wm] + work[wp] + h0 - bv0 - g0 - mu0 - (p[c] * d0 + p[c + 1] * d1 + p[c + 2] * d2)
+    r1 = f1 + work[wm + 1] + work[wp + 1] + h1 - bv1 - g1 - mu1 - (p[c + 3] * d0 + p[c + 4] * d1 + p[c + 5] * d2)
+    r2 = f2 + work[wm + 2] + work[wp + 2] + h2 - bv2 - g2 - mu2 - (p[c + 6] * d0 + p[c + 7] * d1 + p[c + 8] * d2)
     dydt[0] = v0
     dydt[1] = v1
     dydt[2] = v2
-    dydt[3] = p[MINV] * r0 + p[MINV + 1] * r1 + p[MINV + 2] * r2
-    dydt[4] = p[MINV + 3] * r0 + p[MINV + 4] * r1 + p[MINV + 5] * r2
-    dydt[5] = p[MINV + 6] * r0 + p[MINV + 7] * r1 + p[MINV + 8] * r2
-    dydt[ne] = f0 * v0 + f1 * v1 + f2 * v2  # power of the wave forces (4-1)
-    dydt[ne + 1] = bv0 * v0 + bv1 * v1 + bv2 * v2 + g0 * v0 + g1 * v1 + g2 * v2  # dissipated by B, b̂
-    dydt[ne + 2] = mu0 * v0 + mu1 * v1 + mu2 * v2  # radiated through the memory
-    dydt[ne + 3] = work[7]  # absorbed by the PTO
-    dydt[ne + 4] = work[16]  # lost in end stops
+    dydt[3] = p[ki.INVERSE_MASS] * r0 + p[ki.INVERSE_MASS + 1] * r1 + p[ki.INVERSE_MASS + 2] * r2
+    dydt[4] = p[ki.INVERSE_MASS + 3] * r0 + p[ki.INVERSE_MASS + 4] * r1 + p[ki.INVERSE_MASS + 5] * r2
+    dydt[5] = p[ki.INVERSE_MASS + 6] * r0 + p[ki.INVERSE_MASS + 7] * r1 + p[ki.INVERSE_MASS + 8] * r2
+    dydt[ne + ki.ENERGY_WAVE_WORK] = f0 * v0 + f1 * v1 + f2 * v2  # power of the wave forces (4-1)
+    dydt[ne + ki.ENERGY_DISSIPATED] = bv0 * v0 + bv1 * v1 + bv2 * v2 + g0 * v0 + g1 * v1 + g2 * v2  # dissipated by B, b̂
+    dydt[ne + ki.ENERGY_RADIATED] = mu0 * v0 + mu1 * v1 + mu2 * v2  # radiated through the memory
+    dydt[ne + ki.ENERGY_ABSORBED] = work[ki.WORK_PTO_POWER]  # absorbed by the PTO
+    dydt[ne + ki.ENERGY_END_STOP_LOSS] = work[ki.WORK_END_STOP_POWER]  # lost in end stops
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -494,35 +456,36 @@ def stored_energy(system, y, p, work) -> float:
     v = y[3:6]
     mechanism_forces(system, y, p, work)
     extra = 0.0
-    if p[HSNL] != 0.0:
+    if p[ki.HYDROSTATICS_NONLINEAR] != 0.0:
         extra = still_energy(system, y, p, work)
     ek = 0.0
     ep = 0.0
     for i in range(3):
-        di = y[i] - p[QR + i]
+        di = y[i] - p[ki.REST_POSE + i]
         for j in range(3):
-            dj = y[j] - p[QR + j]
-            ek += v[i] * p[MASS + 3 * i + j] * v[j]
-            ep += di * p[STIFF + 3 * i + j] * dj
-    return 0.5 * ek + 0.5 * ep + work[6] + extra
+            dj = y[j] - p[ki.REST_POSE + j]
+            ek += v[i] * p[ki.MASS + 3 * i + j] * v[j]
+            ep += di * p[ki.STIFFNESS + 3 * i + j] * dj
+    return 0.5 * ek + 0.5 * ep + work[ki.WORK_MECHANISM_ENERGY] + extra
 
 
 def conservative_forces(system: int, q, p) -> np.ndarray:
     """−∂E_P/∂q: hydrostatic, tie and spring forces at rest (q̇ = 0) [N, N, N·m]."""
     p = np.asarray(p, float)
-    y = np.zeros(6)
-    y[:3] = q
-    work = np.zeros(N_WORK)
+    y = np.zeros(2 * ki.N_COORDINATES)
+    y[ki.STATE_POSITION : ki.STATE_POSITION + ki.N_COORDINATES] = q
+    work = np.zeros(ki.N_WORK)
     mechanism_forces(system, y, p, work)
-    c = p[STIFF : STIFF + 9].reshape(3, 3)
-    out = work[0:3] - c @ (np.asarray(q, float) - p[QR : QR + 3])
-    if p[HSNL] != 0.0:  # F⁰ + weight, as large_motion forms them
+    pv = ki.PARAMETERS.view(p)
+    out = ki.WORK.view(work).mechanism_force - pv.stiffness @ (np.asarray(q, float) - pv.rest_pose)
+    if pv.hydrostatics_nonlinear != 0.0:  # F⁰ + weight, as large_motion forms them
         th = float(q[2])
         cs, sn = math.cos(th), math.sin(th)
         st = np.zeros(5)
-        _still_water(float(q[0] - p[QR]), float(q[1] - p[QR + 1]), cs, sn, p, st, 0)
-        mg = p[BMASS] * p[GRAV]
-        out = out + np.array([st[0], st[1] - mg, st[2] - mg * (p[COGX] * cs - p[COGZ] * sn)])
+        _still_water(float(q[0] - pv.rest_pose[0]), float(q[1] - pv.rest_pose[1]), cs, sn, p, st, 0)
+        mg = pv.body_mass * pv.gravity
+        xg, zg = pv.center_of_gravity
+        out = out + np.array([st[0], st[1] - mg, st[2] - mg * (xg * cs - zg * sn)])
     return out
 
 
@@ -533,30 +496,13 @@ def gravity_vector(system: int, q, p) -> np.ndarray:
 
 def potential_energy(system: int, q, p) -> float:
     """E_P(q) [J] (3-47 with the hm offset and tension-only ties)."""
-    y = np.zeros(6)
-    y[:3] = q
-    return float(stored_energy(system, y, np.asarray(p, float), np.zeros(N_WORK)))
-
-
-#: Columns of :func:`series`.
-SERIES = (
-    "wave_force_x",
-    "wave_force_z",
-    "wave_moment",
-    "submerged_volume",
-    "stored_energy",
-    "tension_a",
-    "tension_b",
-    "end_stop_force_1",
-    "end_stop_force_2",
-    "hydro_restoring_x",
-    "hydro_restoring_z",
-    "hydro_restoring_theta",
-)
+    y = np.zeros(2 * ki.N_COORDINATES)
+    y[ki.STATE_POSITION : ki.STATE_POSITION + ki.N_COORDINATES] = q
+    return float(stored_energy(system, y, np.asarray(p, float), np.zeros(ki.N_WORK)))
 
 
 def series(system: int, times, traj, p, harm) -> np.ndarray:
-    """Sampled quantities of a stored trajectory, one row per sample (columns :data:`SERIES`).
+    """Sampled quantities of a stored trajectory, one row per sample (columns :data:`.kernel_interface.SERIES`).
 
     The wave forces as the energy integral counts them [N, N, N·m]; the volume under the
     incident wave [m³] (for every model, by the body-exact geometry); the stored energy [J];
@@ -569,15 +515,21 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
     p = np.ascontiguousarray(p, float)
     harm = np.ascontiguousarray(harm, float)
     n_comp = harm.shape[0]
-    out = np.full((len(times), len(SERIES)), np.nan)
-    f = np.zeros(N_FORCE + 4 * n_comp)
-    work = np.zeros(N_WORK + nonlinear.scratch_size(n_comp))
+    rows = ki.SERIES.new(len(times), fill=np.nan)
+    f = np.zeros(ki.N_FORCE + ki.WAVE_COLUMNS * n_comp)
+    work = np.zeros(ki.N_WORK + nonlinear.scratch_size(n_comp))
     sc = np.zeros(nonlinear.scratch_size(n_comp))
-    fk = bool(p[FKNL] != 0.0)
-    both = bool(p[HSNL] != 0.0 and fk)
+    fk = bool(p[ki.FROUDE_KRYLOV_NONLINEAR] != 0.0)
+    both = bool(p[ki.HYDROSTATICS_NONLINEAR] != 0.0 and fk)
     code = np.int64(system)
-    stiff = p[STIFF : STIFF + 9].reshape(3, 3)
-    modes = np.zeros((0, 6))
+    pv = ki.PARAMETERS.view(p)
+    stiff, rest, rest_force = pv.stiffness, pv.rest_pose, pv.rest_buoyancy
+    box = slice(ki.BOX_STILL_FORCE, ki.BOX_STILL_FORCE + 3)
+    static, froude_krylov = (
+        slice(ki.BOX_STATIC_FORCE, ki.BOX_STATIC_FORCE + 3),
+        slice(ki.BOX_FROUDE_KRYLOV, ki.BOX_FROUDE_KRYLOV + 3),
+    )
+    modes = np.zeros((0, ki.N_MODE_COLUMNS))
     for i, t in enumerate(times):
         y = np.ascontiguousarray(traj[i])
         if not np.all(np.isfinite(y)):
@@ -585,21 +537,25 @@ def series(system: int, times, traj, p, harm) -> np.ndarray:
         dydt = np.empty(y.size)
         forcing(float(t), p, harm, f, True)
         rhs(code, y, p, f, modes, np.int64(0), dydt, work, True)
+        w = ki.WORK.view(work[: ki.N_WORK])
+        q = y[ki.STATE_POSITION : ki.STATE_POSITION + 3]
         # every component of the box's forces (rhs's call skips the heaving float's surge and pitch)
-        _box_forces(y[0] - p[QR], y[1] - p[QR + 1], math.cos(y[2]), math.sin(y[2]), p, f, fk, True, False, sc, 0)
+        _box_forces(q[0] - rest[0], q[1] - rest[1], math.cos(q[2]), math.sin(q[2]), p, f, fk, True, False, sc, 0)
         # both body-exact: rhs's conservative forces hold F⁰(q_r) (wave_work_offset), not F⁰
-        f_extra = sc[0:3] - p[FREST : FREST + 3] if both else 0.0
-        out[i, 0:3] = f[0:3] + (sc[3:6] + sc[6:9] - sc[0:3] if fk else 0.0)  # F_D + F_W, F_W = F_hs + F_FK − F⁰
-        if system == TENSEGRITY:
-            out[i, 5] = work[14]
-            out[i, 6] = work[15]
-            out[i, 8] = work[18]
-        else:
-            out[i, 8] = 0.0
-        out[i, 7] = work[17]
-        out[i, 9:12] = -stiff @ (y[0:3] - p[QR : QR + 3]) + (
-            work[W_CONS : W_CONS + 3] + f_extra if p[HSNL] != 0.0 else 0.0
+        f_extra = sc[box] - rest_force if both else 0.0
+        row = ki.SERIES.view(rows.array[i])
+        # F_D + F_W, F_W = F_hs + F_FK − F⁰
+        row.wave_force = f[ki.FORCING_WAVE_FORCE : ki.FORCING_WAVE_FORCE + 3] + (
+            sc[static] + sc[froude_krylov] - sc[box] if fk else 0.0
         )
-        out[i, 3] = sc[10]
-        out[i, 4] = stored_energy(code, y, p, work)
-    return out
+        if system == ki.SYSTEM_TENSEGRITY:
+            row.tie_tension = w.tie_tension
+            row.end_stop_force = w.end_stop_force
+        else:
+            row.end_stop_force = (w.end_stop_force[0], 0.0)
+        row.hydrostatic_restoring = -stiff @ (q - rest) + (
+            w.large_motion_restoring + f_extra if p[ki.HYDROSTATICS_NONLINEAR] != 0.0 else 0.0
+        )
+        row.submerged_volume = sc[ki.BOX_VOLUME]
+        row.stored_energy = stored_energy(code, y, p, work)
+    return rows.array

@@ -37,8 +37,10 @@ import xarray as xr
 from ..cases import Case
 from ..errors import InputError
 from ..hydro.dataset import THESIS_SIGN, coefficients_at
+from ..hydro.rectangular_float import linearised_viscous_damping
 from . import equations as eq
-from .model import ACTIVE, DOFS, case_hydro_dataset, initial_state, system_parameters
+from .hydrodynamics import case_hydro_dataset
+from .model import initial_state, system_parameters
 
 __all__ = ["LinearSystem", "linear_system", "response", "optimal_linear_pto"]
 
@@ -84,7 +86,8 @@ def linear_system(case: Case, omega=None) -> LinearSystem:
     om = np.atleast_1d(np.asarray(params.wave.angular_frequency if omega is None else omega, float))
     if om.ndim != 1 or not np.all(om > 0):
         raise InputError(f"omega must be positive frequencies [rad/s], got {om!r}")
-    idx = np.array(ACTIVE[case.system])
+    model = params.model
+    idx = np.array(model.active)
     mm = params.matrices
     a_w, b_w, x_w = _grid_coefficients(case, om)
     at_wave = np.isclose(om, params.wave.angular_frequency, rtol=1e-12)
@@ -95,10 +98,9 @@ def linear_system(case: Case, omega=None) -> LinearSystem:
     c = params.coefficients
     visc = np.diag([c["viscous_damping_surge"], c["viscous_damping_heave"], 0.0])
     drag = np.array([c["drag_surge"], c["drag_heave"], 0.0])
-    n = params.named()
     k = np.zeros((3, 3))
     y0 = initial_state(params)
-    code = eq.SYSTEMS[case.system]
+    code = model.code
     h = 1e-6
     for j in range(3):
         dq = np.zeros(3)
@@ -107,22 +109,8 @@ def linear_system(case: Case, omega=None) -> LinearSystem:
             eq.conservative_forces(code, y0[:3] + dq, params.vector)
             - eq.conservative_forces(code, y0[:3] - dq, params.vector)
         ) / (2 * h)
-    if case.system == "heave":
-        k[1, 1] += n["pto_stiffness_heave"]
-        rows = np.array([[0.0, 1.0, 0.0]])
-        pto = np.array([n["pto_heave"]])
-    elif case.system == "tensegrity":
-        work = np.zeros(eq.N_WORK)
-        rows = np.zeros((2, 3))
-        for j in range(3):
-            v = np.zeros(3)
-            v[j] = 1.0
-            eq.tensegrity.generalized_forces(y0[0], y0[1], y0[2], v[0], v[1], v[2], params.vector, work)
-            rows[0, j], rows[1, j] = work[12], work[13]
-        pto = np.array([n["pto_2"], n["pto_5"]])
-    else:
-        rows = np.zeros((0, 3))
-        pto = np.zeros(0)
+    rows, pto, pto_stiffness = model.linear_pto(params.kernel, y0)
+    k[1, 1] += pto_stiffness
     sub = np.ix_(idx, idx)
     return LinearSystem(
         case.system,
@@ -137,7 +125,7 @@ def linear_system(case: Case, omega=None) -> LinearSystem:
         rows[:, idx],
         pto,
         0.5 * params.wave.height,
-        DOFS[case.system],
+        model.dofs,
     )
 
 
@@ -160,7 +148,7 @@ def _solve(ls: LinearSystem, pto: np.ndarray, amplitude: float):
                 raise InputError(
                     f"the linear system is singular at omega = {w:.4g} rad/s (undamped resonance or a free dof without stiffness and mass)"
                 ) from None
-            new = 8.0 / (3.0 * math.pi) * w * np.abs(sol) * ls.drag  # (2-61) per dof
+            new = linearised_viscous_damping(ls.drag, w, np.abs(sol))  # (2-61) per dof
             if np.all(np.abs(new - bd) <= 1e-10 * np.maximum(new, 1.0)):
                 break
             bd = new
@@ -278,7 +266,7 @@ def optimal_linear_pto(case: Case, mode: str = "common", bounds=(1.0, 1.0e7)) ->
     def power(c):
         return float(_absorbed(ls, _solve(ls, np.asarray(c, float), ls.amplitude), np.asarray(c, float))[0])
 
-    if case.system == "heave" and not np.any(ls.drag):
+    if ls.generator_rows.shape[0] == 1 and len(ls.dofs) == 1 and not np.any(ls.drag):  # one damper on one dof
         w = ls.omega[0]
         z = -(w**2) * (ls.mass + ls.added_mass[0]) - 1j * w * (ls.damping[0] + ls.viscous) + ls.stiffness
         c = np.array([abs(z[0, 0]) / w])  # |Z| with Z = B + i(ω(m + a) − K/ω)

@@ -11,8 +11,8 @@ amplitude it produces, so Z_o solves
     Z_o² [(K − ω² M)² + ω² (b_0 + c Z_o)²] = F_zo²,   c = (8/3π) ω b̂_vz,  b_0 = b_rz + b_pz,
 
 whose left side increases strictly with Z_o ≥ 0: the root is unique when
-it exists, and is bracketed and found with :func:`scipy.optimize.brentq`.
-There is no finite solution only for an undamped system driven at resonance.
+it exists (:func:`wavegrity.hydro.viscous.heave_amplitude`). There is no
+finite solution only for an undamped system driven at resonance.
 
 Phase: (2-70) as printed, arctan[ratio/(1 − ω²/ω_n²)], is ambiguous above
 resonance; we use the two-argument arctangent, identical below resonance and
@@ -24,12 +24,10 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-import numpy as np
-
 from .._validation import non_negative
 from ..constants import GRAVITY, RHO_SEAWATER
-from ..errors import SolutionError
 from ..hydro.coefficients import FloatCoefficients
+from ..hydro.viscous import heave_amplitude
 from ..waves.energy import wave_power, wave_power_deep
 
 __all__ = ["HeaveSteadyState", "heave_steady_state", "natural_frequency", "critical_damping", "max_pto_damping"]
@@ -153,29 +151,7 @@ def heave_steady_state(
         c = 0.0
         b0 += float(non_negative("viscous_damping", viscous_damping, "N*s/m"))
 
-    def residual(z: float) -> float:
-        return z * z * (reactance**2 + omega**2 * (b0 + c * z) ** 2) - force**2  # (2-67) squared
-
-    if force == 0.0:
-        amplitude = 0.0
-    else:
-        bounds = []
-        if reactance**2 + (omega * b0) ** 2 > 0:
-            bounds.append(abs(force) / math.sqrt(reactance**2 + (omega * b0) ** 2))
-        if c > 0:
-            bounds.append(math.sqrt(abs(force) / (omega * c)))
-        if not bounds:
-            raise SolutionError(
-                f"heave amplitude has no finite solution: undamped float driven at resonance (omega = {omega:.6g} rad/s)"
-            )
-        upper = min(bounds)
-        from scipy.optimize import brentq  # heavy optional dependency: scipy.optimize (~0.3 s), only for a PTO limit
-
-        amplitude = (
-            upper
-            if residual(upper) <= 0
-            else brentq(residual, 0.0, upper, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=500)
-        )
+    amplitude = heave_amplitude(force, reactance, omega, b0, c)  # (2-67) with (2-61)
 
     b_visc = c * amplitude if viscous_damping is None else float(viscous_damping)
     b_total = coeffs.radiation_damping_heave + b_visc + pto_damping

@@ -56,7 +56,7 @@ from numba.extending import intrinsic, overload
 
 from ..hydro import nonlinear
 from . import equations as eq
-from .equations import N_ENERGY, N_FORCE, N_HARM, N_WORK
+from . import kernel_interface as ki
 
 __all__ = [
     "integrate_batch",
@@ -66,10 +66,8 @@ __all__ = [
     "FAIL_NONFINITE",
     "FAIL_LIMITS",
     "FAIL_STEP",
-    "STEP_STATS",
-    "N_PERIOD_STATS",
-    "PERIOD_STATS",
-    "PEAKS",
+    "MAX_SUBSTEPS",
+    "MIN_STEP_FRACTION",
 ]
 
 FAIL_NONFINITE = 1
@@ -91,12 +89,13 @@ MIN_STEP_FRACTION = 1e-7
 
 #: The modules whose compiled functions make up the kernel (in this package; "nonlinear" is
 #: wavegrity.hydro.nonlinear, see :data:`KERNEL_SOURCES`).
-KERNEL_MODULES = ("integrators", "equations", "tensegrity", "nonlinear")
+KERNEL_MODULES = ("integrators", "equations", "tensegrity", "kernel_interface", "nonlinear")
 #: Their source files, relative to this package.
 KERNEL_SOURCES = {
     "integrators": "integrators.py",
     "equations": "equations.py",
     "tensegrity": "tensegrity.py",
+    "kernel_interface": "kernel_interface.py",
     "nonlinear": "../hydro/nonlinear.py",
 }
 
@@ -140,68 +139,6 @@ def invalidate_stale_cache() -> bool:
 
 
 invalidate_stale_cache()
-
-#: Per-period statistics the kernel records: peak-to-peak of x, z, θ and of the two
-#: generator strokes (heave: the PTO's), max |z − η|, max tie tensions, max end-stop
-#: force, time in end-stop contact, and (large-motion models only, else NaN) the smallest
-#: and largest submerged volume.
-PERIOD_STATS = (
-    "range_x",
-    "range_z",
-    "range_theta",
-    "range_stroke_2",
-    "range_stroke_5",
-    "max_relative_heave",
-    "max_tension_a",
-    "max_tension_b",
-    "max_end_stop_force",
-    "end_stop_contact_time",
-    "min_submerged_volume",
-    "max_submerged_volume",
-)
-N_PERIOD_STATS = len(PERIOD_STATS)
-#: Whole-run peaks: max tensions, first time each tie exceeded its breaking load, max end-stop
-#: force, contact time, number of impacts, first time the float left the water (its bottom at the
-#: reference point above the wave), the tensions at the break times, and (large-motion models)
-#: the extreme submerged volumes and the first times of full emergence (V = 0) and submersion (V = L B Z).
-PEAKS = (
-    "max_tension_a",
-    "max_tension_b",
-    "break_time_a",
-    "break_time_b",
-    "max_end_stop_force",
-    "end_stop_contact_time",
-    "end_stop_impacts",
-    "emergence_time",
-    "break_tension_a",
-    "break_tension_b",
-    "min_submerged_volume",
-    "max_submerged_volume",
-    "full_emergence_time",
-    "full_submersion_time",
-)
-N_PEAKS = len(PEAKS)
-#: Per-configuration statistics of the step control.
-STEP_STATS = (
-    "accepted_steps",
-    "rejected_steps",
-    "min_step",
-    "max_error_norm",
-    "max_energy_residual",
-    "energy_scale",
-    "interpolated_outputs",
-)
-N_STEP_STATS = len(STEP_STATS)
-#: PEAKS that start as NaN (times and tensions at events that may never happen).
-_NAN_PEAKS = (
-    "break_time_a",
-    "break_time_b",
-    "emergence_time",
-    "break_tension_a",
-    "break_tension_b",
-    "full_emergence_time",
-    "full_submersion_time",
-)
 
 
 @intrinsic
@@ -250,61 +187,67 @@ def _monitor(system, t, y, p, work, f, sl, ps, pk, in_contact, dt, draft):
     for i in range(y.shape[0]):
         if not math.isfinite(y[i]):
             return FAIL_NONFINITE
-    rel = abs(y[1] - p[eq.QR + 1] - f[3])
-    if rel > ps[5]:
-        ps[5] = rel
-    if rel > draft and math.isnan(pk[7]) and y[1] - p[eq.QR + 1] - f[3] > draft:
-        pk[7] = t
-    fs = max(abs(work[17]), abs(work[18]))
-    if fs > ps[8]:
-        ps[8] = fs
-    if fs > pk[4]:
-        pk[4] = fs
+    rel = abs(y[1] - p[ki.REST_POSE + 1] - f[ki.FORCING_ELEVATION])
+    if rel > ps[ki.PERIOD_MAX_RELATIVE_HEAVE]:
+        ps[ki.PERIOD_MAX_RELATIVE_HEAVE] = rel
+    if (
+        rel > draft
+        and math.isnan(pk[ki.PEAK_EMERGENCE_TIME])
+        and y[1] - p[ki.REST_POSE + 1] - f[ki.FORCING_ELEVATION] > draft
+    ):
+        pk[ki.PEAK_EMERGENCE_TIME] = t
+    fs = max(abs(work[ki.WORK_END_STOP_FORCE]), abs(work[ki.WORK_END_STOP_FORCE + 1]))
+    if fs > ps[ki.PERIOD_MAX_END_STOP_FORCE]:
+        ps[ki.PERIOD_MAX_END_STOP_FORCE] = fs
+    if fs > pk[ki.PEAK_MAX_END_STOP_FORCE]:
+        pk[ki.PEAK_MAX_END_STOP_FORCE] = fs
     if fs > 0.0:
-        ps[9] += dt
-        pk[5] += dt
+        ps[ki.PERIOD_END_STOP_CONTACT] += dt
+        pk[ki.PEAK_END_STOP_CONTACT] += dt
         if in_contact[0] == 0:
-            pk[6] += 1.0
+            pk[ki.PEAK_END_STOP_IMPACTS] += 1.0
         in_contact[0] = 1
     else:
         in_contact[0] = 0
-    if p[eq.HSNL] != 0.0 or p[eq.FKNL] != 0.0:
-        v = work[eq.W_VOL]
-        if v < ps[10]:
-            ps[10] = v
-        if v > ps[11]:
-            ps[11] = v
-        if v < pk[10]:
-            pk[10] = v
-        if v > pk[11]:
-            pk[11] = v
-        if v <= 0.0 and math.isnan(pk[12]):
-            pk[12] = t
-        if v >= (1.0 - 1e-12) * p[eq.BOXL] * p[eq.BOXB] * p[eq.BOXH] and math.isnan(pk[13]):
-            pk[13] = t
-    if system == eq.TENSEGRITY:
-        ta = work[14]
-        tb = work[15]
-        if ta > ps[6]:
-            ps[6] = ta
-        if tb > ps[7]:
-            ps[7] = tb
-        if ta > pk[0]:
-            pk[0] = ta
-        if tb > pk[1]:
-            pk[1] = tb
-        if ta > p[eq.tensegrity.TBA] and math.isnan(pk[2]):
-            pk[2] = t
-            pk[8] = ta
-        if tb > p[eq.tensegrity.TBB] and math.isnan(pk[3]):
-            pk[3] = t
-            pk[9] = tb
-        if work[8] < p[eq.tensegrity.LA0] and math.isnan(sl[0]):
-            sl[0] = t
-        if work[9] < p[eq.tensegrity.LB0] and math.isnan(sl[1]):
-            sl[1] = t
-        scale = max(p[eq.tensegrity.BL], p[eq.QR + 1])
-        if abs(y[2]) > 0.5 * math.pi or y[1] <= 0.0 or abs(y[0] - 0.5 * p[eq.tensegrity.BL]) > 10.0 * scale:
+    if p[ki.HYDROSTATICS_NONLINEAR] != 0.0 or p[ki.FROUDE_KRYLOV_NONLINEAR] != 0.0:
+        v = work[ki.WORK_SUBMERGED_VOLUME]
+        if v < ps[ki.PERIOD_MIN_VOLUME]:
+            ps[ki.PERIOD_MIN_VOLUME] = v
+        if v > ps[ki.PERIOD_MAX_VOLUME]:
+            ps[ki.PERIOD_MAX_VOLUME] = v
+        if v < pk[ki.PEAK_MIN_VOLUME]:
+            pk[ki.PEAK_MIN_VOLUME] = v
+        if v > pk[ki.PEAK_MAX_VOLUME]:
+            pk[ki.PEAK_MAX_VOLUME] = v
+        if v <= 0.0 and math.isnan(pk[ki.PEAK_FULL_EMERGENCE]):
+            pk[ki.PEAK_FULL_EMERGENCE] = t
+        if v >= (1.0 - 1e-12) * p[ki.BOX_LENGTH] * p[ki.BOX_BEAM] * p[ki.BOX_HEIGHT] and math.isnan(
+            pk[ki.PEAK_FULL_SUBMERSION]
+        ):
+            pk[ki.PEAK_FULL_SUBMERSION] = t
+    if system == ki.SYSTEM_TENSEGRITY:
+        ta = work[ki.WORK_TIE_TENSION]
+        tb = work[ki.WORK_TIE_TENSION + 1]
+        if ta > ps[ki.PERIOD_MAX_TENSION]:
+            ps[ki.PERIOD_MAX_TENSION] = ta
+        if tb > ps[ki.PERIOD_MAX_TENSION + 1]:
+            ps[ki.PERIOD_MAX_TENSION + 1] = tb
+        if ta > pk[ki.PEAK_MAX_TENSION]:
+            pk[ki.PEAK_MAX_TENSION] = ta
+        if tb > pk[ki.PEAK_MAX_TENSION + 1]:
+            pk[ki.PEAK_MAX_TENSION + 1] = tb
+        if ta > p[ki.TIE_BREAKING_TENSION] and math.isnan(pk[ki.PEAK_BREAK_TIME]):
+            pk[ki.PEAK_BREAK_TIME] = t
+            pk[ki.PEAK_BREAK_TENSION] = ta
+        if tb > p[ki.TIE_BREAKING_TENSION + 1] and math.isnan(pk[ki.PEAK_BREAK_TIME + 1]):
+            pk[ki.PEAK_BREAK_TIME + 1] = t
+            pk[ki.PEAK_BREAK_TENSION + 1] = tb
+        if work[ki.WORK_TIE_LENGTH] < p[ki.TIE_FREE_LENGTH] and math.isnan(sl[ki.SLACK_TIME]):
+            sl[ki.SLACK_TIME] = t
+        if work[ki.WORK_TIE_LENGTH + 1] < p[ki.TIE_FREE_LENGTH + 1] and math.isnan(sl[ki.SLACK_TIME + 1]):
+            sl[ki.SLACK_TIME + 1] = t
+        scale = max(p[ki.BASE_LENGTH], p[ki.REST_POSE + 1])
+        if abs(y[2]) > 0.5 * math.pi or y[1] <= 0.0 or abs(y[0] - 0.5 * p[ki.BASE_LENGTH]) > 10.0 * scale:
             return FAIL_LIMITS
         return 0
     if abs(y[0]) > 1.0e3 or abs(y[1]) > 1.0e3 or abs(y[2]) > 0.5 * math.pi:
@@ -348,8 +291,8 @@ def _rk_step(system, h, y, ynew, p, fm, fb, modes, n_modes, k1, k2, k3, k4, k5, 
         r = abs(e) / sc
         if not r <= err:  # NaN-safe: a NaN rate rejects the step
             err = r if math.isfinite(r) else np.inf
-    ne = n - N_ENERGY
-    for i in range(N_ENERGY):
+    ne = n - ki.N_ENERGY
+    for i in range(ki.N_ENERGY):
         err_e[i] = abs(h / 6.0 * (k4[ne + i] - k5[ne + i]))
     return err
 
@@ -406,7 +349,7 @@ def _integrate(
 ):
     n_batch = y0.shape[0]
     n_state = y0.shape[1]
-    ne = n_state - N_ENERGY
+    ne = n_state - ki.N_ENERGY
     n_out = traj.shape[1]
     for b in prange(n_batch):
         # The arrays the steps pass to the right-hand sides are borrowed (:func:`_borrowed`) from
@@ -421,11 +364,11 @@ def _integrate(
         draft = drafts[b]
         atol = _borrowed(atols[b])
         rtol = _borrowed(rtols[b])
-        nl = p[eq.HSNL] != 0.0 or p[eq.FKNL] != 0.0
+        nl = p[ki.HYDROSTATICS_NONLINEAR] != 0.0 or p[ki.FROUDE_KRYLOV_NONLINEAR] != 0.0
         n_comp = hb.shape[0]
-        n_work = N_WORK + (nonlinear.scratch_size(n_comp) if nl else 0)
-        n_f = N_FORCE + 4 * n_comp
-        n_own = 9 * n_state + 2 * n_work + 3 * n_f + 2 * N_ENERGY + 1  # + 1: the keep-alive slot, 0
+        n_work = ki.N_WORK + (nonlinear.scratch_size(n_comp) if nl else 0)
+        n_f = ki.N_FORCE + ki.WAVE_COLUMNS * n_comp
+        n_own = 9 * n_state + 2 * n_work + 3 * n_f + 2 * ki.N_ENERGY + 1  # + 1: the keep-alive slot, 0
         own = np.zeros(n_own)
         y = _borrowed(own[0:n_state])
         ynew = _borrowed(own[n_state : 2 * n_state])
@@ -444,31 +387,32 @@ def _integrate(
         fm = _borrowed(own[o + n_f : o + 2 * n_f])
         fb = _borrowed(own[o + 2 * n_f : o + 3 * n_f])
         o += 3 * n_f
-        err_e = _borrowed(own[o : o + N_ENERGY])
-        cum_err = _borrowed(own[o + N_ENERGY : o + 2 * N_ENERGY])
+        err_e = _borrowed(own[o : o + ki.N_ENERGY])
+        cum_err = _borrowed(own[o + ki.N_ENERGY : o + 2 * ki.N_ENERGY])
         for i in range(n_state):
             y[i] = y0[b, i]
-        lo = np.empty(5)
-        hi = np.empty(5)
-        obs = np.empty(5)
-        ps = np.zeros(N_PERIOD_STATS)
-        ps[10] = np.inf
-        ps[11] = -np.inf
+        # the observed ranges of a period: the coordinates, then the two generator lengths
+        lo = np.empty(ki.N_RANGES)
+        hi = np.empty(ki.N_RANGES)
+        obs = np.empty(ki.N_RANGES)
+        ps = np.zeros(ki.N_PERIOD_STATS)
+        ps[ki.PERIOD_MIN_VOLUME] = np.inf
+        ps[ki.PERIOD_MAX_VOLUME] = -np.inf
         in_contact = np.zeros(1, np.int64)
         sl = _borrowed(slack[b])
         pk = _borrowed(peaks[b])
         st = _borrowed(step_stats[b])
-        st[0] = 0.0  # accepted steps
-        st[1] = 0.0  # rejected steps
-        st[2] = np.inf  # smallest accepted step [s]
-        st[3] = 0.0  # largest error norm of an accepted step
-        st[4] = 0.0  # largest |energy-balance residual| at a period boundary [J]
-        st[5] = 0.0  # the largest energy in that balance [J]
-        st[6] = 0.0  # output times a step crossed (their states interpolated)
+        st[ki.STEP_ACCEPTED] = 0.0  # accepted steps
+        st[ki.STEP_REJECTED] = 0.0  # rejected steps
+        st[ki.STEP_MIN] = np.inf  # smallest accepted step [s]
+        st[ki.STEP_MAX_ERROR] = 0.0  # largest error norm of an accepted step
+        st[ki.STEP_MAX_RESIDUAL] = 0.0  # largest |energy-balance residual| at a period boundary [J]
+        st[ki.STEP_ENERGY_SCALE] = 0.0  # the largest energy in that balance [J]
+        st[ki.STEP_INTERPOLATED] = 0.0  # output times a step crossed (their states interpolated)
         e_start = eq.stored_energy(system, y, p, work_e)
         # both large-motion models body-exact: the state's wave work lacks the change of
         # E⁰(q) + F⁰(q_r)·(q − q_r), added to what is reported (equations.wave_work_offset)
-        both = p[eq.HSNL] != 0.0 and p[eq.FKNL] != 0.0
+        both = p[ki.HYDROSTATICS_NONLINEAR] != 0.0 and p[ki.FROUDE_KRYLOV_NONLINEAR] != 0.0
         w_start = eq.wave_work_offset(y, p, work_e) if both else 0.0
         h = min(h0s[b], dt)  # the step carried from one output interval to the next
         eq.forcing(0.0, p, hb, fa, nl)
@@ -476,14 +420,14 @@ def _integrate(
         obs[0] = y[0]
         obs[1] = y[1]
         obs[2] = y[2]
-        obs[3] = work[10]
-        obs[4] = work[11]
-        for i in range(5):
+        obs[ki.N_COORDINATES] = work[ki.WORK_GENERATOR_LENGTH]
+        obs[ki.N_COORDINATES + 1] = work[ki.WORK_GENERATOR_LENGTH + 1]
+        for i in range(ki.N_RANGES):
             lo[i] = obs[i]
             hi[i] = obs[i]
         if n_out > 0:
             traj[b, 0] = y
-        for i in range(N_ENERGY):
+        for i in range(ki.N_ENERGY):
             boundaries[b, 0, i] = y[ne + i]
             boundary_errors[b, 0, i] = 0.0
         tc = 0.0  # the integrator's time [s]: an output time, or past one after a step that crossed it
@@ -497,12 +441,10 @@ def _integrate(
                 fail_step[b] = step
                 fail_code[b] = code
                 break
-            obs[3] = work[10]
-            obs[4] = work[11]
-            lo[3] = min(lo[3], obs[3])
-            hi[3] = max(hi[3], obs[3])
-            lo[4] = min(lo[4], obs[4])
-            hi[4] = max(hi[4], obs[4])
+            for i in range(ki.N_COORDINATES, ki.N_RANGES):
+                obs[i] = work[ki.WORK_GENERATOR_LENGTH + i - ki.N_COORDINATES]
+                lo[i] = min(lo[i], obs[i])
+                hi[i] = max(hi[i], obs[i])
             # Steps up to the output time t_end: the step adapts to the local error. A step within
             # 10 % of the remaining interval lands on t_end; a longer one crosses it (the state at
             # t_end is then interpolated), except into a period boundary or the run's end.
@@ -525,19 +467,19 @@ def _integrate(
                     crossed = not last and hs > rem
                     if crossed:
                         _hermite(rem / hs, hs, y, k1, ynew, k5, yout)
-                        st[6] += 1.0
+                        st[ki.STEP_INTERPOLATED] += 1.0
                     for i in range(n_state):
                         y[i] = ynew[i]
                         k1[i] = k5[i]
                     for i in range(fa.shape[0]):
                         fa[i] = fb[i]
-                    for i in range(N_ENERGY):
+                    for i in range(ki.N_ENERGY):
                         cum_err[i] += err_e[i]
-                    st[0] += 1.0
-                    if hs < st[2]:
-                        st[2] = hs
-                    if err > st[3]:
-                        st[3] = err
+                    st[ki.STEP_ACCEPTED] += 1.0
+                    if hs < st[ki.STEP_MIN]:
+                        st[ki.STEP_MIN] = hs
+                    if err > st[ki.STEP_MAX_ERROR]:
+                        st[ki.STEP_MAX_ERROR] = err
                     if not last or hs >= (1.0 - 1e-6) * h:  # a short last piece says nothing of h
                         h = hs * _step_factor(err)
                     if h > dt:
@@ -549,7 +491,7 @@ def _integrate(
                     if crossed:
                         break
                 else:
-                    st[1] += 1.0
+                    st[ki.STEP_REJECTED] += 1.0
                     h = hs * _step_factor(err) if math.isfinite(err) else hs * MIN_SHRINK
                 if n_sub > MAX_SUBSTEPS or h < MIN_STEP_FRACTION * dt:
                     fail_step[b] = step
@@ -559,7 +501,7 @@ def _integrate(
                 break
             yo = yout if crossed else y  # the state at t_end
             done = step + 1
-            for i in range(3):
+            for i in range(ki.N_COORDINATES):
                 lo[i] = min(lo[i], yo[i])
                 hi[i] = max(hi[i], yo[i])
             w_off = 0.0  # what the wave work lacks at t_end [J]
@@ -567,38 +509,45 @@ def _integrate(
                 w_off = eq.wave_work_offset(yo, p, work_e) - w_start
             if n_out > 0 and done % stride == 0:
                 traj[b, done // stride] = yo
-                traj[b, done // stride, ne] += w_off
+                traj[b, done // stride, ne + ki.ENERGY_WAVE_WORK] += w_off
             if done % spp == 0:
                 k = done // spp
-                for i in range(5):
-                    pstats[b, k - 1, i] = hi[i] - lo[i]
-                for i in range(5, 10):
+                for i in range(ki.N_RANGES):
+                    pstats[b, k - 1, ki.PERIOD_RANGE + i] = hi[i] - lo[i]
+                for i in range(ki.PERIOD_MAX_RELATIVE_HEAVE, ki.PERIOD_MIN_VOLUME):  # maxima and contact time
                     pstats[b, k - 1, i] = ps[i]
                     ps[i] = 0.0
-                pstats[b, k - 1, 10] = ps[10] if math.isfinite(ps[10]) else np.nan
-                pstats[b, k - 1, 11] = ps[11] if math.isfinite(ps[11]) else np.nan
-                ps[10] = np.inf
-                ps[11] = -np.inf
-                for i in range(3):
+                vmin = ps[ki.PERIOD_MIN_VOLUME]
+                vmax = ps[ki.PERIOD_MAX_VOLUME]
+                pstats[b, k - 1, ki.PERIOD_MIN_VOLUME] = vmin if math.isfinite(vmin) else np.nan
+                pstats[b, k - 1, ki.PERIOD_MAX_VOLUME] = vmax if math.isfinite(vmax) else np.nan
+                ps[ki.PERIOD_MIN_VOLUME] = np.inf
+                ps[ki.PERIOD_MAX_VOLUME] = -np.inf
+                for i in range(ki.N_COORDINATES):
                     lo[i] = yo[i]
                     hi[i] = yo[i]
-                lo[3] = hi[3] = obs[3]
-                lo[4] = hi[4] = obs[4]
-                for i in range(N_ENERGY):
+                for i in range(ki.N_COORDINATES, ki.N_RANGES):
+                    lo[i] = hi[i] = obs[i]
+                for i in range(ki.N_ENERGY):
                     boundaries[b, k, i] = yo[ne + i]
                     boundary_errors[b, k, i] = cum_err[i]
-                boundaries[b, k, 0] += w_off
+                boundaries[b, k, ki.ENERGY_WAVE_WORK] += w_off
                 # The energy balance (work = dissipated + radiated + absorbed + end-stop loss + Δ stored):
                 # an identity of the exact solution, so its residual measures the integration error.
                 d_stored = eq.stored_energy(system, yo, p, work_e) - e_start
-                out_e = yo[ne + 1] + yo[ne + 2] + yo[ne + 3] + yo[ne + 4]
-                work_w = yo[ne] + w_off
+                out_e = (
+                    yo[ne + ki.ENERGY_DISSIPATED]
+                    + yo[ne + ki.ENERGY_RADIATED]
+                    + yo[ne + ki.ENERGY_ABSORBED]
+                    + yo[ne + ki.ENERGY_END_STOP_LOSS]
+                )
+                work_w = yo[ne + ki.ENERGY_WAVE_WORK] + w_off
                 res = abs(work_w - out_e - d_stored)
-                if res > st[4]:
-                    st[4] = res
+                if res > st[ki.STEP_MAX_RESIDUAL]:
+                    st[ki.STEP_MAX_RESIDUAL] = res
                 sc = max(abs(work_w), abs(out_e), abs(d_stored))
-                if sc > st[5]:
-                    st[5] = sc
+                if sc > st[ki.STEP_ENERGY_SCALE]:
+                    st[ki.STEP_ENERGY_SCALE] = sc
         if fail_step[b] < 0:
             code = _monitor(system, n_steps * dt, y, p, work, fa, sl, ps, pk, in_contact, dt, draft)
             if code != 0:
@@ -645,7 +594,7 @@ def integrate_batch(
         Initial states: q, q̇, 2 per radiation mode, then five zeroed energy integrals [J].
     params : ndarray (batch, N_PARAMS)
         Parameter vectors laid out as :data:`.equations.PARAMS`.
-    harmonics : ndarray (batch, n_components, N_HARM)
+    harmonics : ndarray (batch, n_components, ki.N_HARM)
         Excitation and elevation components (ω [rad/s], a, b per dof [N, N·m], a, b of η [m],
         wavenumber k [rad/m], e^{−2kh}).
     modes : ndarray (batch, n_modes, 6)
@@ -669,20 +618,17 @@ def integrate_batch(
 
     Returns
     -------
-    dict with ``traj`` (batch, n_out, n_state), ``boundaries`` (batch, n_periods + 1, 5)
-    of (work, dissipated, radiated, absorbed, end-stop loss) [J], ``period_stats``
-    (batch, n_periods, :data:`PERIOD_STATS`), ``peaks`` (batch, :data:`PEAKS`), ``slack``
-    (batch, 2) first slack time of ties A, B [s] (NaN: never), ``fail_step`` (batch,)
-    (−1: none) and ``fail_code`` (batch,); ``boundary_errors`` (batch, n_periods + 1, 5): the
-    sum of the local error estimates of each energy integral up to each period boundary [J]
-    (an error bound of the energies, without cancellation); ``step_stats`` (batch, 7):
-    accepted steps, rejected steps, the smallest accepted step [s], the largest error norm
-    of an accepted step (≤ 1), the largest |energy-balance residual| at a period boundary [J],
-    the largest energy of that balance [J] and the output times whose state was interpolated
-    in a step that crossed them (:data:`STEP_STATS`).
+    dict of arrays, each laid out by :mod:`.kernel_interface` (read them through its views):
+    ``traj`` (batch, n_out, n_state); ``boundaries`` (batch, n_periods + 1, :data:`ENERGIES`)
+    [J]; ``period_stats`` (batch, n_periods, :data:`PERIOD_STATS`); ``peaks`` (batch,
+    :data:`PEAKS`); ``slack`` (batch, :data:`SLACK`) first slack time of ties A, B [s] (NaN:
+    never); ``fail_step`` (batch,) (−1: none) and ``fail_code`` (batch,); ``boundary_errors``
+    (batch, n_periods + 1, :data:`ENERGIES`): the sum of the local error estimates of each
+    energy integral up to each period boundary [J] (an error bound of the energies, without
+    cancellation); ``step_stats`` (batch, :data:`STEP_STATS`).
     """
-    if system not in eq.SYSTEMS:
-        raise ValueError(f"unknown system {system!r} (known: {', '.join(eq.SYSTEMS)})")
+    if system not in ki.SYSTEM_CODES:
+        raise ValueError(f"unknown system {system!r} (known: {', '.join(ki.SYSTEM_CODES)})")
     y0 = np.ascontiguousarray(y0, dtype=float)
     params = np.ascontiguousarray(params, dtype=float)
     harmonics = np.ascontiguousarray(harmonics, dtype=float)
@@ -694,16 +640,17 @@ def integrate_batch(
     for name, arr in (("params", params), ("harmonics", harmonics), ("modes", modes)):
         if arr.shape[0] != n_batch:
             raise ValueError(f"{name} has {arr.shape[0]} configurations, y0 has {n_batch}")
-    if params.shape[1] != eq.N_PARAMS:
-        raise ValueError(f"params must have {eq.N_PARAMS} columns, got {params.shape[1]}")
-    if harmonics.shape[2] != N_HARM or harmonics.shape[1] < 1:
-        raise ValueError(f"harmonics must have shape (batch, >= 1, {N_HARM}), got {harmonics.shape}")
-    if modes.shape[2] != 6:
-        raise ValueError(f"modes must have shape (batch, n_modes, 6), got {modes.shape}")
-    if y0.shape[1] != eq.n_state(n_modes):
-        raise ValueError(f"y0 must have {eq.n_state(n_modes)} columns for {n_modes} modes, got {y0.shape[1]}")
-    if n_modes and (np.any(modes[:, :, 4:] < 0) or np.any(modes[:, :, 4:] > 2)):
-        raise ValueError("mode dof indices must be 0, 1 or 2")
+    if params.shape[1] != ki.N_PARAMS:
+        raise ValueError(f"params must have {ki.N_PARAMS} columns, got {params.shape[1]}")
+    if harmonics.shape[2] != ki.N_HARM or harmonics.shape[1] < 1:
+        raise ValueError(f"harmonics must have shape (batch, >= 1, {ki.N_HARM}), got {harmonics.shape}")
+    if modes.shape[2] != ki.N_MODE_COLUMNS:
+        raise ValueError(f"modes must have shape (batch, n_modes, {ki.N_MODE_COLUMNS}), got {modes.shape}")
+    if y0.shape[1] != ki.n_state(n_modes):
+        raise ValueError(f"y0 must have {ki.n_state(n_modes)} columns for {n_modes} modes, got {y0.shape[1]}")
+    dofs = modes[:, :, ki.MODE_INFLUENCED : ki.MODE_RADIATING + 1]
+    if n_modes and (np.any(dofs < 0) or np.any(dofs > ki.N_COORDINATES - 1)):
+        raise ValueError(f"mode dof indices must be 0 to {ki.N_COORDINATES - 1}")
     dts = _batch_array(dt, n_batch, "dt")
     steps = _batch_array(n_steps, n_batch, "n_steps", np.int64)
     spps = _batch_array(steps_per_period, n_batch, "steps_per_period", np.int64)
@@ -725,19 +672,20 @@ def integrate_batch(
     n_out = int(steps.max()) // int(stride) + 1 if store else 0
     traj = np.full((n_batch, n_out, y0.shape[1]), np.nan)
     n_periods = int((steps // spps).max())
-    boundaries = np.full((n_batch, n_periods + 1, N_ENERGY), np.nan)
-    pstats = np.full((n_batch, n_periods, N_PERIOD_STATS), np.nan)
-    slack = np.full((n_batch, 2), np.nan)
-    peaks = np.zeros((n_batch, N_PEAKS))
-    peaks[:, [PEAKS.index(k) for k in _NAN_PEAKS]] = np.nan
-    peaks[:, PEAKS.index("min_submerged_volume")] = np.inf
-    peaks[:, PEAKS.index("max_submerged_volume")] = -np.inf
+    boundaries = np.full((n_batch, n_periods + 1, ki.N_ENERGY), np.nan)
+    pstats = np.full((n_batch, n_periods, ki.N_PERIOD_STATS), np.nan)
+    slack = np.full((n_batch, ki.N_SLACK), np.nan)
+    peaks = ki.PEAKS.new(n_batch)
+    for name in ki.NAN_PEAKS:
+        setattr(peaks, name, np.nan)
+    peaks.min_submerged_volume = np.inf
+    peaks.max_submerged_volume = -np.inf
     fail_step = np.full(n_batch, -1, dtype=np.int64)
     fail_code = np.zeros(n_batch, dtype=np.int64)
-    boundary_errors = np.full((n_batch, n_periods + 1, N_ENERGY), np.nan)
-    step_stats = np.zeros((n_batch, N_STEP_STATS))
+    boundary_errors = np.full((n_batch, n_periods + 1, ki.N_ENERGY), np.nan)
+    step_stats = np.zeros((n_batch, ki.N_STEP_STATS))
     _integrate(
-        np.int64(eq.SYSTEMS[system]),
+        np.int64(ki.SYSTEM_CODES[system]),
         y0,
         params,
         harmonics,
@@ -756,21 +704,22 @@ def integrate_batch(
         boundary_errors,
         pstats,
         slack,
-        peaks,
+        peaks.array,
         step_stats,
         fail_step,
         fail_code,
     )
-    step_stats[~np.isfinite(step_stats[:, 2]), 2] = np.nan
+    steps_view = ki.STEP_STATS.view(step_stats)
+    steps_view.min_step = np.where(np.isfinite(steps_view.min_step), steps_view.min_step, np.nan)
     for name in ("min_submerged_volume", "max_submerged_volume"):
-        col = peaks[:, PEAKS.index(name)]
-        col[~np.isfinite(col)] = np.nan
+        col = getattr(peaks, name)
+        setattr(peaks, name, np.where(np.isfinite(col), col, np.nan))
     return {
         "traj": traj,
         "boundaries": boundaries,
         "boundary_errors": boundary_errors,
         "period_stats": pstats,
-        "peaks": peaks,
+        "peaks": peaks.array,
         "slack": slack,
         "step_stats": step_stats,
         "fail_step": fail_step,
@@ -780,14 +729,14 @@ def integrate_batch(
 
 def plain_rhs(system: str, params, harmonics, modes):
     """fun(t, y) for scipy, calling the compiled per-configuration right-hand side."""
-    code = np.int64(eq.SYSTEMS[system])
+    code = np.int64(ki.SYSTEM_CODES[system])
     p = np.ascontiguousarray(params, dtype=float)
     h = np.ascontiguousarray(harmonics, dtype=float)
-    m = np.ascontiguousarray(modes, dtype=float).reshape(-1, 6)
+    m = np.ascontiguousarray(modes, dtype=float).reshape(-1, ki.N_MODE_COLUMNS)
     nm = np.int64(m.shape[0])
-    work = np.zeros(N_WORK + nonlinear.scratch_size(h.shape[0]))
-    f = np.zeros(N_FORCE + 4 * h.shape[0])
-    nl = bool(p[eq.HSNL] != 0.0 or p[eq.FKNL] != 0.0)
+    work = np.zeros(ki.N_WORK + nonlinear.scratch_size(h.shape[0]))
+    f = np.zeros(ki.N_FORCE + ki.WAVE_COLUMNS * h.shape[0])
+    nl = bool(p[ki.HYDROSTATICS_NONLINEAR] != 0.0 or p[ki.FROUDE_KRYLOV_NONLINEAR] != 0.0)
 
     def fun(t, y):
         out = np.empty(y.shape[0])
@@ -828,17 +777,17 @@ def reference_solution(
     if not sol.success:  # pragma: no cover
         raise RuntimeError(f"solve_ivp failed: {sol.message}")
     p = np.ascontiguousarray(params, dtype=float)
-    if p[eq.HSNL] != 0.0 and p[eq.FKNL] != 0.0:
+    if p[ki.HYDROSTATICS_NONLINEAR] != 0.0 and p[ki.FROUDE_KRYLOV_NONLINEAR] != 0.0:
         # the wave work as the kernel reports it: plus the offset's change (equations.wave_work_offset)
-        work = np.zeros(N_WORK)
-        ne = len(y0) - N_ENERGY
+        work = np.zeros(ki.N_WORK)
+        ne = len(y0) - ki.N_ENERGY
         w0 = eq.wave_work_offset(np.ascontiguousarray(y0, dtype=float), p, work)
 
         def corrected(y):
             y = np.array(y, dtype=float)
             cols = y.reshape(y.shape[0], -1)
             for j in range(cols.shape[1]):
-                cols[ne, j] += eq.wave_work_offset(np.ascontiguousarray(cols[:, j]), p, work) - w0
+                cols[ne + ki.ENERGY_WAVE_WORK, j] += eq.wave_work_offset(np.ascontiguousarray(cols[:, j]), p, work) - w0
             return y
 
         sol.y = corrected(sol.y)

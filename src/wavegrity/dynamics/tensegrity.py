@@ -38,33 +38,13 @@ import math
 
 import numba
 
-__all__ = ["MECH_PARAMS", "MECH", "generalized_forces"]
+from . import kernel_interface as ki
 
-#: The mechanism's block of the parameter vector of :mod:`.equations` (which places it at ``MECH``).
-# fmt: off
-MECH_PARAMS = (
-    "platform_length", "base_length", "point_offset",  # L, L0, Lpxz [m]
-    "k_a", "k_b", "free_length_a", "free_length_b",    # ties [N/m, m]
-    "pto_2", "pto_5",                                  # generator damping [N·s/m]
-    "pto_stiffness_2", "pto_stiffness_5",              # generator springs [N/m]
-    "neutral_2", "neutral_5",                          # generator lengths where the springs are relaxed [m]
-    "stroke_min_2", "stroke_max_2", "stroke_min_5", "stroke_max_5",  # end stops [m] (used when end_stop_stiffness > 0)
-    "end_stop_stiffness", "end_stop_damping",          # [N/m, N·s/m]
-    "breaking_tension_a", "breaking_tension_b",        # [N] (inf: none), monitored
-)
-# fmt: on
-#: Offset of the block in the full parameter vector (checked by :mod:`.equations`).
-MECH = 45
-(PL, BL, LP, KA, KB, LA0, LB0, C2, C5, K2, K5, S20, S50, S2LO, S2HI, S5LO, S5HI, KSTOP, CSTOP, TBA, TBB) = range(
-    MECH, MECH + len(MECH_PARAMS)
-)
-HM = 37  # rest_z of the full vector: the base depth hm [m]
-#: Where :func:`generalized_forces` leaves cos θ and sin θ for the large-motion hydrostatics.
-W_COS = 44
+__all__ = ["generalized_forces", "generator_lengths", "end_stop_force", "end_stop_energy"]
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _end_stop(s, sdot, lo, hi, k, c):
+def end_stop_force(s, sdot, lo, hi, k, c):
     """Force along the joint of a stiff, damped end stop [N] and its damping power [W] (zero inside [lo, hi])."""
     if k <= 0.0:
         return 0.0, 0.0
@@ -82,7 +62,9 @@ def _end_stop(s, sdot, lo, hi, k, c):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _end_stop_energy(s, lo, hi, k):
+def end_stop_energy(s, lo, hi, k):
+    """Elastic energy ½k(lo − s)² or ½k(s − hi)² [J] of an end stop of stiffness ``k`` [N/m] at the
+    joint length ``s`` [m] (zero inside [lo, hi] and without stops, k ≤ 0)."""
     if k <= 0.0:
         return 0.0
     if s < lo:
@@ -96,23 +78,23 @@ def _end_stop_energy(s, lo, hi, k):
 def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     """Tie and PTO generalized forces, and the energies and lengths they depend on.
 
-    Writes into ``out`` (length ≥ 24): [0:3] the conservative generalized force
-    of the ties (= −∂E_Pk/∂q, 3-48 to 3-50) and of any generator springs,
-    [3:6] the generator dampers' and end stops' generalized force, [6] the
-    elastic energy of ties, springs and end stops [J], [7] PTO power
-    c2ṡ2² + c5ṡ5² [W], [8] L_A, [9] L_B, [10] 1S2, [11] 4S5 [m], [12] ṡ2,
-    [13] ṡ5 [m/s], [14] tension A, [15] tension B [N], [16] power lost in the
-    end stops [W], [17] end-stop force of 1S2, [18] of 4S5 [N], and (when ``out``
-    is that long) [44], [45] cos θ, sin θ. With
-    ``full=False`` and no PTO, spring or end stop, [10:14] are not computed.
+    Writes the fields of :data:`.kernel_interface.WORK` into ``out`` (length ≥ its size):
+    ``mechanism_force`` the conservative generalized force of the ties (= −∂E_Pk/∂q, 3-48 to
+    3-50) and of any generator springs [N, N, N·m]; ``pto_force`` the generator dampers' and end
+    stops' generalized force; ``mechanism_energy`` the elastic energy of ties, springs and end
+    stops [J]; ``pto_power`` c2ṡ2² + c5ṡ5² [W]; ``tie_length`` L_A, L_B, ``generator_length``
+    1S2, 4S5 [m], ``generator_rate`` ṡ2, ṡ5 [m/s]; ``tie_tension`` [N]; ``end_stop_power``
+    the power lost in the end stops [W]; ``end_stop_force`` along 1S2 and 4S5 [N]; and (when
+    ``out`` is that long) ``pitch_cos_sin``. With ``full=False`` and no PTO, spring or end
+    stop, the generator lengths and rates are not computed.
     """
     c = math.cos(q2)
     s = math.sin(q2)
-    if out.shape[0] > W_COS + 1:
-        out[W_COS] = c
-        out[W_COS + 1] = s
-    L = p[PL]
-    lp = p[LP]
+    if out.shape[0] > ki.WORK_PITCH_COS_SIN + 1:
+        out[ki.WORK_PITCH_COS_SIN] = c
+        out[ki.WORK_PITCH_COS_SIN + 1] = s
+    L = p[ki.PLATFORM_LENGTH]
+    lp = p[ki.POINT_OFFSET]
     # Platform joints: P1 = p + Lpxz (cos θ, sin θ) (φ = θ + π), P2 = p − (L − Lpxz)(cos θ, sin θ).
     p1x = q0 + lp * c
     p1z = q1 + lp * s
@@ -125,12 +107,12 @@ def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     d2z = -(L - lp) * c
     # Tie A: O -> P2 (3-10); tie B: R -> P1 (3-11).
     la = math.sqrt(p2x * p2x + p2z * p2z)
-    bx = p1x - p[BL]
+    bx = p1x - p[ki.BASE_LENGTH]
     lb = math.sqrt(bx * bx + p1z * p1z)
-    ta = p[KA] * (la - p[LA0])
+    ta = p[ki.TIE_STIFFNESS] * (la - p[ki.TIE_FREE_LENGTH])
     if ta < 0.0:
         ta = 0.0
-    tb = p[KB] * (lb - p[LB0])
+    tb = p[ki.TIE_STIFFNESS + 1] * (lb - p[ki.TIE_FREE_LENGTH + 1])
     if tb < 0.0:
         tb = 0.0
     eax = p2x / la
@@ -138,26 +120,35 @@ def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     ebx = bx / lb
     ebz = p1z / lb
     # −∂E_Pk/∂q = −T_A ∂L_A/∂q − T_B ∂L_B/∂q  (3-48 to 3-50)
-    out[0] = -ta * eax - tb * ebx
-    out[1] = -ta * eaz - tb * ebz
-    out[2] = -ta * (eax * d2x + eaz * d2z) - tb * (ebx * d1x + ebz * d1z)
-    ea = la - p[LA0]
-    eb = lb - p[LB0]
-    out[6] = 0.5 * (p[KA] * (ea * ea if ea > 0.0 else 0.0) + p[KB] * (eb * eb if eb > 0.0 else 0.0))  # (3-45)
-    out[8] = la
-    out[9] = lb
-    out[14] = ta
-    out[15] = tb
-    if p[C2] == 0.0 and p[C5] == 0.0 and p[K2] == 0.0 and p[K5] == 0.0 and p[KSTOP] <= 0.0 and not full:
+    out[ki.WORK_MECHANISM_FORCE] = -ta * eax - tb * ebx
+    out[ki.WORK_MECHANISM_FORCE + 1] = -ta * eaz - tb * ebz
+    out[ki.WORK_MECHANISM_FORCE + 2] = -ta * (eax * d2x + eaz * d2z) - tb * (ebx * d1x + ebz * d1z)
+    ea = la - p[ki.TIE_FREE_LENGTH]
+    eb = lb - p[ki.TIE_FREE_LENGTH + 1]
+    out[ki.WORK_MECHANISM_ENERGY] = 0.5 * (
+        p[ki.TIE_STIFFNESS] * (ea * ea if ea > 0.0 else 0.0) + p[ki.TIE_STIFFNESS + 1] * (eb * eb if eb > 0.0 else 0.0)
+    )  # (3-45)
+    out[ki.WORK_TIE_LENGTH] = la
+    out[ki.WORK_TIE_LENGTH + 1] = lb
+    out[ki.WORK_TIE_TENSION] = ta
+    out[ki.WORK_TIE_TENSION + 1] = tb
+    if (
+        p[ki.GENERATOR_DAMPING] == 0.0
+        and p[ki.GENERATOR_DAMPING + 1] == 0.0
+        and p[ki.GENERATOR_STIFFNESS] == 0.0
+        and p[ki.GENERATOR_STIFFNESS + 1] == 0.0
+        and p[ki.END_STOP_STIFFNESS] <= 0.0
+        and not full
+    ):
         # No PTO, spring or end stop: the generators transmit nothing (the integrator's fast path;
         # their lengths come from generator_lengths when needed).
-        out[3] = 0.0
-        out[4] = 0.0
-        out[5] = 0.0
-        out[7] = 0.0
-        out[16] = 0.0
-        out[17] = 0.0
-        out[18] = 0.0
+        out[ki.WORK_PTO_FORCE] = 0.0
+        out[ki.WORK_PTO_FORCE + 1] = 0.0
+        out[ki.WORK_PTO_FORCE + 2] = 0.0
+        out[ki.WORK_PTO_POWER] = 0.0
+        out[ki.WORK_END_STOP_POWER] = 0.0
+        out[ki.WORK_END_STOP_FORCE] = 0.0
+        out[ki.WORK_END_STOP_FORCE + 1] = 0.0
         return
     # Generators: 1S2 = |P1| along u2, 4S5 = |R − P2| along u5; rows j = ∂s/∂q.
     s2 = math.sqrt(p1x * p1x + p1z * p1z)
@@ -166,7 +157,7 @@ def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     j20 = u2x
     j21 = u2z
     j22 = u2x * d1x + u2z * d1z
-    rx = p[BL] - p2x
+    rx = p[ki.BASE_LENGTH] - p2x
     rz = -p2z
     s5 = math.sqrt(rx * rx + rz * rz)
     u5x = rx / s5
@@ -176,36 +167,54 @@ def generalized_forces(q0, q1, q2, v0, v1, v2, p, out, full=True):
     j52 = -(u5x * d2x + u5z * d2z)
     s2dot = j20 * v0 + j21 * v1 + j22 * v2
     s5dot = j50 * v0 + j51 * v1 + j52 * v2
-    f2 = -p[C2] * s2dot  # generator damper force along its joint (virtual work: Q = j f)
-    f5 = -p[C5] * s5dot
-    e2s, l2s = _end_stop(s2, s2dot, p[S2LO], p[S2HI], p[KSTOP], p[CSTOP])
-    e5s, l5s = _end_stop(s5, s5dot, p[S5LO], p[S5HI], p[KSTOP], p[CSTOP])
-    out[16] = l2s + l5s
-    out[17] = e2s
-    out[18] = e5s
+    f2 = -p[ki.GENERATOR_DAMPING] * s2dot  # generator damper force along its joint (virtual work: Q = j f)
+    f5 = -p[ki.GENERATOR_DAMPING + 1] * s5dot
+    e2s, l2s = end_stop_force(
+        s2,
+        s2dot,
+        p[ki.GENERATOR_STROKE_LIMITS],
+        p[ki.GENERATOR_STROKE_LIMITS + 1],
+        p[ki.END_STOP_STIFFNESS],
+        p[ki.END_STOP_DAMPING],
+    )
+    e5s, l5s = end_stop_force(
+        s5,
+        s5dot,
+        p[ki.GENERATOR_STROKE_LIMITS + 2],
+        p[ki.GENERATOR_STROKE_LIMITS + 3],
+        p[ki.END_STOP_STIFFNESS],
+        p[ki.END_STOP_DAMPING],
+    )
+    out[ki.WORK_END_STOP_POWER] = l2s + l5s
+    out[ki.WORK_END_STOP_FORCE] = e2s
+    out[ki.WORK_END_STOP_FORCE + 1] = e5s
     f2 += e2s
     f5 += e5s
-    out[3] = j20 * f2 + j50 * f5
-    out[4] = j21 * f2 + j51 * f5
-    out[5] = j22 * f2 + j52 * f5
-    out[7] = p[C2] * s2dot * s2dot + p[C5] * s5dot * s5dot
+    out[ki.WORK_PTO_FORCE] = j20 * f2 + j50 * f5
+    out[ki.WORK_PTO_FORCE + 1] = j21 * f2 + j51 * f5
+    out[ki.WORK_PTO_FORCE + 2] = j22 * f2 + j52 * f5
+    out[ki.WORK_PTO_POWER] = p[ki.GENERATOR_DAMPING] * s2dot * s2dot + p[ki.GENERATOR_DAMPING + 1] * s5dot * s5dot
     # Generator springs (conservative): force −k (s − s0) along the joint, energy ½k(s − s0)².
-    e2 = s2 - p[S20]
-    e5 = s5 - p[S50]
-    g2 = -p[K2] * e2
-    g5 = -p[K5] * e5
-    out[0] += j20 * g2 + j50 * g5
-    out[1] += j21 * g2 + j51 * g5
-    out[2] += j22 * g2 + j52 * g5
-    out[6] += (
-        0.5 * (p[K2] * e2 * e2 + p[K5] * e5 * e5)
-        + _end_stop_energy(s2, p[S2LO], p[S2HI], p[KSTOP])
-        + _end_stop_energy(s5, p[S5LO], p[S5HI], p[KSTOP])
+    e2 = s2 - p[ki.GENERATOR_NEUTRAL_LENGTH]
+    e5 = s5 - p[ki.GENERATOR_NEUTRAL_LENGTH + 1]
+    g2 = -p[ki.GENERATOR_STIFFNESS] * e2
+    g5 = -p[ki.GENERATOR_STIFFNESS + 1] * e5
+    out[ki.WORK_MECHANISM_FORCE] += j20 * g2 + j50 * g5
+    out[ki.WORK_MECHANISM_FORCE + 1] += j21 * g2 + j51 * g5
+    out[ki.WORK_MECHANISM_FORCE + 2] += j22 * g2 + j52 * g5
+    out[ki.WORK_MECHANISM_ENERGY] += (
+        0.5 * (p[ki.GENERATOR_STIFFNESS] * e2 * e2 + p[ki.GENERATOR_STIFFNESS + 1] * e5 * e5)
+        + end_stop_energy(
+            s2, p[ki.GENERATOR_STROKE_LIMITS], p[ki.GENERATOR_STROKE_LIMITS + 1], p[ki.END_STOP_STIFFNESS]
+        )
+        + end_stop_energy(
+            s5, p[ki.GENERATOR_STROKE_LIMITS + 2], p[ki.GENERATOR_STROKE_LIMITS + 3], p[ki.END_STOP_STIFFNESS]
+        )
     )
-    out[10] = s2
-    out[11] = s5
-    out[12] = s2dot
-    out[13] = s5dot
+    out[ki.WORK_GENERATOR_LENGTH] = s2
+    out[ki.WORK_GENERATOR_LENGTH + 1] = s5
+    out[ki.WORK_GENERATOR_RATE] = s2dot
+    out[ki.WORK_GENERATOR_RATE + 1] = s5dot
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -213,8 +222,8 @@ def generator_lengths(q0, q1, q2, p):
     """(1S2, 4S5) [m] at the pose q = (xm, zm, θ): |P1| and |R − P2| (3-10, 3-11)."""
     c = math.cos(q2)
     s = math.sin(q2)
-    p1x = q0 + p[LP] * c
-    p1z = q1 + p[LP] * s
-    p2x = q0 - (p[PL] - p[LP]) * c
-    p2z = q1 - (p[PL] - p[LP]) * s
-    return math.sqrt(p1x * p1x + p1z * p1z), math.sqrt((p[BL] - p2x) ** 2 + p2z * p2z)
+    p1x = q0 + p[ki.POINT_OFFSET] * c
+    p1z = q1 + p[ki.POINT_OFFSET] * s
+    p2x = q0 - (p[ki.PLATFORM_LENGTH] - p[ki.POINT_OFFSET]) * c
+    p2z = q1 - (p[ki.PLATFORM_LENGTH] - p[ki.POINT_OFFSET]) * s
+    return math.sqrt(p1x * p1x + p1z * p1z), math.sqrt((p[ki.BASE_LENGTH] - p2x) ** 2 + p2z * p2z)

@@ -43,8 +43,8 @@ from bokeh.models import ColumnDataSource, CustomJS, HoverTool, Label, Range1d, 
 from bokeh.plotting import figure
 from panel.io.state import set_curdoc
 
-from ..dynamics.batch import FLAGS
 from ..errors import WavegrityError
+from ..flags import RUN_FLAG_BITS as FLAGS
 from .compute import N_SWEEP, Superseded, simulate_views, sweep_views
 from .controls import PRIMARY, Control, controls, visible
 from .state import case_of, from_toml, to_toml
@@ -323,6 +323,20 @@ def _empty(*cols):
     return {c: [] for c in cols}
 
 
+def _time_figure(title: str, height: int = 165, **kw):
+    """A plot over time, in the column of time plots (560 px wide, pan and zoom in time only)."""
+    return figure(
+        title=title, width=560, height=height, tools="xpan,xwheel_zoom,reset,save", toolbar_location="right", **kw
+    )
+
+
+def _corner_legend(fig) -> None:
+    """The legend of a plot of the page: top left, small, half transparent."""
+    fig.legend.location = "top_left"
+    fig.legend.label_text_font_size = "9px"
+    fig.legend.background_fill_alpha = 0.5
+
+
 @dataclass
 class _Request:
     generation: int
@@ -375,6 +389,22 @@ class Explorer:
     # ------------------------------------------------------------- layout
 
     def _build_views(self):
+        """Build the page's widgets, data sources, plots, animation callbacks and layout, one section
+        at a time (in the order they have always been made: the page's model ids stay as they were)."""
+        self._build_status_panes()
+        self._build_case_widgets()
+        self._build_sources()
+        anim = self._build_scene()
+        series = self._build_time_series()
+        power = self._build_power_plot(series[0].x_range)
+        self._add_time_cursors((*series, power))
+        sweep = self._build_sweep_plot()
+        self._link_animation()
+        self._build_layout(anim, series, power, sweep)
+
+    def _build_status_panes(self):
+        """The status line and progress bar, the error banner above the views, and the pane beside
+        the power plot (headline numbers, bounds, validity flags and notes: :meth:`_render_power`)."""
         self.status = pn.pane.HTML(self._status_html("busy", "starting"), sizing_mode="stretch_width", margin=(0, 5))
         self.progress = pn.indicators.Progress(
             value=-1, max=100, active=True, bar_color="primary", sizing_mode="stretch_width", height=12, margin=(0, 5)
@@ -392,6 +422,10 @@ class Explorer:
             },
         )
         self.power = pn.pane.HTML("", width=330, margin=(5, 10))
+
+    def _build_case_widgets(self):
+        """The sidebar's case widgets: the pane of the case's TOML (its card is made with the
+        sidebar), "Load case", "Save case" and the choice of the live sweep's control."""
         self.toml_pane = pn.pane.HTML("", width=370, height=400, styles={"overflow": "auto"})
         self.load = pn.widgets.FileInput(
             accept=".toml", multiple=False, css_classes=["wg-load"], sizing_mode="stretch_width"
@@ -414,7 +448,9 @@ class Explorer:
         )
         self.sweep_select.param.watch(self._on_sweep_key, "value")
 
-        # sources
+    def _build_sources(self):
+        """The data sources of every plot, empty until the first result (the named ones are read
+        by the browser tests, ``wg-case`` holds the case's TOML as data)."""
         self.src_series = ColumnDataSource(
             _empty("t", "surge", "heave", "pitch", "s2", "s5", "p_abs", "p_wave", "eta"), name="wg-series"
         )
@@ -438,7 +474,9 @@ class Explorer:
         self.src_sweep_bad = ColumnDataSource(_empty("x", "p", "flags"))
         self.src_current = ColumnDataSource(_empty("x", "p"), name="wg-sweep-current")
 
-        # animation
+    def _build_scene(self):
+        """The animated scene: the X-frame (or the float alone) in the waves, with its legend below,
+        the ▶ play toggle and the frame slider. Returns the figure; :meth:`_link_animation` moves it."""
         self.x_range, self.y_range = Range1d(-2, 8), Range1d(-1, 9)
         anim = figure(
             width=560,
@@ -505,29 +543,30 @@ class Explorer:
             start=0, end=1, value=0, step=1, title="frame", sizing_mode="stretch_width", name="wg-frame"
         )
         self.play = Toggle(label="▶ play", active=False, width=90, name="wg-play")
+        return anim
 
-        # time series
-        tools = "xpan,xwheel_zoom,reset,save"
-        kw = dict(width=560, height=165, tools=tools, toolbar_location="right")
-        motion = figure(title="surge, heave (from rest) and wave at the float", **kw)
+    def _build_time_series(self):
+        """The time series: surge, heave and the wave at the float; pitch; the generator strokes.
+        Returns the three figures; the first one's time range is shared by the others and the power."""
+        motion = _time_figure("surge, heave (from rest) and wave at the float")
         motion.line("t", "surge", source=self.src_series, color="#1f77b4", legend_label="surge (m)")
         motion.line("t", "heave", source=self.src_series, color="#d62728", legend_label="heave (m)")
         motion.line(
             "t", "eta", source=self.src_series, color="#7fbfdf", line_dash="dashed", legend_label="η at float (m)"
         )
-        pitch = figure(title="pitch", x_range=motion.x_range, **kw)
+        pitch = _time_figure("pitch", x_range=motion.x_range)
         pitch.line("t", "pitch", source=self.src_series, color="#2ca02c", legend_label="pitch (deg)")
-        strokes = figure(title="generator strokes (length from the rest pose)", x_range=motion.x_range, **kw)
+        strokes = _time_figure("generator strokes (length from the rest pose)", x_range=motion.x_range)
         strokes.line("t", "s2", source=self.src_series, color="#d62728", legend_label="1S2 (m)")
         strokes.line("t", "s5", source=self.src_series, color="#ff7f0e", legend_label="4S5 (m)")
-        power = figure(
-            title="absorbed power: instantaneous and per-period mean",
-            x_range=motion.x_range,
-            width=560,
-            height=230,
-            tools=tools,
-            toolbar_location="right",
-            name="wg-power-plot",
+        return motion, pitch, strokes
+
+    def _build_power_plot(self, x_range):
+        """The absorbed power over time on ``x_range``: instantaneous, the wave-force power (hidden,
+        shown from the legend), the mean of each wave period (steps and dots) and its last value
+        (the dotted line ``mean_line``)."""
+        power = _time_figure(
+            "absorbed power: instantaneous and per-period mean", height=230, x_range=x_range, name="wg-power-plot"
         )
         power.line(
             "t",
@@ -553,21 +592,28 @@ class Explorer:
         power.scatter("t_end", "p", source=self.src_periods, color="#e6550d", size=4)
         self.mean_line = Span(location=0, dimension="width", line_color="#e6550d", line_dash="dotted")
         power.add_layout(self.mean_line)
+        return power
+
+    def _add_time_cursors(self, figures):
+        """On each plot over time: the animation's time cursor (a vertical line in ``spans``), a
+        horizontal legend whose entries hide their line on a click, the time axis, a small title,
+        and a y range over the visible lines only."""
         self.spans = []
-        for f in (motion, pitch, strokes, power):
+        for f in figures:
             sp = Span(location=0, dimension="height", line_color="#444", line_alpha=0.5)
             f.add_layout(sp)
             self.spans.append(sp)
-            f.legend.location = "top_left"
-            f.legend.label_text_font_size = "9px"
+            _corner_legend(f)
             f.legend.click_policy = "hide"
-            f.legend.background_fill_alpha = 0.5
             f.legend.orientation = "horizontal"
             f.xaxis.axis_label = _TIME_AXIS
             f.title.text_font_size = "11px"
             f.y_range.only_visible = True
 
-        # sweep
+    def _build_sweep_plot(self):
+        """The live sweep: the mean absorbed power against the sweep's control, with Budal's bound and
+        the point-absorber limit, the flagged points circled (hover: which flags), the current value
+        (★ and a dashed line), and a note for bounds far above the plot. Returns the figure."""
         self.sweep_y = Range1d(0, 1)
         sweep = figure(
             width=560,
@@ -585,7 +631,7 @@ class Explorer:
             source=self.src_sweep,
             color="#555555",
             line_dash="dotdash",
-            legend_label="point-absorber limit (run_batch: J λ/2π heave, 3 J λ/2π all modes)",
+            legend_label="point-absorber limit (J λ/2π heave, 3 J λ/2π all modes)",
         )
         sweep.line(
             "x", "p", source=self.src_sweep, color="#6a3d9a", line_width=2, legend_label="mean absorbed power (W)"
@@ -630,12 +676,14 @@ class Explorer:
                 renderers=[pts], tooltips=[("value", "@x{0.[0000]}"), ("power (W)", "@p{0.[000]}"), ("flags", "@flags")]
             )
         )
-        sweep.legend.location = "top_left"
-        sweep.legend.label_text_font_size = "9px"
-        sweep.legend.background_fill_alpha = 0.5
+        _corner_legend(sweep)
         sweep.yaxis.axis_label = "mean absorbed power (W)"
         self.sweep_fig = sweep
+        return sweep
 
+    def _link_animation(self):
+        """The animation in the browser: the pose of the frame picked by the slider (on a move of the
+        slider and on new frames or a new scene) and ▶ play, as CustomJS callbacks."""
         # (``case_toml`` rides along so that the page holds the case's TOML as data, for scripts and tests.)
         args = dict(
             case_toml=self.src_case,
@@ -662,12 +710,32 @@ class Explorer:
             CustomJS(args=dict(toggle=self.play, slider=self.frame_slider, scene=self.src_scene), code=_PLAY_JS),
         )
 
+    def _build_layout(self, anim, series, power, sweep):
+        """The page (``view``): the sidebar left; right of it the header (title, status, progress,
+        error), the scene beside the power pane, and the time series beside the power and sweep plots."""
         anim_block = pn.pane.Bokeh(
             bk_column(anim, bk_row(self.play, self.frame_slider, sizing_mode="stretch_width"), width=560), margin=(5, 5)
         )
-        series_block = pn.pane.Bokeh(bk_column(motion, pitch, strokes), margin=(5, 5))
+        series_block = pn.pane.Bokeh(bk_column(*series), margin=(5, 5))
         right_block = pn.pane.Bokeh(bk_column(power, sweep), margin=(5, 5))
+        sidebar = self._build_sidebar()
+        header = pn.Column(
+            pn.pane.HTML("<h2 style='margin:4px 0'>wavegrity explore</h2>", margin=(0, 5)),
+            self.status,
+            self.progress,
+            self.error,
+            sizing_mode="stretch_width",
+        )
+        main = pn.Column(
+            header,
+            pn.Row(anim_block, self.power),
+            pn.Row(series_block, right_block),
+        )
+        self.view = pn.Row(sidebar, main, css_classes=["wg-root"])
 
+    def _build_sidebar(self):
+        """The sidebar: "Load case", "Save case", the sweep's control, one card of controls per
+        section of the schema (the less used ones collapsed) and the card of the case's TOML."""
         cards = []
         for section in dict.fromkeys(c.section for c in self.controls):
             items = [self.widgets[c.dotted].panel for c in self.controls if c.section == section]
@@ -688,7 +756,7 @@ class Explorer:
             sizing_mode="stretch_width",
         )
         self.toml_card.param.watch(self._update_toml, "collapsed")
-        sidebar = pn.Column(
+        return pn.Column(
             pn.pane.HTML("<b>Case</b>: load a TOML file, or save the current settings", margin=(0, 5)),
             self.load,
             self.save,
@@ -700,19 +768,6 @@ class Explorer:
             height=960,
             margin=(0, 10, 0, 0),
         )
-        header = pn.Column(
-            pn.pane.HTML("<h2 style='margin:4px 0'>wavegrity explore</h2>", margin=(0, 5)),
-            self.status,
-            self.progress,
-            self.error,
-            sizing_mode="stretch_width",
-        )
-        main = pn.Column(
-            header,
-            pn.Row(anim_block, self.power),
-            pn.Row(series_block, right_block),
-        )
-        self.view = pn.Row(sidebar, main, css_classes=["wg-root"])
 
     # ------------------------------------------------------------- state changes (Bokeh thread)
 
@@ -1032,7 +1087,7 @@ class Explorer:
             if sw.current_value is not None:
                 self.sweep_span.location = sw.current_value
             unit = f" ({sw.unit})" if sw.unit and sw.unit != "-" else ""
-            self.sweep_fig.title.text = f"mean absorbed power vs {sw.key} ({len(sw.values)} points, {'one run_batch call' if sw.batch_calls == 1 else f'{sw.batch_calls} run_batch calls'})"
+            self.sweep_fig.title.text = f"mean absorbed power vs {sw.key} ({len(sw.values)} points, {'one compiled batch' if sw.batch_calls == 1 else f'{sw.batch_calls} compiled batches'})"
             p = sw.power[np.isfinite(sw.power)]
             top = float(max(p.max(), sw.current_power if math.isfinite(sw.current_power) else 0.0)) if p.size else 1.0
             bottom = float(min(p.min(), 0.0)) if p.size else 0.0
@@ -1099,7 +1154,7 @@ class Explorer:
                 f"{'⚑' if name in sw.current_flags else '✓'} {e(name.replace('_', ' '))}</li>"
                 for name in FLAGS
             )
-            flag_html = f"<b>validity flags</b> (run_batch)<ul data-wg='flags' data-bits='{sw.current_bits}' style='margin:2px 0;padding-left:16px;columns:2;font-size:11px'>{items}</ul>"
+            flag_html = f"<b>validity flags</b> (of the current configuration)<ul data-wg='flags' data-bits='{sw.current_bits}' style='margin:2px 0;padding-left:16px;columns:2;font-size:11px'>{items}</ul>"
             if sw.refused:
                 v, msg = sw.refused[0]
                 flag_html += f"<div style='font-size:11px;color:#8a5a00'>sweep: {len(sw.refused)} of {len(sw.values)} values refused by the library, e.g. at {v:g}: {e(msg)}</div>"

@@ -1,6 +1,6 @@
 """What the explorer computes on a change, independent of the page (used by the app and the benchmark).
 
-:func:`simulate_views` runs :func:`wavegrity.dynamics.simulate.simulate` on the
+:func:`simulate_views` runs :func:`wavegrity.dynamics.run.simulate` on the
 case and turns the Dataset into the arrays the views draw: the time series,
 the per-period mean absorbed power, the animation frames of the X-frame
 (joints from :func:`wavegrity.mechanism.reverse_position`, tie tensions,
@@ -8,9 +8,9 @@ the free surface), the bounds and flags of
 :func:`wavegrity.harvest.bounds.run_bounds`.
 
 :func:`sweep_views` is the live sweep: the mean absorbed power against one
-key over a span of values, in ONE :func:`wavegrity.dynamics.batch.run_batch`
+key over a span of values, in ONE :func:`wavegrity.harvest.evaluation.evaluate_batch`
 call that also holds the current configuration (last), whose validity flags
-(:data:`wavegrity.dynamics.batch.FLAGS`) the page shows beside the power.
+(:data:`wavegrity.flags.RUN_FLAGS`) the page shows beside the power.
 
 Both accept ``check()``, called between stages (and on every progress step of
 the batch), which raises :class:`Superseded` when a newer change has arrived:
@@ -28,11 +28,12 @@ from typing import Callable
 import numpy as np
 
 from ..cases import Case, case_from_dict
-from ..dynamics.batch import flag_names, run_batch
 from ..dynamics.model import system_parameters
-from ..dynamics.simulate import simulate
+from ..dynamics.run import simulate
 from ..errors import WavegrityError
+from ..flags import flag_names
 from ..harvest.bounds import run_bounds
+from ..harvest.evaluation import evaluate_batch
 from ..mechanism import XFrame, reverse_position
 from ..waves.dispersion import wavenumber
 from .controls import Control, sweep_values
@@ -55,16 +56,10 @@ def _noop():
     return None
 
 
-def _tie_params(case: Case, named: dict) -> dict:
-    t = case["ties"]
-    ka = named.get("k_a", t["stiffness_a"] if t["stiffness_a"] is not None else t["stiffness"])
-    kb = named.get("k_b", t["stiffness_b"] if t["stiffness_b"] is not None else t["stiffness"])
-    return {
-        "k_a": ka,
-        "k_b": kb,
-        "free_length_a": named.get("free_length_a", t["free_length_a"]),
-        "free_length_b": named.get("free_length_b", t["free_length_b"]),
-    }
+def _tie_params(kernel) -> dict:
+    """The ties' stiffness [N/m] and free lengths [m] of the run's kernel parameters."""
+    (ka, kb), (la0, lb0) = kernel.tie_stiffness, kernel.tie_free_length
+    return {"k_a": ka, "k_b": kb, "free_length_a": la0, "free_length_b": lb0}
 
 
 def _surface(params, case: Case, x: np.ndarray, x0: float, t: np.ndarray) -> np.ndarray:
@@ -95,7 +90,7 @@ def simulate_views(case: Case, check: Callable[[], None] = _noop) -> dict:
     check()
     messages = list(dict.fromkeys(str(w.message) for w in caught))
     params = system_parameters(case)
-    named = params.named()
+    kernel = params.kernel  # the run's parameters, by name
     system = case.system
     mech = "s2" in ds and case["mechanism"]["base_length"] is not None
     t = ds["time"].values
@@ -103,8 +98,8 @@ def simulate_views(case: Case, check: Callable[[], None] = _noop) -> dict:
     dofs = [str(d) for d in ds["dof"].values]
     f = case["float"]
     if mech:
-        l0 = float(named.get("base_length", case["mechanism"]["base_length"]))
-        hm = float(named.get("base_depth", case["mechanism"]["base_depth"]))
+        l0 = float(kernel.base_length)
+        hm = float(kernel.rest_pose[1])  # the base depth hm: p = (L0/2, hm) at rest
         rest = {"surge": 0.5 * l0, "heave": hm, "pitch": 0.0}
         water, x0 = hm, 0.5 * l0
     else:
@@ -120,7 +115,7 @@ def simulate_views(case: Case, check: Callable[[], None] = _noop) -> dict:
     gens = [g for g in ("2", "5") if f"s{g}" in ds]
     for g in gens:
         s = ds[f"s{g}"].values
-        neutral = named.get(f"neutral_{g}", s[0])
+        neutral = kernel.generator_neutral_length[0 if g == "2" else 1]
         series[f"s{g}"] = s - neutral
     for g in ("2", "5"):
         series.setdefault(f"s{g}", np.zeros_like(t))
@@ -139,15 +134,14 @@ def simulate_views(case: Case, check: Callable[[], None] = _noop) -> dict:
     length = float(f["length"])
     valid = np.all(np.isfinite(q[idx]), axis=1)
     if mech:
-        lp = float(named.get("point_offset", case["mechanism"]["point_offset"] or 0.5 * length))
-        frame = XFrame(float(named.get("platform_length", length)), l0, lp)
+        frame = XFrame(float(kernel.platform_length), l0, float(kernel.point_offset))
         p1 = np.full((idx.size, 2), np.nan)
         p2 = np.full((idx.size, 2), np.nan)
         if valid.any():
             st = reverse_position(frame, q[idx][valid, 0], q[idx][valid, 1], q[idx][valid, 2] + np.pi)
             p1[valid], p2[valid] = np.asarray(st.p1), np.asarray(st.p2)
         px, pz = q[idx, 0], q[idx, 1]
-        ties = _tie_params(case, named)
+        ties = _tie_params(kernel)
         la, lb = ds["la"].values[idx], ds["lb"].values[idx]
         ta = ties["k_a"] * np.maximum(la - ties["free_length_a"], 0.0)
         tb = ties["k_b"] * np.maximum(lb - ties["free_length_b"], 0.0)
@@ -301,7 +295,7 @@ def sweep_views(
     progress: Callable[[int, int], None] | None = None,
     check: Callable[[], None] = _noop,
 ) -> SweepResult:
-    """Mean absorbed power against ``control`` over [lo, hi] (``n`` points), one ``run_batch`` call."""
+    """Mean absorbed power against ``control`` over [lo, hi] (``n`` points), one ``evaluate_batch`` call."""
 
     values = sweep_values(control, lo, hi, n)
     cases, where, refused = [], [], []
@@ -330,7 +324,7 @@ def sweep_views(
 
     batch = cases + [case]
     try:
-        out = run_batch(batch, progress=prog)
+        out = evaluate_batch(batch, progress=prog)
         results = [row(out, j) for j in range(len(batch))]
         calls = 1
     except WavegrityError:
@@ -340,12 +334,12 @@ def sweep_views(
         for j, c in enumerate(cases):
             check()
             try:
-                results.append(row(run_batch([c]), 0))
+                results.append(row(evaluate_batch([c]), 0))
                 kept.append(where[j])
             except WavegrityError as exc:
                 refused.append((values[where[j]], str(exc)))
         where = kept
-        results.append(row(run_batch([case]), 0))
+        results.append(row(evaluate_batch([case]), 0))
         calls = len(cases) + 1
     check()
     m = len(values)

@@ -17,8 +17,8 @@ import warnings
 from pathlib import Path
 
 from ..cases import EXAMPLES
-from ..dynamics.batch import run_batch
 from ..errors import InputError
+from ..harvest.evaluation import evaluate_batch
 from .compute import simulate_views
 from .state import case_of, load_raw
 
@@ -61,7 +61,7 @@ def warm_up(raw: dict, source: str) -> None:
         warnings.simplefilter("ignore")
         try:
             simulate_views(case)
-            run_batch([case, case])
+            evaluate_batch([case, case])
         except Exception:  # the page shows any error of the case itself
             pass
 

@@ -29,11 +29,22 @@ from dataclasses import asdict, dataclass, field
 
 from .._validation import non_negative, positive
 from ..constants import GRAVITY, RHO_SEAWATER
-from ..dynamics.model import sea_state
+from ..dynamics.systems import system_model
 from ..flags import merge
-from ..waves import wave_power
+from ..waves import incident_wave_power as incident_wave_power_of
+from ..waves import sea_state
 
-__all__ = ["PowerBounds", "capture_width", "point_absorber_limit", "budal_upper_bound", "check_power", "run_bounds"]
+__all__ = [
+    "PowerBounds",
+    "capture_width",
+    "point_absorber_limit",
+    "budal_upper_bound",
+    "above_bounds",
+    "outside_linear_theory",
+    "strokes_above_limit",
+    "check_power",
+    "run_bounds",
+]
 
 
 def capture_width(power, wave_power_per_metre):
@@ -66,6 +77,22 @@ def budal_upper_bound(wave_height, period, volume, rho=RHO_SEAWATER, g=GRAVITY):
         * positive("volume", volume, "m^3")
         / positive("period", period, "s")
     )
+
+
+def above_bounds(absorbed_power: float, point_absorber: float, budal: float) -> tuple[bool, bool]:
+    """(above the point-absorber limit, above Budal's bound) of a mean absorbed power [W] (NaN: neither)."""
+    return bool(absorbed_power > point_absorber), bool(absorbed_power > budal)
+
+
+def outside_linear_theory(relative_heave_amplitude: float, draft: float, freeboard: float) -> tuple[bool, bool]:
+    """(leaves the water, goes under): the heave amplitude relative to the wave |z − η| [m] above
+    the draft d [m], above the freeboard Z − d [m] (linear theory assumes neither)."""
+    return bool(relative_heave_amplitude > draft), bool(relative_heave_amplitude > freeboard)
+
+
+def strokes_above_limit(strokes: dict[str, float] | None, stroke_limit: float | None) -> dict[str, float]:
+    """The generators whose peak-to-peak stroke [m] exceeds ``stroke_limit`` [m] (None: no limit)."""
+    return {name: s for name, s in (strokes or {}).items() if stroke_limit is not None and s > stroke_limit}
 
 
 @dataclass(frozen=True)
@@ -141,27 +168,24 @@ def check_power(
         J [W/m] if not that of ``wave`` by (2-47) (an irregular sea's energy flux).
     """
 
-    j = (
-        float(wave_power(wave.height, wave.period, wave.depth, wave.rho, wave.g))
-        if incident_wave_power is None
-        else float(incident_wave_power)
-    )  # (2-47)
+    j = incident_wave_power_of(wave) if incident_wave_power is None else float(incident_wave_power)  # (2-47)
     cw = capture_width(max(absorbed_power, 0.0), j)
     pa_h = point_absorber_limit(j, wave.wavelength, "heave")
     pa_all = point_absorber_limit(j, wave.wavelength, "all")
     pb = budal_upper_bound(wave.height, wave.period, volume, wave.rho, wave.g)
     flags, codes = [], []
     limit = pa_h if modes == "heave" else pa_all
-    if absorbed_power > limit:
+    above_limit, above_budal = above_bounds(absorbed_power, limit, pb)
+    if above_limit:
         what = "heave" if modes == "heave" else "heave, surge and pitch"
         flags.append(
             f"absorbed power {absorbed_power:.4g} W exceeds the point-absorber limit in {what} ({limit:.4g} W)"
         )
         codes.append("above_point_absorber_limit")
-    if absorbed_power > pb:
+    if above_budal:
         flags.append(f"absorbed power {absorbed_power:.4g} W exceeds Budal's upper bound ({pb:.4g} W)")
         codes.append("above_budal_bound")
-    leaves, under = relative_heave_amplitude > draft, relative_heave_amplitude > freeboard
+    leaves, under = outside_linear_theory(relative_heave_amplitude, draft, freeboard)
     if leaves and under:  # one amplitude, one flag
         flags.append(
             f"heave amplitude relative to the wave {relative_heave_amplitude:.3g} m exceeds the draft {draft:.3g} m and the freeboard {freeboard:.3g} m: the float leaves the water and goes under (outside linear theory)"
@@ -177,9 +201,7 @@ def check_power(
             f"heave amplitude relative to the wave {relative_heave_amplitude:.3g} m exceeds the freeboard {freeboard:.3g} m: the float is submerged (outside linear theory)"
         )
         codes.append("submerged")
-    over = {
-        name: stroke for name, stroke in (strokes or {}).items() if stroke_limit is not None and stroke > stroke_limit
-    }
+    over = strokes_above_limit(strokes, stroke_limit)
     if over:  # one flag for the generators past the limit
         flags.append(
             "stroke of generator "
@@ -204,21 +226,15 @@ def check_power(
 
 
 def run_bounds(ds, case) -> PowerBounds:
-    """Bounds and flags of a simulated run (a Dataset of :func:`wavegrity.dynamics.simulate.simulate`).
+    """Bounds and flags of a simulated run (a Dataset of :func:`wavegrity.dynamics.run.simulate`).
 
     For an irregular sea, J is the sea's energy flux, and the point-absorber
     limits and Budal's bound use its equivalent regular wave (T_p, H_m0/√2).
     """
 
-    wave, sea = sea_state(case)
+    wave, sea = sea_state(case["wave"])
+    model = system_model(case)
     f = case["float"]
-    strokes = (
-        {"1S2": float(ds.stroke_2), "4S5": float(ds.stroke_5)}
-        if case.system == "tensegrity"
-        else {"PTO": float(ds.stroke)}
-    )
-    if case.system == "heave" and case["pto"]["damping"] == 0:
-        strokes = {}
     return check_power(
         max(float(ds.mean_absorbed_power), 0.0),
         wave,
@@ -227,8 +243,8 @@ def run_bounds(ds, case) -> PowerBounds:
         f["draft"],
         f["height"] - f["draft"],
         float(ds.relative_heave_amplitude),
-        modes="heave" if case.system == "heave" else "all",
-        strokes=strokes,
+        modes=model.point_absorber_modes,
+        strokes=model.strokes(ds, case),
         stroke_limit=case["pto"]["stroke_limit"],
         incident_wave_power=float(ds.wave_power),
     )

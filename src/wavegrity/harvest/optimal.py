@@ -26,9 +26,12 @@ from ..cases import Case
 from ..dynamics.frequency_domain import optimal_linear_pto
 from ..dynamics.heave_steady_state import heave_steady_state
 from ..dynamics.model import system_parameters
-from ..dynamics.simulate import NotSettledWarning, simulate, stable_time_step, sweep
+from ..dynamics.results import batch_dataset
+from ..dynamics.run import NotSettledWarning, run_cases, simulate, stable_time_step
+from ..dynamics.systems import system_model
 from ..errors import InputError, SolutionError
 from ..hydro import FloatCoefficients, RectangularFloat
+from ..resources import check_case
 from ..waves import RegularWave
 from .bounds import PowerBounds, check_power
 
@@ -162,13 +165,15 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
 
     if mode not in ("common", "per_generator"):
         raise InputError(f"mode must be 'common' or 'per_generator', got {mode!r}")
-    if mode == "per_generator" and case.system != "tensegrity":
+    model = system_model(case)
+    per_keys = model.per_generator_damping_keys
+    if mode == "per_generator" and len(per_keys) != 2:
         raise InputError("mode 'per_generator' needs a tensegrity case (the heaving float has one damper)")
     lo, hi = DAMPING_RANGE
     # Per-generator values in the case would override the common damping being searched: clear them.
-    clear = {"pto.damping_2": None, "pto.damping_5": None} if case.system == "tensegrity" else {}
+    clear = {k: None for k in per_keys}
     probe = case.with_overrides(
-        {**clear, "pto.damping": hi} if mode == "common" else {**clear, "pto.damping_2": hi, "pto.damping_5": hi}
+        {**clear, "pto.damping": hi} if mode == "common" else {**clear, **{k: hi for k in per_keys}}
     )
     dt = stable_time_step(probe)
     base = case.with_overrides({**clear, "simulation.time_step": dt})
@@ -184,8 +189,9 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
         grid = np.geomspace(lo, hi, n_grid)
         curve = np.empty(n_grid)
         for start in range(0, n_grid, 4):  # in chunks, so that progress moves with the work
-            sw = sweep(base, [("pto.damping", grid[start : start + 4])])
-            curve[start : start + 4] = sw.mean_absorbed_power.values.astype(float)
+            cases = [base.with_overrides({"pto.damping": float(c)}) for c in grid[start : start + 4]]
+            check_case(base, len(cases), "this sweep")  # memory and steps estimated before allocation
+            curve[start : start + 4] = batch_dataset(run_cases(cases)).mean_absorbed_power.values.astype(float)
             evaluations = min(start + 4, n_grid)
             tick()
         i = int(np.nanargmax(curve))
@@ -198,7 +204,7 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
                 over = (
                     {"pto.damping": float(values[0])}
                     if len(values) == 1
-                    else {"pto.damping_2": float(values[0]), "pto.damping_5": float(values[1])}
+                    else {k: float(v) for k, v in zip(per_keys, values)}
                 )
                 cache[key] = simulate(base.with_overrides(over))
                 evaluations += 1
@@ -228,11 +234,7 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
     w = case["wave"]
     wave = RegularWave(w["height"], w["period"], w["depth"], w["rho"], w["g"], allow_breaking=w["allow_breaking"])
     body = RectangularFloat(f["length"], f["beam"], f["height"], f["draft"])
-    strokes = (
-        {"1S2": float(ds.stroke_2), "4S5": float(ds.stroke_5)}
-        if case.system == "tensegrity"
-        else {"PTO": float(ds.stroke)}
-    )
+    strokes = model.run_strokes(ds)  # of the run at the optimum
     bounds = check_power(
         float(ds.mean_absorbed_power),
         wave,
@@ -241,7 +243,7 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
         body.draft,
         body.freeboard,
         float(ds.relative_heave_amplitude),
-        modes="heave" if case.system == "heave" else "all",
+        modes=model.point_absorber_modes,
         strokes=strokes,
         stroke_limit=case["pto"]["stroke_limit"],
     )
@@ -267,10 +269,10 @@ def optimize_pto(case: Case, mode: str = "common", progress=None, n_grid: int = 
             f"the optimal damping lies at a bound of the search range {lo:g} to {hi:g} N·s/m: the true optimum may lie outside it"
         )
         result.bounds.flag_codes.append("optimum_at_search_bound")
-    if case.system == "heave" and f["viscous"] == "linearised" and case["hydro"]["model"] != "thesis":
+    if model.heave_only and f["viscous"] == "linearised" and case["hydro"]["model"] != "thesis":
         opt = optimal_linear_pto(base)  # |Z(ω)| on the BEM coefficients
         result.closed_form_damping, result.closed_form_power = opt.damping[0], opt.mean_absorbed_power
-    elif case.system == "heave" and f["viscous"] == "linearised":
+    elif model.heave_only and f["viscous"] == "linearised":
         c = system_parameters(base).coefficients
         fc = FloatCoefficients(**{k: c[k] for k in FloatCoefficients.__dataclass_fields__})
         imposed = case["coefficients"]["viscous_damping_heave"]

@@ -65,6 +65,7 @@ __all__ = [
     "ModelMatrices",
     "model_matrices",
     "coefficients_at",
+    "interpolate_omega",
     "to_netcdf_layout",
     "THESIS_SIGN",
 ]
@@ -209,7 +210,7 @@ def check_hydro_dataset(ds: xr.Dataset, source: str = "hydrodynamic dataset") ->
         if c not in ds.coords:
             raise InputError(f"{source}: missing coordinate {c!r}")
     for dim in ("radiating_dof", "influenced_dof"):
-        names = [str(x) for x in ds[dim].values]
+        names = [str(x) for x in ds.variables[dim].values]
         absent = [d for d in DOFS if d not in names]
         if absent:
             raise InputError(
@@ -219,7 +220,7 @@ def check_hydro_dataset(ds: xr.Dataset, source: str = "hydrodynamic dataset") ->
         if name not in ds.coords and name not in ds.attrs:
             raise InputError(f"{source}: missing {name!r} (a scalar coordinate)")
     for name in REQUIRED_VARIABLES:
-        vals = np.asarray(ds[name].values)
+        vals = np.asarray(ds.variables[name].values)  # the Variable: no DataArray built
         if not np.all(np.isfinite(vals)):
             raise InputError(f"{source}: {name} has NaN or infinite values")
     return ds
@@ -500,20 +501,23 @@ def to_netcdf_layout(ds: xr.Dataset) -> xr.Dataset:
     return out
 
 
-def _interp_omega(ds: xr.Dataset, name: str, omega: float, model: str):
-    om = ds.omega.values
+def interpolate_omega(ds: xr.Dataset, name: str, omega: float, model: str):
+    """Variable ``name`` of ``ds`` at ``omega`` [rad/s]: exact at a grid point, else a monotone
+    cubic (PCHIP; linear on two points) between grid points; an InputError outside the grid or
+    for a one-frequency dataset asked at another (``model`` names the producer in the message)."""
+    om = ds.variables["omega"].values
     if om.size == 1:
         if not math.isclose(float(om[0]), omega, rel_tol=1e-9):
             raise InputError(
                 f"the {model} hydrodynamic dataset has only omega = {om[0]:.6g} rad/s; cannot evaluate at {omega:.6g} rad/s"
             )
-        return np.asarray(ds[name].values[0])
+        return np.asarray(ds.variables[name].values[0])
     if not om[0] * (1 - 1e-9) <= omega <= om[-1] * (1 + 1e-9):
         raise InputError(
             f"omega = {omega:.6g} rad/s (T = {2 * math.pi / omega:.4g} s) is outside the hydrodynamic dataset's grid "
             f"{om[0]:.4g}..{om[-1]:.4g} rad/s; widen [hydro] omega_min/omega_max"
         )
-    vals = np.asarray(ds[name].values)
+    vals = np.asarray(ds.variables[name].values)
     j = int(np.searchsorted(om, omega))
     if j < om.size and math.isclose(float(om[j]), omega, rel_tol=1e-12):
         return vals[j]  # exact at a grid point
@@ -535,9 +539,9 @@ def coefficients_at(ds: xr.Dataset, omega) -> dict:
     interpolated on the dataset's grid (exact at grid points); ``omega`` [rad/s] scalar or array."""
     om = np.atleast_1d(np.asarray(omega, float))
     model = ds.attrs.get("model", "?")
-    a = np.stack([_interp_omega(ds, "added_mass", float(w), model) for w in om])
-    b = np.stack([_interp_omega(ds, "radiation_damping", float(w), model) for w in om])
-    x = np.stack([_interp_omega(ds, "excitation_force", float(w), model)[0] for w in om])
+    a = np.stack([interpolate_omega(ds, "added_mass", float(w), model) for w in om])
+    b = np.stack([interpolate_omega(ds, "radiation_damping", float(w), model) for w in om])
+    x = np.stack([interpolate_omega(ds, "excitation_force", float(w), model)[0] for w in om])
     return {"added_mass": a, "radiation_damping": b, "excitation_force": x}
 
 
@@ -553,7 +557,7 @@ def model_matrices(ds: xr.Dataset, omega: float) -> ModelMatrices:
     a = co["added_mass"][0].T * t  # [radiating, influenced] → [influenced, radiating]
     b = co["radiation_damping"][0].T * t
     x = co["excitation_force"][0] * s
-    a_inf = np.asarray(ds.infinite_frequency_added_mass.values).T * t
-    c = np.asarray(ds.hydrostatic_stiffness.values) * t
-    m = np.asarray(ds.inertia_matrix.values) * t
+    a_inf = np.asarray(ds.variables["infinite_frequency_added_mass"].values).T * t
+    c = np.asarray(ds.variables["hydrostatic_stiffness"].values) * t
+    m = np.asarray(ds.variables["inertia_matrix"].values) * t
     return ModelMatrices(float(omega), m, a, a_inf, b, c, x)

@@ -417,6 +417,30 @@ def still_water_polygon(xw, zw, th, xa, xb, zb, zt, beam, rho, g, out):
 # ---------------------------------------------------------------- the wetted surface under a regular wave
 
 
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+def _bracketed_step(u, gu, gp, lo, glo, hi, ghi):
+    """One step of a root search of g kept in the bracket (lo, hi), g(lo) = glo and g(hi) = ghi of
+    opposite signs, from u with g(u) = gu and g'(u) = gp: the bracket shrinks to the side of u that
+    keeps the sign change (halving the stale end's value, Illinois), then Newton's step, or the
+    regula falsi of the new bracket when Newton leaves it, or its midpoint. Returns
+    (u_next, newton, lo, glo, hi, ghi); ``newton`` whether u_next is Newton's step."""
+    if (gu < 0.0) == (glo < 0.0):
+        lo = u
+        glo = gu
+        ghi *= 0.5
+    else:
+        hi = u
+        ghi = gu
+        glo *= 0.5
+    un = u - gu / gp if gp != 0.0 else -1.0
+    newton = lo < un < hi
+    if not newton:
+        un = lo - glo * (hi - lo) / (ghi - glo)
+        if not (lo < un < hi):
+            un = 0.5 * (lo + hi)
+    return un, newton, lo, glo, hi, ghi
+
+
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _root(az, dz, kdx, ep, lo, glo, hi, ghi):
     """(u, e^{i kdx u}): u ∈ (lo, hi) where g(u) = az + u dz − Re(ep e^{i kdx u}) = 0, g(lo) = glo
@@ -436,20 +460,7 @@ def _root(az, dz, kdx, ep, lo, glo, hi, ghi):
         gp = dz + w.imag * kdx  # d/du of −Re(w) is Im(w) k dx
         if gu == 0.0:
             return u, q
-        if (gu < 0.0) == (glo < 0.0):
-            lo = u
-            glo = gu
-            ghi *= 0.5
-        else:
-            hi = u
-            ghi = gu
-            glo *= 0.5
-        un = u - gu / gp if gp != 0.0 else -1.0
-        newton = lo < un < hi
-        if not newton:
-            un = lo - glo * (hi - lo) / (ghi - glo)
-            if not (lo < un < hi):
-                un = 0.5 * (lo + hi)
+        un, newton, lo, glo, hi, ghi = _bracketed_step(u, gu, gp, lo, glo, hi, ghi)
         a = kdx * (un - u)
         if (newton and 5.0 * abs(w.real) * a * a < 1e-13 * abs(gp)) or abs(un - u) < 1e-13 or hi - lo < 1e-13:
             # Newton's next correction, ≈ g''/(2g') δ², is below 1e-13; or the bracket is closed
@@ -784,17 +795,17 @@ def _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, er, ei, k, qd, dyna
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _surface(sc, pr, pim, f, n_comp, nc, seg, u, dx):
+def _surface(sc, pr, pim, f, wo, n_comp, nc, seg, u, dx):
     """η and dη/du at u along sub-segment ``seg`` (start-node phasors in pr/pim, stride nc; ΔX = dx)."""
     eta = 0.0
     deta = 0.0
     base = seg * nc
     for j in range(n_comp):
-        er = f[4 + 4 * j]
-        ei = f[5 + 4 * j]
+        er = f[wo + WAVE_COLUMNS * j]
+        ei = f[wo + 1 + WAVE_COLUMNS * j]
         if er == 0.0 and ei == 0.0:
             continue
-        k = f[6 + 4 * j]
+        k = f[wo + 2 + WAVE_COLUMNS * j]
         ph = complex(sc[pr + base + j], sc[pim + base + j]) * _cexpi(k * dx * u)
         v = complex(er, ei) * ph
         eta += v.real
@@ -815,11 +826,14 @@ def _face_of(seg, n_len, n_hgt):
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dynamic, volume, sc, so, vertical=False):
+def box_forces(
+    xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, wo, n_len, n_hgt, dynamic, volume, sc, so, vertical=False
+):
     """Pressure forces on the box's wetted surface under the incident wave, (3) and (4).
 
     Pose (xw, zw) [m] and c, s = cos θ, sin θ, box (ξ_a, ξ_b, ζ_b, ζ_t, beam [m]) as in
-    :func:`still_water`; ``f`` the forcing vector: f[4 + 4j : 8 + 4j] = (Re E_j, Im E_j,
+    :func:`still_water`; ``f`` the forcing vector, ``wo`` the entry where its wave blocks start:
+    f[wo + 4j : wo + 4j + 4] = (Re E_j, Im E_j,
     k_j [rad/m], e^{−2 k_j h}) of each component (E_j [m] the ramped complex amplitude at the
     phase origin at this time); ``n_len``, ``n_hgt`` sub-segments of the bottom/top and of the
     ends. Writes sc[so : so + N_OUT]: [0:3] the still-water force F⁰ (x, z, θ) [N, N, N·m],
@@ -830,11 +844,28 @@ def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dyna
     the volumes are wanted (a heaving float at θ = 0; the regular-wave path then skips the ends, so
     that the x forces, the moments and the crossing count [11] may be incomplete).
     """
-    n_comp = (f.shape[0] - 4) // WAVE_COLUMNS
+    n_comp = (f.shape[0] - wo) // WAVE_COLUMNS
     if n_len == 1 and n_hgt == 1 and n_comp <= 1:
         if n_comp == 1:
             r = _box_regular(
-                xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f[4], f[5], f[6], f[7], dynamic, volume, vertical
+                xw,
+                zw,
+                c,
+                s,
+                xa,
+                xb,
+                zb,
+                zt,
+                beam,
+                rho,
+                g,
+                f[wo],
+                f[wo + 1],
+                f[wo + 2],
+                f[wo + 3],
+                dynamic,
+                volume,
+                vertical,
             )
         else:
             r = _box_regular(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, 0.0, 0.0, 0.0, 0.0, dynamic, volume, vertical)
@@ -888,9 +919,9 @@ def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dyna
     for i in range(n_nodes):
         sc[NG + i] = sc[NZ + i]
     for j in range(n_comp):
-        er = f[4 + 4 * j]
-        ei = f[5 + 4 * j]
-        k = f[6 + 4 * j]
+        er = f[wo + WAVE_COLUMNS * j]
+        ei = f[wo + 1 + WAVE_COLUMNS * j]
+        k = f[wo + 2 + WAVE_COLUMNS * j]
         ph = _cexpi(k * sc[NX])
         ez = math.exp(k * sc[NZ])
         stl = _cexpi(k * length * c / n_len)
@@ -941,24 +972,12 @@ def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dyna
             ghi = gb
             u = ga / (ga - gb)
             for it in range(60):
-                eta, deta = _surface(sc, PR, PI, f, n_comp, nc, i, u, dx)
+                eta, deta = _surface(sc, PR, PI, f, wo, n_comp, nc, i, u, dx)
                 gu = za + u * dz - eta
                 gp = dz - deta
                 if gu == 0.0:
                     break
-                if (gu < 0.0) == (glo < 0.0):
-                    lo = u
-                    glo = gu
-                    ghi *= 0.5
-                else:
-                    hi = u
-                    ghi = gu
-                    glo *= 0.5
-                un = u - gu / gp if gp != 0.0 else -1.0
-                if not (lo < un < hi):
-                    un = lo - glo * (hi - lo) / (ghi - glo)
-                    if not (lo < un < hi):
-                        un = 0.5 * (lo + hi)
+                un, _, lo, glo, hi, ghi = _bracketed_step(u, gu, gp, lo, glo, hi, ghi)
                 if abs(un - u) < 1e-13 or hi - lo < 1e-13:
                     u = un
                     break
@@ -1005,12 +1024,12 @@ def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dyna
             s0 = 0.0
             s1 = 0.0
             for j in range(n_comp):
-                er = f[4 + 4 * j]
-                ei = f[5 + 4 * j]
+                er = f[wo + WAVE_COLUMNS * j]
+                ei = f[wo + 1 + WAVE_COLUMNS * j]
                 if er == 0.0 and ei == 0.0:
                     continue
-                k = f[6 + 4 * j]
-                qd = f[7 + 4 * j]
+                k = f[wo + 2 + WAVE_COLUMNS * j]
+                qd = f[wo + 3 + WAVE_COLUMNS * j]
                 nrm = 1.0 / (1.0 + qd)
                 e = complex(er, ei) * nrm
                 ph = complex(sc[PR + i * nc + j], sc[PI + i * nc + j])
@@ -1061,11 +1080,11 @@ def box_forces(xw, zw, c, s, xa, xb, zb, zt, beam, rho, g, f, n_len, n_hgt, dyna
             dxa = sc[NX + ia1] - sc[NX + ia]
             dxb = sc[NX + ib1] - sc[NX + ib]
             for j in range(n_comp):
-                er = f[4 + 4 * j]
-                ei = f[5 + 4 * j]
+                er = f[wo + WAVE_COLUMNS * j]
+                ei = f[wo + 1 + WAVE_COLUMNS * j]
                 if er == 0.0 and ei == 0.0:
                     continue
-                k = f[6 + 4 * j]
+                k = f[wo + 2 + WAVE_COLUMNS * j]
                 e = complex(er, ei)
                 pa = complex(sc[PR + ia * nc + j], sc[PI + ia * nc + j]) * _cexpi(k * dxa * ua)
                 pb = complex(sc[PR + ib * nc + j], sc[PI + ib * nc + j]) * _cexpi(k * dxb * ub)

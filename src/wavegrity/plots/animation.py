@@ -386,7 +386,7 @@ def save_animation(
     Parameters
     ----------
     ds : xarray.Dataset
-        A run, as :func:`wavegrity.dynamics.simulate.simulate` returns it.
+        A run, as :func:`wavegrity.dynamics.run.simulate` returns it.
     case : Case
         Its case (the geometry the run does not hold); checked against the run.
     out : path

@@ -1,12 +1,15 @@
-"""Figures of thesis ch. 3: 3-4 (position example), 3-5 and 3-6 (velocity example)."""
+"""Figures of thesis ch. 3: 3-4 (position example), 3-5 and 3-6 (velocity example).
+
+Each figure draws the data its caller passes in (the study computes them:
+:mod:`wavegrity.studies.mechanism_examples`); nothing here computes a path.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..mechanism import draw_xframe
-from ..studies.mechanism_examples import TABLE_3_2_FRAME, circle_example, table_3_2_data
+from ..mechanism import XFrame, draw_xframe
 
 __all__ = ["figure_3_4", "figure_3_5", "figure_3_6"]
 
@@ -17,12 +20,25 @@ def _mechanism_axes(ax):
     ax.grid(True, lw=0.3)
 
 
-def figure_3_4(ds=None) -> Figure:
-    """Figure 3-4: the mechanism in its final pose with the straight path (Table 3-2)."""
-    ds = table_3_2_data() if ds is None else ds
+def figure_3_4(ds, frame: XFrame) -> Figure:
+    """Figure 3-4: the mechanism in its final pose with the straight path (Table 3-2).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The position analysis along the path, over ``point``: ``x_desired``, ``z_desired`` [m]
+        (the path), ``x``, ``z`` [m] and ``phi`` [deg] (the forward analysis), as
+        :func:`wavegrity.studies.mechanism_examples.table_3_2_data` returns it.
+    frame : XFrame
+        The mechanism the path was computed for (lengths [m]); drawn in the last pose.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = Figure(figsize=(6, 5))
     ax = fig.add_subplot()
-    draw_xframe(ax, TABLE_3_2_FRAME, float(ds.x[-1]), float(ds.z[-1]), np.radians(float(ds.phi[-1])))
+    draw_xframe(ax, frame, float(ds.x[-1]), float(ds.z[-1]), np.radians(float(ds.phi[-1])))
     ax.plot(ds.x_desired, ds.z_desired, "k--", lw=1, label="desired path")
     ax.plot(ds.x, ds.z, "o", mfc="none", color="tab:red", label="forward kinematics")
     _mechanism_axes(ax)
@@ -31,12 +47,25 @@ def figure_3_4(ds=None) -> Figure:
     return fig
 
 
-def figure_3_5(ds=None) -> Figure:
-    """Figure 3-5: (A) the mechanism and the circular path; (B) position and velocity of p."""
-    ds = circle_example() if ds is None else ds
+def figure_3_5(ds, frame: XFrame) -> Figure:
+    """Figure 3-5: (A) the mechanism and the circular path; (B) position and velocity of p.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The path over ``time`` [s]: ``x``, ``z`` [m], ``xdot``, ``zdot`` [m/s], and the attribute
+        ``phi_deg`` (the fixed orientation [deg]), as
+        :func:`wavegrity.studies.mechanism_examples.circle_example` returns it.
+    frame : XFrame
+        The mechanism the path was computed for (lengths [m]); drawn at the first point.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = Figure(figsize=(11, 4.5))
     ax = fig.add_subplot(1, 2, 1)
-    draw_xframe(ax, TABLE_3_2_FRAME, float(ds.x[0]), float(ds.z[0]), np.radians(ds.attrs["phi_deg"]))
+    draw_xframe(ax, frame, float(ds.x[0]), float(ds.z[0]), np.radians(ds.attrs["phi_deg"]))
     ax.plot(ds.x, ds.z, "k--", lw=1, label="path of p")
     _mechanism_axes(ax)
     ax.legend(fontsize=9, loc="upper right")
@@ -62,9 +91,20 @@ def figure_3_5(ds=None) -> Figure:
     return fig
 
 
-def figure_3_6(ds=None) -> Figure:
-    """Figure 3-6: joint variables and rates along the circle: (A) 1S2, 4S5; (B) 0θ1."""
-    ds = circle_example() if ds is None else ds
+def figure_3_6(ds) -> Figure:
+    """Figure 3-6: joint variables and rates along the circle: (A) 1S2, 4S5; (B) 0θ1.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The joint variables over ``time`` [s]: ``s2``, ``s5`` [m], ``v2``, ``v5`` [m/s],
+        ``theta1`` [deg], ``omega1`` [rad/s], as
+        :func:`wavegrity.studies.mechanism_examples.circle_example` returns it.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     t = ds.time.values
     fig = Figure(figsize=(11, 5))
     axes = fig.subplots(2, 2, sharex=True)

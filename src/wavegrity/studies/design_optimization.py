@@ -20,12 +20,12 @@ if any) and its ``[optimize]`` section::
     no_slack = true         # flag slack_tie
     in_water = true         # flags leaves_water and submerged
     below_budal = true      # mean absorbed power <= Budal's bound
-    clear_flags = ["not_settled"]   # any other run_batch flags that must be clear
+    clear_flags = ["not_settled"]   # any other evaluate_batch flags that must be clear
 
 The objective is maximised with :func:`scipy.optimize.differential_evolution`
 (``vectorized=True``: a generation is one call, evaluated as one batch of
 configurations × sea states in chunks through the same
-:class:`~wavegrity.studies.study.Executor` as `wavegrity study`; seeded:
+:class:`~wavegrity.studies.dask_executor.Executor` as `wavegrity study`; seeded:
 the same seed gives the same result). Constraints are scipy
 ``NonlinearConstraint`` objects (Lampinen's rule: a feasible design beats an
 infeasible one, infeasible ones compare by violation); a configuration that
@@ -53,24 +53,15 @@ import numpy as np
 from scipy.optimize import NonlinearConstraint, differential_evolution
 
 from .._json import jsonable
-from ..cases import SCHEMA, _check_value
-from ..dynamics.batch import FLAGS, flag_names
+from ..cases import SCHEMA, check_value
 from ..errors import InputError, SolutionError
+from ..flags import RUN_FLAG_BITS as FLAGS
+from ..flags import flag_names
 from ..io import write_text
-from .study import (
-    Executor,
-    Factor,
-    Grid,
-    Study,
-    _chunk_task,
-    _probe_task,
-    _py,
-    _split_key,
-    chunk_block,
-    chunk_grid,
-    chunk_shape,
-    load_study,
-)
+from .chunks import chunk_block, chunk_grid, chunk_shape
+from .dask_executor import Executor
+from .design_space import Factor, Grid, Study, design_key, load_study, python_value
+from .workers import chunk_task, probe_task
 
 __all__ = [
     "Variable",
@@ -84,7 +75,7 @@ __all__ = [
     "write_outputs",
 ]
 
-#: Constraint name → the run_batch flags that must be clear.
+#: Constraint name → the evaluate_batch flags that must be clear.
 CONSTRAINTS = {
     "max_stroke": ("stroke_above_limit",),
     "no_slack": ("slack_tie",),
@@ -209,7 +200,7 @@ def _number(section: str, key: str, value, what: str) -> float:
 
 
 def _parse_variable(key: str, spec) -> Variable:
-    section, name = _split_key(key, "[optimize.bounds]")
+    section, name = design_key(key, "[optimize.bounds]")
     typ = SCHEMA[section][name][0]
     label = f"[optimize.bounds] {key}"
     if isinstance(spec, list):
@@ -224,7 +215,7 @@ def _parse_variable(key: str, spec) -> Variable:
         values = spec["values"]
         if not isinstance(values, list) or len(values) < 2:
             raise InputError(f"{label}: values must be a list of at least two choices, got {values!r}")
-        values = tuple(_check_value(section, name, v) for v in values)
+        values = tuple(check_value(section, name, v) for v in values)
         if len(set(values)) != len(values):
             raise InputError(f"{label}: a value appears twice in {list(values)}")
         return Variable(key, 0.0, float(len(values) - 1), "choice", values)
@@ -235,8 +226,8 @@ def _parse_variable(key: str, spec) -> Variable:
         raise InputError(f"{label}: missing min or max")
     if typ not in (float, int):
         raise InputError(f"{label}: {key} is not a number; give values = [...]")
-    lo = _check_value(section, name, _number("bounds", key, spec["min"], "min"))
-    hi = _check_value(section, name, _number("bounds", key, spec["max"], "max"))
+    lo = check_value(section, name, _number("bounds", key, spec["min"], "min"))
+    hi = check_value(section, name, _number("bounds", key, spec["max"], "max"))
     if not lo < hi:
         raise InputError(f"{label}: empty range, min must be < max, got {lo!r} and {hi!r}")
     spacing = spec.get("spacing", "linear")
@@ -286,7 +277,7 @@ def parse_optimization(
                 f"unknown constraint optimize.constraints.{name} (known: {', '.join(CONSTRAINTS)}, clear_flags)"
             )
         if name == "max_stroke" and not isinstance(value, bool):
-            value = float(_check_value("pto", "stroke_limit", _number("constraints", name, value, "max_stroke")))
+            value = float(check_value("pto", "stroke_limit", _number("constraints", name, value, "max_stroke")))
         elif not isinstance(value, bool):
             raise InputError(f"optimize.constraints.{name} must be true or false, got {value!r}")
         if value is not False:
@@ -434,7 +425,7 @@ class _Evaluator:
             )
             for name, s in self.schema.items()
         }
-        for k, result in self.ex.map_unordered(_chunk_task, (grid, self.schema, cshape), range(n_chunks)):
+        for k, result in self.ex.map_unordered(chunk_task, (grid, self.schema, cshape), range(n_chunks)):
             block = chunk_block(grid.shape, cshape, k)
             bshape = tuple(s.stop - s.start for s in block)
             for name, arr in full.items():
@@ -579,20 +570,20 @@ def optimize(
                 + ((problem.sea_factor(),) if problem.study.sea else ())
             ),
         )
-        schema, _attrs = ex.run(_probe_task, first)
+        schema, _attrs = ex.run(probe_task, first)
         flags_attr = schema.get("flags", {}).get("attrs", {}).get("flags_evaluated")
 
-        # run_batch evaluates every flag unless its flags variable says otherwise (a flags_evaluated attribute).
+        # evaluate_batch evaluates every flag unless its flags variable says otherwise (a flags_evaluated attribute).
         evaluated = set(flags_attr.split() if isinstance(flags_attr, str) else (flags_attr or FLAGS))
         for name in problem.constraints:
             missing = [f for f in CONSTRAINTS[name] if f not in evaluated]
             if missing:
                 raise InputError(
-                    f"constraint optimize.constraints.{name} needs the flag {missing[0]}, which run_batch does not evaluate yet; drop the constraint"
+                    f"constraint optimize.constraints.{name} needs the flag {missing[0]}, which evaluate_batch does not evaluate yet; drop the constraint"
                 )
         for f in problem.clear_flags:
             if f not in evaluated:
-                raise InputError(f"optimize.constraints.clear_flags: run_batch does not evaluate the flag {f} yet")
+                raise InputError(f"optimize.constraints.clear_flags: evaluate_batch does not evaluate the flag {f} yet")
         n_states = problem.sea_factor().size if problem.study.sea else 1
         n_pop = problem.popsize * len(problem.variables)
         ev = _Evaluator(problem, ex, schema, progress, (problem.maxiter + 1) * n_pop * n_states)
@@ -623,7 +614,7 @@ def optimize(
                     entry["population_spread"] = float(np.std(e) / abs(mean)) if mean != 0 else None
             if convergence is not None:
                 entry["convergence"] = float(convergence)
-            history.append({k: _py(v) for k, v in entry.items()})
+            history.append({k: python_value(v) for k, v in entry.items()})
 
         def initial_energies():
             return [-ev.cache[d].objective for d in ev.first_batch or [] if ok(d)] or None
@@ -701,7 +692,7 @@ def optimize(
                 entry["limit"] = problem.base["pto"]["stroke_limit"]
                 if "max_stroke" in best.results:
                     entry["max_stroke"] = float(np.max(best.results["max_stroke"]))
-            constraints[name] = {k: _py(v) for k, v in entry.items()}
+            constraints[name] = {k: python_value(v) for k, v in entry.items()}
         evaluations = []
         for d in ev.order:
             r = ev.cache[d]
@@ -716,7 +707,7 @@ def optimize(
             )
         return OptimizationResult(
             problem=problem,
-            optimum={k: _py(v) for k, v in best.values.items()},
+            optimum={k: python_value(v) for k, v in best.values.items()},
             objective_value=best.objective,
             record=best,
             constraints=constraints,

@@ -1,8 +1,8 @@
 """The thesis's hydrodynamics against a 3-D BEM of the same float (a section of the report).
 
-Orchestration only: coefficients from :func:`wavegrity.dynamics.model.case_hydro_dataset`
+Orchestration only: coefficients from :func:`wavegrity.dynamics.hydrodynamics.case_hydro_dataset`
 (the ``thesis`` producer, §2.6 and §3.4, and the ``capytaine`` producer), powers from
-:mod:`wavegrity.dynamics.frequency_domain` and :func:`wavegrity.dynamics.simulate.simulate`
+:mod:`wavegrity.dynamics.frequency_domain` and :func:`wavegrity.dynamics.run.simulate`
 (the Cummins equation). Nothing is fitted to anything.
 """
 
@@ -15,8 +15,8 @@ from matplotlib.figure import Figure
 
 from ..cases import Case
 from ..dynamics.frequency_domain import complex_conjugate_power, linear_system, optimal_linear_pto
-from ..dynamics.model import case_hydro_dataset
-from ..dynamics.simulate import NotSettledWarning, simulate
+from ..dynamics.hydrodynamics import case_hydro_dataset
+from ..dynamics.run import NotSettledWarning, simulate
 from ..harvest.bounds import budal_upper_bound, point_absorber_limit
 from ..hydro.dataset import coefficients_at
 from ..waves import RegularWave, wave_power

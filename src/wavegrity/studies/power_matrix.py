@@ -2,7 +2,7 @@
 
 Orchestration only: each (H_m0, T_e) bin is the case's irregular sea with
 ``wave.hm0`` and ``wave.te`` set to the bin centre, all bins integrated as
-batches of :func:`wavegrity.dynamics.batch.run_batch`, with the powers, capture
+batches of :func:`wavegrity.harvest.evaluation.evaluate_batch`, with the powers, capture
 width and validity flags of every bin. The scatter diagram
 is a CSV of occurrences (counts or probabilities; normalised to
 probabilities): header ``hm0`` then the T_e bin centres [s], one row per
@@ -21,9 +21,10 @@ import numpy as np
 import xarray as xr
 
 from ..cases import Case
-from ..dynamics.batch import run_batch
+from ..dynamics.results import PEAK_VARIABLES
 from ..errors import InputError
 from ..flags import cf_attrs
+from ..harvest.evaluation import evaluate_batch
 
 __all__ = ["read_scatter", "power_matrix", "annual_energy", "HOURS_PER_YEAR"]
 
@@ -63,7 +64,7 @@ def read_scatter(path: str | Path) -> xr.DataArray:
     )
 
 
-#: Per-bin variables of the power matrix, from :func:`wavegrity.dynamics.batch.run_batch`.
+#: Per-bin variables of the power matrix, from :func:`wavegrity.harvest.evaluation.evaluate_batch`.
 BIN_VARIABLES = (
     "mean_excitation_power",
     "mean_dissipated_power",
@@ -80,23 +81,13 @@ BIN_VARIABLES = (
 #: Per-bin variables present when the batch reports them: the large-motion quantities
 #: (docs/large-motions.md; ties for the tensegrity, volumes with a body-exact model) and the
 #: achieved accuracy (docs/integrators.md).
+_PEAKS = tuple(k for k in PEAK_VARIABLES if not k.startswith("break_tension"))
+_AFTER_STOPS = _PEAKS.index("end_stop_impacts") + 1
 OPTIONAL_BIN_VARIABLES = (
-    "max_tension_a",
-    "max_tension_b",
-    "break_time_a",
-    "break_time_b",
-    "max_end_stop_force",
-    "end_stop_contact_time",
-    "end_stop_impacts",
-    "mean_end_stop_loss",
-    "emergence_time",
-    "full_emergence_time",
-    "full_submersion_time",
-    "min_submerged_volume",
-    "max_submerged_volume",
-    "energy_balance_residual",
-    "power_error",
-    "tolerance",
+    _PEAKS[:_AFTER_STOPS]
+    + ("mean_end_stop_loss",)
+    + _PEAKS[_AFTER_STOPS:]
+    + ("energy_balance_residual", "power_error", "tolerance")
 )
 
 
@@ -105,7 +96,7 @@ def power_matrix(
 ) -> xr.Dataset:
     """Mean powers, capture width and validity flags over the scatter diagram's bins, and the AEP.
 
-    Every bin is one configuration of :func:`wavegrity.dynamics.batch.run_batch`, in batches of
+    Every bin is one configuration of :func:`wavegrity.harvest.evaluation.evaluate_batch`, in batches of
     ``chunk`` bins of one T_e column; ``progress(done, total)`` is called after each batch.
     Returns ``mean_excitation_power``, ``mean_dissipated_power``, ``mean_absorbed_power``,
     ``mean_electrical_power`` [W], ``energy_flux`` [W/m], ``capture_width`` [m],
@@ -134,7 +125,7 @@ def power_matrix(
         col = case.with_overrides({"wave.tp": None, "wave.te": float(te[j])})
         for start in range(0, len(rows), chunk):
             part = rows[start : start + chunk]
-            ds = run_batch([col.with_overrides({"wave.hm0": float(hm0[i])}) for i in part])
+            ds = evaluate_batch([col.with_overrides({"wave.hm0": float(hm0[i])}) for i in part])
             for k in values:
                 if k in ds:
                     values[k][part, j] = ds[k].values.astype(float)

@@ -7,6 +7,7 @@
 - :mod:`.seastate` — the sea-state power map of Figure 4-2.
 - :mod:`.spectra` — Pierson–Moskowitz and JONSWAP spectra, moments, energy flux (IEC TS 62600-2).
 - :mod:`.irregular` — random-phase synthesis of long-crested irregular seas.
+- :mod:`.sea` — the sea of a case: its regular wave or irregular sea, and its incident power J.
 """
 
 from . import irregular, spectra
@@ -37,6 +38,7 @@ from .energy import (
 )
 from .kinematics import particle_displacement, particle_paths, particle_velocity, surface_elevation, velocity_potential
 from .regular import MAX_HEIGHT_TO_DEPTH, MAX_STEEPNESS, RegularWave, check_breaking
+from .sea import IrregularSea, incident_wave_power, sea_state
 from .seastate import power_map
 
 __all__ = [
@@ -73,10 +75,14 @@ __all__ = [
     "irregular",
     "spectra",
     "power_map",
+    "IrregularSea",
+    "incident_wave_power",
+    "sea_state",
     # the submodules
     "dispersion",
     "energy",
     "kinematics",
     "regular",
     "seastate",
+    "sea",
 ]

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import csv
 import io
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +38,7 @@ import xarray as xr
 from .._validation import positive
 from ..constants import GRAVITY, RHO_SEAWATER
 from ..errors import InputError
+from ..memo import CACHE
 from .dispersion import group_velocity
 
 __all__ = [
@@ -109,14 +109,15 @@ def _integral(fun) -> float:
     return quad(fun, 0.05, 1.0, **kw)[0] + quad(fun, 1.0, 10.0, **kw)[0] + quad(fun, 10.0, np.inf, **kw)[0]
 
 
-@lru_cache(maxsize=64)
 def _shape_m0(gamma: float) -> float:
+    """∫ of the unit spectral shape of peak enhancement γ (peak at 1 Hz), by quadrature, kept in the
+    process's cache."""
     fp = 1.0
 
     def f(x):
         return float(_shape(np.array([x]), fp, gamma)[0])
 
-    return _integral(f)
+    return CACHE.get("spectral_shape", ("m0", float(gamma)), lambda: _integral(f))
 
 
 def pierson_moskowitz(frequency, hm0, tp):
@@ -153,15 +154,17 @@ def _scaled(factor, shape, name, value):
     return s
 
 
-@lru_cache(maxsize=64)
 def energy_to_peak_ratio(gamma: float = 1.0) -> float:
-    """α(γ) = T_e / T_p of the spectral shape, by quadrature (0.8571 for Pierson–Moskowitz)."""
+    """α(γ) = T_e / T_p of the spectral shape, by quadrature (0.8571 for Pierson–Moskowitz), kept in
+    the process's cache."""
     fp = 1.0
 
     def f(x):
         return float(_shape(np.array([x]), fp, gamma)[0])
 
-    return _integral(lambda x: f(x) / x) / _integral(f) * fp
+    return CACHE.get(
+        "spectral_shape", ("te/tp", float(gamma)), lambda: _integral(lambda x: f(x) / x) / _integral(f) * fp
+    )
 
 
 def peak_period_from_energy_period(te, gamma: float = 1.0):

@@ -1,0 +1,319 @@
+"""Runs and batches with their bounds and validity flags: what the API, the CLI and the studies use.
+
+The dynamics compute the motion and the powers (:mod:`wavegrity.dynamics.run`,
+:mod:`wavegrity.dynamics.results`); this module holds each result to its physical bounds
+(:mod:`.bounds`) and derives its validity flags, by the same conditions for one run and for every
+configuration of a batch (docs/conventions.md lists the codes, :mod:`wavegrity.flags` their bits):
+
+- above the point-absorber limit or Budal's bound;
+- outside linear theory: the float leaves the water or goes under (not for the body-exact
+  model, which follows the wetted surface and reports its emergence and submersion times);
+- a generator's stroke above ``pto.stroke_limit``;
+- not settled (:mod:`wavegrity.dynamics.statistics`: the same rule for every sea);
+- a slack tie, end-stop contact, a tie past its breaking load;
+- for a batch, a configuration that diverged or was refused for its accuracy.
+
+:func:`evaluate_batch` is the batch of every sweep, power matrix, study and the explorer's live
+sweep; :func:`evaluate_run` the single run of ``simulate``. SI units: W, W/m, m, s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+import xarray as xr
+
+from .. import flags as _flags
+from ..cases import Case
+from ..dynamics.results import batch_dataset, batch_failures
+from ..dynamics.run import run_cases, simulate
+from ..dynamics.systems import system_model
+from ..resources import check_case
+from .bounds import (
+    PowerBounds,
+    above_bounds,
+    budal_upper_bound,
+    outside_linear_theory,
+    point_absorber_limit,
+    run_bounds,
+    strokes_above_limit,
+)
+
+__all__ = [
+    "RunEvaluation",
+    "evaluate_run",
+    "run_flags",
+    "attach_flags",
+    "evaluate_batch",
+    "flag_lists",
+    "BATCH_VARIABLES",
+]
+
+
+def body_exact(case: Case) -> bool:
+    """Whether both large-motion models are body-exact (the linear-theory flags do not apply)."""
+    return case["hydro"]["hydrostatics"] == "nonlinear" and case["hydro"]["froude_krylov"] == "nonlinear"
+
+
+def event_codes(settled: bool, slack_times, contact_time: float, break_times) -> list[str]:
+    """The flag codes of a run's events: not settled, a slack tie (any finite slack time [s]),
+    end-stop contact (a contact time [s] > 0), a tie past its breaking load (any finite break time [s])."""
+    codes = []
+    if not settled:
+        codes.append("not_settled")
+    if any(math.isfinite(t) for t in slack_times):
+        codes.append("slack_tie")
+    if contact_time > 0:
+        codes.append("end_stop_contact")
+    if any(math.isfinite(t) for t in break_times):
+        codes.append("tie_breaking_load")
+    return codes
+
+
+# ---------------------------------------------------------------- one run
+
+
+@dataclass(frozen=True)
+class RunEvaluation:
+    """One run with its bounds and flags: the Dataset (with ``capture_width`` and ``flags``
+    attached), its :class:`~wavegrity.harvest.bounds.PowerBounds` and its ``[{"code", "message"}]``."""
+
+    dataset: xr.Dataset
+    bounds: PowerBounds
+    flags: list[dict]
+
+
+def run_flags(ds: xr.Dataset, case: Case, bounds: PowerBounds | None = None) -> list[dict]:
+    """The validity flags of a run of :func:`wavegrity.dynamics.run.simulate` (bounds, linear theory,
+    settling, ties, end stops), each with a message that carries its numbers."""
+    bounds = bounds or run_bounds(ds, case)
+    slack = [(float(ds.slack_time_a), "A"), (float(ds.slack_time_b), "B")] if "slack_time_a" in ds else []
+    breaks = [float(ds[f"break_time_{s}"]) for s in ("a", "b") if f"break_time_{s}" in ds]
+    contact = float(ds.end_stop_contact_time) if "end_stop_contact_time" in ds else 0.0
+    codes = event_codes(bool(ds.settled), [t for t, _ in slack], contact, breaks)
+    extra = []
+    if "not_settled" in codes:
+        if "seed" in ds.attrs:
+            extra.append(
+                _flags.flag(
+                    "not_settled",
+                    f"the mean absorbed power has not settled: standard error {float(ds.absorbed_standard_error):.4g} W over the {ds.attrs['analysis_window']:g}-s window (above 5 %); about {float(ds.run_length_for_5_percent):.0f} s needed",
+                )
+            )
+        else:
+            extra.append(
+                _flags.flag(
+                    "not_settled",
+                    f"the per-period mean power has not settled within {case['simulation']['duration']:g} s: the mean powers depend on the run length",
+                )
+            )
+    if "slack_tie" in codes:
+        t, side = min((t, s) for t, s in slack if math.isfinite(t))
+        extra.append(_flags.flag("slack_tie", f"tie {side} went slack at {t:.4g} s"))
+    if "end_stop_contact" in codes:
+        extra.append(
+            _flags.flag(
+                "end_stop_contact",
+                f"end stops in contact for {contact:.4g} s ({int(ds.end_stop_impacts)} impacts, peak {float(ds.max_end_stop_force):.4g} N)",
+            )
+        )
+    for side in ("a", "b"):
+        if f"break_time_{side}" in ds and math.isfinite(float(ds[f"break_time_{side}"])):
+            extra.append(
+                _flags.flag(
+                    "tie_breaking_load",
+                    f"tie {side.upper()} exceeded its breaking load at {float(ds[f'break_time_{side}']):.4g} s ({float(ds[f'break_tension_{side}']):.4g} N)",
+                )
+            )
+    base = bounds.flag_list()
+    if body_exact(case):
+        # the body-exact model follows the wetted surface: "outside linear theory" is the linear model's flag
+        base = [f for f in base if f["code"] not in ("leaves_water", "submerged", _flags.MERGED)]
+    return _flags.merge(base, extra)
+
+
+def attach_flags(ds: xr.Dataset, flags: list[dict]) -> xr.Dataset:
+    """``ds`` with the run's flags as the CF bit field ``flags`` and the ``flag_codes`` and
+    ``flag_messages`` attributes."""
+    ds["flags"] = ((), np.int32(_flags.bits(flags)), _flags.cf_attrs("validity flags of the run (bit field)"))
+    ds.attrs["flag_codes"] = " ".join(f["code"] for f in flags)
+    ds.attrs["flag_messages"] = " | ".join(f["message"] for f in flags)
+    return ds
+
+
+def evaluate_run(case: Case) -> RunEvaluation:
+    """One time-domain run of ``case`` with its bounds, capture width and flags attached.
+
+    Raises :class:`wavegrity.dynamics.run.SimulationError` (its ``partial`` kept) when the run
+    diverges or is refused; an unsettled run also warns (NotSettledWarning).
+    """
+    ds = simulate(case)
+    bounds = run_bounds(ds, case)
+    ds["capture_width"] = (
+        (),
+        bounds.capture_width,
+        {"units": "m", "long_name": "capture width, mean absorbed power / incident wave power per metre"},
+    )
+    flags = run_flags(ds, case, bounds)
+    return RunEvaluation(attach_flags(ds, flags), bounds, flags)
+
+
+# ---------------------------------------------------------------- a batch
+
+#: The variables of a batch's Dataset, in this order (then the peaks and the accuracy).
+BATCH_VARIABLES = (
+    "mean_excitation_power",
+    "mean_dissipated_power",
+    "mean_absorbed_power",
+    "mean_electrical_power",
+    "incident_wave_power",
+    "capture_width",
+    "budal_bound",
+    "point_absorber_limit",
+    "settled",
+    "failed",
+    "failure",
+    "flags",
+    "relative_heave_amplitude",
+    "max_stroke",
+    "mean_end_stop_loss",
+    "slack_time_a",
+    "slack_time_b",
+)
+
+
+def evaluate_batch(cases: Sequence[Case], progress: Callable[[int, int], None] | None = None) -> xr.Dataset:
+    """Every case of ``cases`` (one system) in one compiled batch, with bounds and flags.
+
+    Returns a Dataset on the dim ``configuration`` (SI units in each variable's ``units``): the
+    mean excitation, dissipated, absorbed and electrical powers [W], ``capture_width`` [m],
+    ``incident_wave_power`` J [W/m], ``budal_bound`` and ``point_absorber_limit`` [W],
+    ``settled``, ``failed``, ``failure``, ``flags`` (CF bit field), the relative heave amplitude
+    and largest stroke [m] and the mean end-stop loss [W] over the analysis window, the ties'
+    slack times [s], the whole-run peaks and the accuracy of every configuration
+    (:func:`wavegrity.dynamics.results.batch_dataset`). ``progress(done, total)`` is called as
+    configurations are prepared and integrated.
+    """
+    cases = list(cases)
+    if cases:
+        check_case(cases[0], len(cases), "this batch")  # memory and steps estimated before allocation
+    run = run_cases(cases, progress)
+    ds = batch_dataset(run)
+    model = system_model(run.system)
+    n = len(run)
+    failed, _, refused = batch_failures(run)
+    absorbed = ds.mean_absorbed_power.values
+    j = ds.incident_wave_power.values
+    budal = np.full(n, np.nan)
+    pal = np.full(n, np.nan)
+    bits = np.zeros(n, np.int64)
+    # the columns as arrays once (indexing a DataArray per configuration costs ~0.3 ms each)
+    col = {
+        k: ds[k].values
+        for k in (
+            "relative_heave_amplitude",
+            "max_stroke",
+            "settled",
+            "end_stop_contact_time",
+            "slack_time_a",
+            "slack_time_b",
+            "break_time_a",
+            "break_time_b",
+        )
+        if k in ds
+    }
+    for i, (c, p) in enumerate(zip(cases, run.prepared)):
+        wave = p.params.wave
+        f = c["float"]
+        budal[i] = budal_upper_bound(wave.height, wave.period, f["length"] * f["beam"] * f["height"], wave.rho, wave.g)
+        pal[i] = point_absorber_limit(j[i], wave.wavelength, model.point_absorber_modes)
+        codes = []
+        # over the analysis window (NaN without a full period: no flag)
+        rel, stroke = float(col["relative_heave_amplitude"][i]), float(col["max_stroke"][i])
+        leaves, under = outside_linear_theory(rel, f["draft"], f["height"] - f["draft"])
+        if leaves and not body_exact(c):
+            codes.append("leaves_water")
+        if under and not body_exact(c):
+            codes.append("submerged")
+        if strokes_above_limit({"max": stroke}, c["pto"]["stroke_limit"] if model.stroke_limited(c) else None):
+            codes.append("stroke_above_limit")
+        slack = [float(col["slack_time_a"][i]), float(col["slack_time_b"][i])] if model.has_ties else []
+        breaks = [float(col["break_time_a"][i]), float(col["break_time_b"][i])] if model.has_ties else []
+        codes += event_codes(bool(col["settled"][i]), slack, float(col["end_stop_contact_time"][i]), breaks)
+        if failed[i]:
+            codes.append("inaccurate" if refused[i] else "diverged")
+        above_limit, above_budal = above_bounds(absorbed[i], pal[i], budal[i])
+        if above_limit:
+            codes.append("above_point_absorber_limit")
+        if above_budal:
+            codes.append("above_budal_bound")
+        for code in codes:
+            bits[i] |= _flags.CODES[code][0]
+    dims = ("configuration",)
+    ds["capture_width"] = (
+        dims,
+        np.maximum(absorbed, 0.0) / j,
+        {"units": "m", "long_name": "capture width, absorbed power / incident wave power per metre"},
+    )
+    ds["budal_bound"] = (dims, budal, {"units": "W", "long_name": "Budal's upper bound (pi/4) rho g H V / T"})
+    ds["point_absorber_limit"] = (
+        dims,
+        pal,
+        {"units": "W", "long_name": "point-absorber limit J lambda/2pi (heave) or 3 J lambda/2pi (all modes)"},
+    )
+    ds["flags"] = (
+        dims,
+        bits,
+        _flags.cf_attrs("validity flags of the configuration (bit field)", _flags.RUN_FLAGS, np.int64),
+    )
+    order = [k for k in BATCH_VARIABLES if k in ds] + [k for k in ds.data_vars if k not in BATCH_VARIABLES]
+    return ds[order]
+
+
+def _messages(v: dict, i: int) -> dict[str, str]:
+    """Messages with the numbers of configuration ``i`` (``v``: flattened variables)."""
+
+    def get(name):
+        return float(v[name][i]) if name in v else float("nan")
+
+    p, rel = get("mean_absorbed_power"), get("relative_heave_amplitude")
+    m = {
+        "above_budal_bound": f"absorbed power {p:.4g} W exceeds Budal's upper bound ({get('budal_bound'):.4g} W)",
+        "above_point_absorber_limit": f"absorbed power {p:.4g} W exceeds the point-absorber limit ({get('point_absorber_limit'):.4g} W)",
+        "stroke_above_limit": f"stroke {get('max_stroke'):.3g} m exceeds pto.stroke_limit",
+        "leaves_water": f"heave amplitude relative to the wave {rel:.3g} m exceeds the draft: the float leaves the water (outside linear theory)",
+        "submerged": f"heave amplitude relative to the wave {rel:.3g} m exceeds the freeboard: the float goes under (outside linear theory)",
+    }
+    if "failure" in v and str(v["failure"][i]):
+        m["diverged"] = str(v["failure"][i])
+    return m
+
+
+def flag_lists(ds: xr.Dataset) -> list[list[dict]]:
+    """The ``[{"code", "message"}]`` list of every configuration (or bin) of a :func:`sweep`,
+    :func:`power_matrix` or :func:`~wavegrity.harvest.evaluation.evaluate_batch` Dataset, in C order
+    over the dims of its ``flags``."""
+    names = (
+        "flags",
+        "mean_absorbed_power",
+        "relative_heave_amplitude",
+        "budal_bound",
+        "point_absorber_limit",
+        "max_stroke",
+        "failure",
+    )
+    v = {k: ds[k].values.ravel() for k in names if k in ds and ds[k].dims == ds.flags.dims}
+    out = []
+    for i in range(v["flags"].size):
+        fl = _flags.from_bits(int(v["flags"][i]), _messages(v, i))
+        for f in fl:
+            if f["code"] == _flags.MERGED:
+                rel = float(v["relative_heave_amplitude"][i]) if "relative_heave_amplitude" in v else float("nan")
+                f["message"] = (
+                    f"heave amplitude relative to the wave {rel:.3g} m exceeds the draft and the freeboard: the float leaves the water and goes under (outside linear theory)"
+                )
+        out.append(fl)
+    return out
