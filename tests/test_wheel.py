@@ -92,12 +92,18 @@ def test_the_wheel_is_the_package_imported(installed):
 
 
 def test_commands_run_outside_the_checkout(installed):
+    """The installed command runs a bundled example. Its kernel runs as plain Python
+    (NUMBA_DISABLE_JIT=1, 3 s): compiling the wheel's own copy would cost another ~3 min of a
+    core beside the checkout's (docs/performance.md), and the compiled kernel is the checkout's
+    tests' (tests/test_kernel_cache.py shows the plain and the compiled kernel agree)."""
     wg = installed["bin"] / "wavegrity"
     r = run(installed, wg, "reproduce", "--help")
     assert r.returncode == 0 and "--quick" in r.stdout, r.stderr
     example = run(
         installed, installed["py"], "-c", "import wavegrity; print(wavegrity.example_path('thesis_tensegrity'))"
     ).stdout.strip()
-    r = run(installed, wg, "simulate", example, "--duration", "12", "--json")
+    plain = {**installed, "env": {**installed["env"], "NUMBA_DISABLE_JIT": "1"}}
+    r = run(plain, wg, "simulate", example, "--duration", "12", "--json")
     assert r.returncode == 0, r.stderr[-2000:]
-    assert json.loads(r.stdout)["mean_excitation_power"] > 0
+    out = json.loads(r.stdout)
+    assert out["mean_excitation_power"] > 0 and out["mean_dissipated_power"] > 0
