@@ -23,44 +23,6 @@ def pytest_configure(config):
 
     if "WAVEGRITY_CACHE_DIR" not in os.environ:
         os.environ["WAVEGRITY_CACHE_DIR"] = tempfile.mkdtemp(prefix="wavegrity-test-cache-")
-    if not hasattr(config, "workerinput"):  # the controller, or a run without xdist: before any test
-        _compile_the_kernel_once()
-
-
-def _compile_the_kernel_once():
-    """Load numba's cached kernel, or compile it, in one process before the tests start.
-
-    In a fresh checkout every process that needs the kernel before its cache is written compiles
-    it on its own (about 3 min of a core each, docs/performance.md): the two workers, the servers
-    and the commands the tests start. Compiled here once, they all load it (about 2 s when the
-    cache is already there). A failure is not the suite's verdict: the tests then report it.
-    """
-    import subprocess
-    import sys
-    import time
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
-    sys.stderr.write("tests/conftest.py: loading the compiled kernel (a fresh checkout compiles it first: ~3 min)\n")
-    t0 = time.monotonic()
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "wavegrity",
-            "simulate",
-            "examples/thesis_tensegrity.toml",
-            "--duration",
-            "12",
-            "--json",
-        ],
-        cwd=root,
-        env={**os.environ, "MPLBACKEND": "Agg"},
-        capture_output=True,
-        text=True,
-    )
-    note = "ready" if r.returncode == 0 else f"failed (exit {r.returncode}): {r.stderr.strip()[-300:]}"
-    sys.stderr.write(f"tests/conftest.py: the kernel {note}, {time.monotonic() - t0:.0f} s\n")
 
 
 #: The slowest modules, slowest first (a fresh clone's `make test`, 2026-12-15). `make test` runs two
@@ -73,14 +35,19 @@ def _compile_the_kernel_once():
 #: at the end while the other worker idles.
 SLOW_FIRST = (
     "test_readme.py",
+    # kernel-free modules next: in a fresh checkout the other worker runs them while the first
+    # kernel call compiles (the processes that need it wait: integrators._first_call_lock)
     "test_wheel.py",
+    "test_bem.py",
+    "test_radiation.py",
+    "test_mechanism.py",
+    "test_waves.py",
     "test_explore.py",
     "test_accuracy.py",
     "test_study.py",
     "test_cummins.py",
     "test_report.py",
     "test_reproduce.py",
-    "test_bem.py",
     "test_interrupt.py",
     "test_large_motions.py",
     "test_reliability.py",

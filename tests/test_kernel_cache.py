@@ -157,3 +157,35 @@ def test_the_borrowed_arrays_outlive_no_owner():
     numba freed its owner (integrators._borrowed, the keep-alive read of ``own``) would give other
     numbers or crash. Both threads, the same batch with and without it: the same bytes."""
     assert _last_line(PERTURB_SNIPPET, MALLOC_PERTURB_="165") == _last_line(PERTURB_SNIPPET)
+
+
+def _waiting_for_flock(pid: int) -> bool:
+    """True when /proc/locks lists process ``pid`` as blocked on a flock (a ``->`` entry)."""
+    with open("/proc/locks") as fh:
+        return any("->" in line and "FLOCK" in line and str(pid) in line.split() for line in fh)
+
+
+def test_a_process_loads_the_kernel_only_after_another_has_compiled_it():
+    """While another process holds the first-call lock (it is compiling the kernel), a new process
+    waits for it at its first kernel call, instead of compiling the same kernel a second time; when
+    the lock is released it goes on and gives the same result."""
+    import fcntl
+    import time
+
+    reference = _run()
+    with open(integrators.first_call_lock_path(), "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)  # this test stands for a process compiling the kernel
+        proc = subprocess.Popen(
+            [sys.executable, "-c", SNIPPET], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        try:
+            while not _waiting_for_flock(proc.pid):  # the event: the process blocked on this lock
+                assert proc.poll() is None, f"finished without waiting for the lock: {proc.communicate()}"
+                time.sleep(0.05)  # the polling interval, not a deadline
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+    out, err = proc.communicate(timeout=600)
+    assert proc.returncode == 0, err[-2000:]
+    waited = json.loads(out.strip().splitlines()[-1])
+    assert waited["mean_excitation_power"] == reference["mean_excitation_power"]
+    assert waited["cache_misses"] == 0  # it loaded the cache, as every process after the first does

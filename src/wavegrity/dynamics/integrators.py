@@ -43,9 +43,11 @@ SystemError, "returned a result with an exception set").
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import math
 import os
+import tempfile
 from pathlib import Path
 
 import numba
@@ -139,6 +141,41 @@ def invalidate_stale_cache() -> bool:
 
 
 invalidate_stale_cache()
+
+
+def first_call_lock_path() -> Path:
+    """The lock file that serialises this process's first call of the kernel with other processes'.
+
+    One per copy of the package and numba cache directory (two checkouts, or a checkout and an
+    installed wheel, compile their own kernels and do not wait for each other)."""
+    key = f"{Path(__file__).resolve().parent}|{numba.config.CACHE_DIR or ''}"
+    return Path(tempfile.gettempdir()) / f"wavegrity-kernel-{hashlib.sha256(key.encode()).hexdigest()[:16]}.lock"
+
+
+@contextlib.contextmanager
+def _first_call_lock():
+    """Hold :func:`first_call_lock_path` (an exclusive ``flock``) around the first kernel call.
+
+    The first call loads numba's cached kernel (about a second) or, with no cache yet, compiles it
+    (minutes of a core: docs/performance.md) and writes the cache. Processes that start together
+    on a fresh install (two test workers, a Dask cluster's workers, a server and a command) would
+    each compile the same kernel; under the lock one compiles and the others then load its cache.
+    The operating system releases the lock when its holder exits, however it exits. Without
+    ``fcntl`` (not POSIX), or where the lock file cannot be opened, there is no lock.
+    """
+    try:
+        import fcntl
+
+        fh = open(first_call_lock_path(), "a")
+    except (ImportError, OSError):
+        yield
+        return
+    with fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
 
 
 @intrinsic
@@ -684,31 +721,33 @@ def integrate_batch(
     fail_code = np.zeros(n_batch, dtype=np.int64)
     boundary_errors = np.full((n_batch, n_periods + 1, ki.N_ENERGY), np.nan)
     step_stats = np.zeros((n_batch, ki.N_STEP_STATS))
-    _integrate(
-        np.int64(ki.SYSTEM_CODES[system]),
-        y0,
-        params,
-        harmonics,
-        modes,
-        np.int64(n_modes),
-        drafts,
-        dts,
-        h0s,
-        steps,
-        np.int64(stride),
-        spps,
-        atols,
-        rtols,
-        traj,
-        boundaries,
-        boundary_errors,
-        pstats,
-        slack,
-        peaks.array,
-        step_stats,
-        fail_step,
-        fail_code,
-    )
+    first_call = not numba.config.DISABLE_JIT and not _integrate.signatures  # not yet loaded here
+    with _first_call_lock() if first_call else contextlib.nullcontext():
+        _integrate(
+            np.int64(ki.SYSTEM_CODES[system]),
+            y0,
+            params,
+            harmonics,
+            modes,
+            np.int64(n_modes),
+            drafts,
+            dts,
+            h0s,
+            steps,
+            np.int64(stride),
+            spps,
+            atols,
+            rtols,
+            traj,
+            boundaries,
+            boundary_errors,
+            pstats,
+            slack,
+            peaks.array,
+            step_stats,
+            fail_step,
+            fail_code,
+        )
     steps_view = ki.STEP_STATS.view(step_stats)
     steps_view.min_step = np.where(np.isfinite(steps_view.min_step), steps_view.min_step, np.nan)
     for name in ("min_submerged_volume", "max_submerged_volume"):
