@@ -25,7 +25,7 @@ def pytest_configure(config):
         os.environ["WAVEGRITY_CACHE_DIR"] = tempfile.mkdtemp(prefix="wavegrity-test-cache-")
 
 
-#: The slowest modules, slowest first (a fresh clone's `make test`, 2026-12-15). `make test` runs two
+#: The slowest modules, slowest first (a fresh clone's `make test`, 2026-12-15; reordered 2026-12-21). `make test` runs two
 #: pytest-xdist workers with ``--dist loadgroup --no-loadscope-reorder``: a worker takes the next
 #: work unit from the front of the collection when it runs short, and a unit is an ``xdist_group``
 #: (a test without one would be a unit of its own). :func:`pytest_collection_modifyitems` puts
