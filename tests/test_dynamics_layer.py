@@ -37,7 +37,7 @@ TENS = "examples/thesis_tensegrity.toml"
 IRR = "examples/irregular_heave.toml"
 
 LAYOUTS = [ki.PARAMETERS, ki.WORK, ki.HARMONIC, ki.MODE, ki.FORCING, ki.ENERGIES, ki.PERIOD_STATS, ki.PEAKS]
-LAYOUTS += [ki.STEP_STATS, ki.SLACK, ki.SERIES, ki.state_layout(3)]
+LAYOUTS += [ki.STEP_STATS, ki.SLACK, ki.SERIES, ki.state_layout(3), ki.BOX_BLOCK, ki.STILL_BLOCK]
 
 
 @pytest.mark.parametrize("layout", LAYOUTS, ids=lambda lay: lay.name)

@@ -105,7 +105,7 @@ def bits(flags: list[dict]) -> int:
 def from_bits(value: int, messages: dict[str, str] | None = None) -> list[dict]:
     """The flags set in the bit field ``value`` (messages from ``messages`` or the codes' meanings)."""
     messages = messages or {}
-    return merge([flag(c, messages.get(c)) for c, (bit, _) in CODES.items() if int(value) & bit])
+    return merge([flag(c, messages.get(c)) for c in flag_names(value)])
 
 
 def flag_names(value: int) -> list[str]:

@@ -13,7 +13,7 @@ from tqdm import tqdm
 from ..api import flag_lists, load_case, parse_vary
 from ..api import run as run_case
 from ..api import sweep as sweep_cases
-from ..cases import parse_override, vary_values
+from ..cases import parse_override
 from ..dynamics.frequency_domain import optimal_linear_pto, response
 from ..dynamics.hydrodynamics import case_hydro_dataset
 from ..dynamics.results import PEAK_VARIABLES
@@ -320,7 +320,7 @@ def sweep(case_path, varies, duration, overrides, out_path, as_json):
 
     check_output_file(out_path, (".nc",))  # before computing
     case = _load(case_path, overrides, duration)
-    grid = [(k, vary_values(k, g)) for k, g in (parse_vary(v) for v in varies)]  # integer keys: whole numbers only
+    grid = [parse_vary(v) for v in varies]  # api.sweep checks the values (integer keys: whole numbers only)
     total = int(np.prod([float(len(g)) for _, g in grid]))
     check_case(case, total)  # memory and steps estimated before they are spent
     bar = tqdm(total=total, desc="sweep", unit="config", disable=not sys.stderr.isatty(), file=sys.stderr)

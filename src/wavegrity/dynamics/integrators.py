@@ -154,12 +154,14 @@ def first_call_lock_path() -> Path:
 
 @contextlib.contextmanager
 def _first_call_lock():
-    """Hold :func:`first_call_lock_path` (an exclusive ``flock``) around the first kernel call.
+    """Hold :func:`first_call_lock_path` (an exclusive ``flock``) while the kernel is loaded or compiled.
 
-    The first call loads numba's cached kernel (about a second) or, with no cache yet, compiles it
-    (minutes of a core: docs/performance.md) and writes the cache. Processes that start together
-    on a fresh install (two test workers, a Dask cluster's workers, a server and a command) would
-    each compile the same kernel; under the lock one compiles and the others then load its cache.
+    A process's first call loads numba's cached kernel (about a second) or, with no cache yet,
+    compiles it (minutes of a core: docs/performance.md) and writes the cache; the lock covers
+    that step only (``_integrate.compile`` for the call's argument types), not the batch.
+    Processes that start together on a fresh install (two test workers, a Dask cluster's
+    workers, a server and a command) would each compile the same kernel; under the lock one
+    compiles and the others then load its cache.
     The operating system releases the lock when its holder exits, however it exits. Without
     ``fcntl`` (not POSIX), or where the lock file cannot be opened, there is no lock.
     """
@@ -721,33 +723,35 @@ def integrate_batch(
     fail_code = np.zeros(n_batch, dtype=np.int64)
     boundary_errors = np.full((n_batch, n_periods + 1, ki.N_ENERGY), np.nan)
     step_stats = np.zeros((n_batch, ki.N_STEP_STATS))
-    first_call = not numba.config.DISABLE_JIT and not _integrate.signatures  # not yet loaded here
-    with _first_call_lock() if first_call else contextlib.nullcontext():
-        _integrate(
-            np.int64(ki.SYSTEM_CODES[system]),
-            y0,
-            params,
-            harmonics,
-            modes,
-            np.int64(n_modes),
-            drafts,
-            dts,
-            h0s,
-            steps,
-            np.int64(stride),
-            spps,
-            atols,
-            rtols,
-            traj,
-            boundaries,
-            boundary_errors,
-            pstats,
-            slack,
-            peaks.array,
-            step_stats,
-            fail_step,
-            fail_code,
-        )
+    args = (
+        np.int64(ki.SYSTEM_CODES[system]),
+        y0,
+        params,
+        harmonics,
+        modes,
+        np.int64(n_modes),
+        drafts,
+        dts,
+        h0s,
+        steps,
+        np.int64(stride),
+        spps,
+        atols,
+        rtols,
+        traj,
+        boundaries,
+        boundary_errors,
+        pstats,
+        slack,
+        peaks.array,
+        step_stats,
+        fail_step,
+        fail_code,
+    )
+    if not numba.config.DISABLE_JIT and not _integrate.signatures:  # not yet loaded in this process
+        with _first_call_lock():  # load numba's cache, or compile and write it, under the lock only
+            _integrate.compile(tuple(numba.typeof(a) for a in args))
+    _integrate(*args)
     steps_view = ki.STEP_STATS.view(step_stats)
     steps_view.min_step = np.where(np.isfinite(steps_view.min_step), steps_view.min_step, np.nan)
     for name in ("min_submerged_volume", "max_submerged_volume"):

@@ -246,7 +246,7 @@ SHAPE = KernelShape()
 
 #: The system codes of the compiled kernel (one per model class of :mod:`.systems`).
 SYSTEM_CODES = {"heave": 0, "float": 1, "tensegrity": 2}
-SYSTEM_HEAVE, SYSTEM_FREE_FLOAT, SYSTEM_TENSEGRITY = 0, 1, 2
+SYSTEM_HEAVE, SYSTEM_FREE_FLOAT, SYSTEM_TENSEGRITY = (SYSTEM_CODES[k] for k in ("heave", "float", "tensegrity"))
 
 
 def parameter_layout(shape: KernelShape = SHAPE) -> Layout:
@@ -527,12 +527,41 @@ WORK_WAVE_FORCE = WORK.offset("large_motion_wave_force")
 WORK_RESTORING = WORK.offset("large_motion_restoring")
 WORK_PITCH_COS_SIN = WORK.offset("pitch_cos_sin")
 WORK_BOX = WORK.offset("box_forces")
-#: Entries of the box block (hydro.nonlinear.box_forces's output order).
-BOX_STILL_FORCE, BOX_STATIC_FORCE, BOX_FROUDE_KRYLOV = 0, 3, 6
-BOX_STILL_VOLUME, BOX_VOLUME, BOX_CROSSINGS = 9, 10, 11
+#: The block hydro.nonlinear.box_forces writes, in its output order (its ``N_OUT`` entries).
+BOX_BLOCK = Layout(
+    "box forces",
+    [
+        Field("still_force", (3,), "N, N, N m", "the still-water force F⁰ (x, z, θ)"),
+        Field("static_force", (3,), "N, N, N m", "the static pressure's force under η, F_hs"),
+        Field("froude_krylov", (3,), "N, N, N m", "the Froude–Krylov force F_FK"),
+        Field("still_volume", (), "m^3", "the still-water volume"),
+        Field("volume", (), "m^3", "the volume under η"),
+        Field("crossings", (), "1", "the number of free-surface crossings"),
+    ],
+)
+#: The block hydro.nonlinear.still_water writes, in its output order (WORK's ``still_water``).
+STILL_BLOCK = Layout(
+    "still water",
+    [
+        Field("force", (3,), "N, N, N m", "F⁰_x, the buoyancy F⁰_z, its moment M⁰"),
+        Field("energy", (), "J", "the potential E⁰"),
+        Field("volume", (), "m^3", "the submerged volume"),
+    ],
+)
+if BOX_BLOCK.size != nonlinear.N_OUT or STILL_BLOCK.size != WORK.field("still_water").size:
+    raise ImportError("kernel_interface: the box or still-water block disagrees with hydro.nonlinear's")
+#: Entries of the box block.
+BOX_STILL_FORCE = BOX_BLOCK.offset("still_force")
+BOX_STATIC_FORCE = BOX_BLOCK.offset("static_force")
+BOX_FROUDE_KRYLOV = BOX_BLOCK.offset("froude_krylov")
+BOX_STILL_VOLUME = BOX_BLOCK.offset("still_volume")
+BOX_VOLUME = BOX_BLOCK.offset("volume")
+BOX_CROSSINGS = BOX_BLOCK.offset("crossings")
 WORK_SUBMERGED_VOLUME = WORK_BOX + BOX_VOLUME
-#: Entries of the still-water block (hydro.nonlinear.still_water's output order).
-STILL_FORCE, STILL_ENERGY, STILL_VOLUME = 0, 3, 4  # the monitor's volume: under η, else in still water
+#: Entries of the still-water block (the monitor's volume: under η, else in still water).
+STILL_FORCE = STILL_BLOCK.offset("force")
+STILL_ENERGY = STILL_BLOCK.offset("energy")
+STILL_VOLUME = STILL_BLOCK.offset("volume")
 
 N_HARM = HARMONIC.size
 HARMONIC_OMEGA = HARMONIC.offset("omega")
@@ -553,9 +582,9 @@ FORCING_WAVE_FORCE = FORCING.offset("wave_force")
 FORCING_ELEVATION = FORCING.offset("elevation")
 WAVE_COLUMNS = nonlinear.WAVE_COLUMNS
 
-STATE_POSITION = 0
-STATE_VELOCITY = N_COORDINATES
-STATE_MODES = 2 * N_COORDINATES
+STATE_POSITION = state_layout(0).offset("position")
+STATE_VELOCITY = state_layout(0).offset("velocity")
+STATE_MODES = state_layout(0).offset("radiation_states")
 N_ENERGY = ENERGIES.size
 ENERGY_WAVE_WORK = ENERGIES.offset("wave_work")
 ENERGY_DISSIPATED = ENERGIES.offset("dissipated")
@@ -565,8 +594,8 @@ ENERGY_END_STOP_LOSS = ENERGIES.offset("end_stop_loss")
 
 N_PERIOD_STATS = PERIOD_STATS.size
 PERIOD_RANGE = PERIOD_STATS.offset("range_x")  # the five ranges: x, z, θ, stroke 2, stroke 5
-N_RANGES = 5
 PERIOD_MAX_RELATIVE_HEAVE = PERIOD_STATS.offset("max_relative_heave")
+N_RANGES = PERIOD_MAX_RELATIVE_HEAVE - PERIOD_RANGE  # the fields from range_x up to max_relative_heave
 PERIOD_MAX_TENSION = PERIOD_STATS.offset("max_tension_a")  # A, then B
 PERIOD_MAX_END_STOP_FORCE = PERIOD_STATS.offset("max_end_stop_force")
 PERIOD_END_STOP_CONTACT = PERIOD_STATS.offset("end_stop_contact_time")

@@ -58,10 +58,10 @@ from ..errors import InputError, SolutionError
 from ..flags import RUN_FLAG_BITS as FLAGS
 from ..flags import flag_names
 from ..io import write_text
-from .chunks import chunk_block, chunk_grid, chunk_shape
+from .chunks import block_shape, chunk_block, chunk_grid, chunk_shape
 from .dask_executor import Executor
 from .design_space import Factor, Grid, Study, design_key, load_study, python_value
-from .workers import chunk_task, probe_task
+from .workers import KIND_DTYPES, chunk_task, probe_task
 
 __all__ = [
     "Variable",
@@ -421,13 +421,13 @@ class _Evaluator:
         full = {
             name: np.empty(
                 grid.shape + tuple(s["extra_shape"]),
-                dtype=object if s["kind"] == "U" else {"f": float, "b": bool, "i": np.int64}[s["kind"]],
+                dtype=KIND_DTYPES[s["kind"]],
             )
             for name, s in self.schema.items()
         }
         for k, result in self.ex.map_unordered(chunk_task, (grid, self.schema, cshape), range(n_chunks)):
             block = chunk_block(grid.shape, cshape, k)
-            bshape = tuple(s.stop - s.start for s in block)
+            bshape = block_shape(block)
             for name, arr in full.items():
                 arr[block] = result[name].reshape(bshape + result[name].shape[1:])
             self.configurations += int(np.prod(bshape))

@@ -1,8 +1,9 @@
 """Sweeps: every combination of varied case keys, in chunks of one compiled batch each.
 
-:func:`sweep` is the one sweep of wavegrity: ``wavegrity.sweep``, ``wavegrity sweep``, the
-reproduction's parameter studies and the explorer's live sweep are this function (or its
-chunks, :func:`run_chunked`). Its Dataset has one dim per varied key (named as the key,
+:func:`sweep` is the one sweep of wavegrity: ``wavegrity.sweep``, ``wavegrity sweep`` and the
+reproduction's parameter studies are this function (or its chunks, :func:`run_chunked`); the
+explorer's live sweep is one call of the same batch evaluation,
+:func:`wavegrity.harvest.evaluation.evaluate_batch`. Its Dataset has one dim per varied key (named as the key,
 ``section.key``), the variables of :func:`wavegrity.harvest.evaluation.evaluate_batch` per
 configuration, and the flags of every configuration (:func:`wavegrity.harvest.evaluation.flag_lists`).
 """
@@ -17,12 +18,12 @@ import numpy as np
 import xarray as xr
 
 from .. import flags as _flags
-from ..cases import SCHEMA, Case
+from ..cases import Case, vary_values
 from ..dynamics.systems import check_keys_apply
 from ..errors import InputError, Terminated
 from ..harvest.evaluation import BATCH_VARIABLES, evaluate_batch, flag_lists
 
-__all__ = ["sweep", "run_chunked", "parse_vary", "case_is_int", "dim_name", "SWEEP_VARIABLES", "MAX_CHUNK"]
+__all__ = ["sweep", "run_chunked", "parse_vary", "dim_name", "SWEEP_VARIABLES", "MAX_CHUNK"]
 
 Progress = Callable[[int, int], None]
 
@@ -42,12 +43,6 @@ def parse_vary(text: str) -> tuple[str, np.ndarray]:
     if count < 1:
         raise InputError(f"--vary {key}: N must be >= 1, got {count}")
     return key.strip(), np.linspace(start, stop, count)
-
-
-def case_is_int(dotted: str) -> bool:
-    """Whether the case key ``section.key`` holds a whole number (its values are passed as int)."""
-    section, key = dotted.split(".") if dotted.count(".") == 1 else ("", "")
-    return section in SCHEMA and key in SCHEMA[section] and SCHEMA[section][key][0] is int
 
 
 def run_chunked(cases: Sequence[Case], progress: Progress | None = None, chunk: int | None = None) -> xr.Dataset:
@@ -97,7 +92,10 @@ def sweep(case: Case, grid: Sequence[tuple[str, np.ndarray]], progress: Progress
     fastest), integrated in chunks; ``grid``: ``[(section.key, values)]``; ``progress(done,
     total)`` after each chunk. Returns the Dataset of the module docstring (SI units in each
     variable's ``units``)."""
-    grid = [(str(k), np.atleast_1d(np.asarray(g, float))) for k, g in grid]
+    # the values as each key takes them (integer keys: whole numbers only, refused rather than
+    # truncated: cases.vary_values); the coordinates stay floats
+    values = [np.atleast_1d(vary_values(str(k), g)) for k, g in grid]
+    grid = [(str(k), v.astype(float)) for (k, _), v in zip(grid, values)]
     if not grid:
         raise InputError("sweep needs at least one varied key")
     keys = [k for k, _ in grid]
@@ -107,9 +105,9 @@ def sweep(case: Case, grid: Sequence[tuple[str, np.ndarray]], progress: Progress
         if g.size == 0:
             raise InputError(f"varied key {k} has no values")
     check_keys_apply(case, keys)
-    combos = list(itertools.product(*[g for _, g in grid]))
+    combos = list(itertools.product(*values))
     cases = [
-        case.with_overrides({k: (int(v) if case_is_int(k) else float(v)) for k, v in zip(keys, combo)})
+        case.with_overrides({k: v.item() for k, v in zip(keys, combo)})  # an int or a float, by the key's type
         for combo in combos
     ]
     b = run_chunked(cases, progress)
