@@ -41,6 +41,7 @@ SLOW_FIRST = (
     "test_bem.py",
     "test_radiation.py",
     "test_mechanism.py",
+    "test_morphology.py",
     "test_waves.py",
     "test_explore.py",
     "test_accuracy.py",

@@ -59,6 +59,10 @@ CODES: dict[str, tuple[int, str]] = {
         2048,
         "refused: the integration did not meet its tolerance (step control or energy balance); its powers are not reported",
     ),
+    "incomplete_hydrodynamics": (
+        4096,
+        "a body moves in a dof for which the hydro model gives no coefficients (no added mass, damping or excitation there)",
+    ),
 }
 
 #: The codes a run or a configuration of a batch can carry (``optimum_at_search_bound`` is an

@@ -41,6 +41,14 @@ LAZY_COMMANDS = {
     "rao": ("wavegrity.cli.dynamics:rao", "Frequency-domain response and optimal linear PTO."),
     "optimize-pto": ("wavegrity.cli.harvest:optimize_pto_cmd", "Optimal PTO damping of a case."),
     "xframe": ("wavegrity.cli.mechanism:xframe", "Position and velocity analysis of the X-frame mechanism."),
+    "morphology": (
+        "wavegrity.cli.morphology:morphology",
+        "Statics, modes and linear response of any morphology (bodies, nodes, members).",
+    ),
+    "rank-morphologies": (
+        "wavegrity.cli.morphology:rank_morphologies_cmd",
+        "Which morphology? The shipped ones against the heaving buoy of their float.",
+    ),
     "demo": (
         "wavegrity.cli.studies:demo",
         "Run the thesis's worked examples and print them beside the published numbers.",

@@ -1,10 +1,11 @@
-"""The X-frame tensegrity mechanism (thesis ch. 3). Knows geometry and motion, nothing of water.
+"""The tensegrity mechanisms: the thesis's X-frame (ch. 3), and any morphology of bodies, nodes and members.
 
 - :mod:`.xframe` — :class:`XFrame`, the constant parameters (Table 3-1), and the frame conventions.
 - :mod:`.position` — forward and reverse position analysis (3-1 to 3-15).
 - :mod:`.screws` — Plücker coordinates of the joint axes (3-16 to 3-23).
 - :mod:`.velocity` — screw-theory velocity analysis and the Jacobian (3-24 to 3-32).
 - :mod:`.drawing` — the mechanism drawn in a pose.
+- :mod:`.morphology` — any harvester from bodies, nodes and members (the X-frame among them).
 """
 
 from .drawing import draw_xframe, tie_polyline

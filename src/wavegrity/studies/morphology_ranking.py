@@ -1,0 +1,204 @@
+"""Which morphology? The shipped morphologies against the heaving buoy of the same float.
+
+For each morphology, and for a buoy made of its float alone, heaving on one vertical damper from
+the seabed, the study finds with the linearised model (docs/morphologies.md):
+
+- in a regular sea (default: the thesis's, H = 0.6 m, T = 6 s): the optimal resistive PTO, one
+  damping for all generators and one per generator (:func:`wavegrity.harvest.morphology.optimal_damping`),
+  with every flag of the optimum's motion and its bounds (Budal's, and J λ/2π or 3 J λ/2π for the
+  modes the float has);
+- over a scatter diagram (default: the illustrative Isla Fuerte one): the mean power of each bin
+  (L3) with one damping optimised per bin, the annual energy, and the part of it from bins where
+  the float's significant relative heave exceeds its draft (outside linear theory).
+
+A device is ranked by its unflagged power only: a flagged result is listed with its flags and is
+never the best. The orchestration is here; the physics is in :mod:`wavegrity.harvest.morphology`.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import replace
+
+import numpy as np
+
+from ..dynamics.morphology import load_morphology, still_water_equilibrium
+from ..errors import InputError
+from ..harvest.morphology import SpectralModel, analyse, sea_amplitudes_squared
+from ..mechanism.morphology.description import EXAMPLES, Body, Member, Morphology, Node
+from ..waves.dispersion import wavenumber
+from .power_matrix import HOURS_PER_YEAR, read_scatter
+
+__all__ = ["SHIPPED_MORPHOLOGIES", "morphology_with_hydro", "heaving_buoy_of", "rank_morphologies", "best_unflagged"]
+
+SHIPPED_MORPHOLOGIES = ("xframe", "three_tether", "prism3", "float_and_plate", "two_tether")
+#: The frequency grid of the irregular-sea powers [rad/s]: uniform, inside the BEM grid.
+SEA_OMEGA = np.linspace(0.25, 4.0, 76)
+
+
+def morphology_with_hydro(name: str, hydro: str) -> Morphology:
+    """A shipped morphology with every float's hydro model set to ``hydro`` ("thesis" or "capytaine")."""
+    if name not in SHIPPED_MORPHOLOGIES:
+        raise InputError(f"unknown morphology {name!r} (shipped: {', '.join(SHIPPED_MORPHOLOGIES)})")
+    doc = tomllib.loads((EXAMPLES / f"{name}.toml").read_text())["morphology"]
+    for body in doc["bodies"].values():
+        if body.get("kind") == "float":
+            body["hydro"] = hydro
+            if hydro != "thesis":
+                body.pop("viscous_damping", None)  # the thesis's b_v override belongs to its formulas
+    return load_morphology(doc)
+
+
+def heaving_buoy_of(morph: Morphology) -> Morphology:
+    """The first float of ``morph`` alone, heaving on one vertical damper from the seabed below it."""
+    floats = [b for b in morph.bodies.values() if b.kind == "float"]
+    if not floats:
+        raise InputError(f"morphology {morph.name!r} has no float")
+    f = floats[0]
+    depth = morph.water.depth if math.isfinite(morph.water.depth) else 100.0
+    ground = Body("seabed", "ground", (), np.zeros(3))
+    buoy = replace(f, dofs=(2,), name="buoy")
+    nodes = {
+        "anchor": Node("anchor", "seabed", np.array([f.position[0], f.position[1], -depth])),
+        "keel": Node("keel", "buoy", np.array([0.0, 0.0, -f.hull.draft])),
+    }
+    member = Member("pto", "generator", ("anchor", "keel"), damping=1.0e4)
+    return Morphology(
+        f"heaving buoy ({morph.name}'s float)",
+        {"seabed": ground, "buoy": buoy},
+        nodes,
+        (member,),
+        morph.water,
+        f"the float of {morph.name} heaving alone on one damper",
+        "reference device",
+    )
+
+
+def _codes(flags) -> list:
+    return sorted({f["code"] for f in flags})
+
+
+def _annual(morph: Morphology, eq, scatter, progress=None) -> dict:
+    """Annual energy over ``scatter`` with one damping optimised per bin (L3)."""
+    model = SpectralModel(morph, eq, SEA_OMEGA)
+    floats = [b for b in morph.moving_bodies if b.kind == "float" and 2 in b.dofs]
+    coords = list(eq.coordinates)
+    k = np.array([float(wavenumber(w, morph.water.depth, morph.water.g)) for w in SEA_OMEGA])
+    energy = flagged = 0.0
+    bins = []
+    for i, hm0 in enumerate(scatter.hm0.values):
+        for j, te in enumerate(scatter.te.values):
+            p_ij = float(scatter.values[i, j])
+            if p_ij <= 0:
+                continue
+            a2 = sea_amplitudes_squared(SEA_OMEGA, float(hm0), float(te))
+            c, power, edge = model.optimal_common(a2)
+            xi = model.unit_response(np.full(len(model.generators), c))
+            out = False
+            for b in floats:  # significant relative heave 2σ, σ² = Σ ½ a_k² |ξ̂_z − e^{ikx}|²
+                z = xi[:, coords.index(f"{b.name}.heave")]
+                rel = z - np.exp(1j * k * b.position[0])
+                sig = 2.0 * math.sqrt(float(np.sum(0.5 * a2 * np.abs(rel) ** 2)))
+                out |= sig > b.hull.draft
+            e = power * p_ij * HOURS_PER_YEAR
+            energy += e
+            flagged += e if out else 0.0
+            bins.append(
+                {
+                    "hm0_m": float(hm0),
+                    "te_s": float(te),
+                    "damping_N_s_per_m": c,
+                    "power_W": power,
+                    "leaves_water": out,
+                    "at_bound": edge,
+                }
+            )
+            if progress is not None:
+                progress()
+    return {
+        "annual_energy_Wh": energy,
+        "annual_energy_from_flagged_bins_Wh": flagged,
+        "annual_energy_unflagged_Wh": energy - flagged,
+        "bins": bins,
+        "incomplete_hydrodynamics": list(model.missing),
+    }
+
+
+def _device(morph: Morphology, height: float, period: float, scatter, progress) -> dict:
+    eq = still_water_equilibrium(morph)
+    res = analyse(morph, height=height, period=period, optimal=True)
+    row = {
+        "device": morph.name,
+        "generators": len(morph.of_kind("generator")),
+        "coordinates": morph.n_coordinates,
+        "bounds_W": {k: v for k, v in res.bounds.items() if k in ("point_absorber_limit", "budal_bound")},
+        "point_absorber_modes": res.bounds["point_absorber_modes"],
+    }
+    for label, o in res.optimal.items():
+        row[label] = {
+            "mean_absorbed_power_W": o["mean_absorbed_power_W"],
+            "damping_N_s_per_m": o["damping_N_s_per_m"],
+            "flags": _codes(o["flags"]),
+        }
+    if scatter is not None:
+        row["scatter"] = _annual(morph, eq, scatter, progress)
+    return row
+
+
+def best_unflagged(rows: list, key: str = "per_generator") -> dict | None:
+    """The device with the most power at ``key`` ("common" or "per_generator") among those whose
+    result carries no flag; None when every one is flagged."""
+    clean = [r for r in rows if not r[key]["flags"]]
+    return max(clean, key=lambda r: r[key]["mean_absorbed_power_W"]) if clean else None
+
+
+def rank_morphologies(
+    names=SHIPPED_MORPHOLOGIES,
+    *,
+    hydro: str = "capytaine",
+    height: float = 0.6,
+    period: float = 6.0,
+    scatter=None,
+    progress=None,
+) -> dict:
+    """Rank ``names`` against the heaving buoys of their floats (module docstring).
+
+    ``scatter``: a path to a scatter CSV, or None for none (``"isla_fuerte"``: the bundled one).
+    ``progress()``: called once per device and per scatter bin. Returns ``{"devices": [...],
+    "best": {...}, "hydro", "sea"}`` with every number's flags; SI units in the keys.
+    """
+    if hydro not in ("thesis", "capytaine"):
+        raise InputError(f"hydro must be 'thesis' or 'capytaine', got {hydro!r}")
+    for name, value in (("height", height), ("period", period)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise InputError(f"{name} must be > 0, got {value!r}")
+    if scatter == "isla_fuerte":
+        scatter = EXAMPLES / "isla_fuerte_scatter.csv"
+    sc = read_scatter(scatter) if scatter is not None else None
+    rows = []
+    for name in names:
+        morph = morphology_with_hydro(name, hydro)
+        for device in (morph, heaving_buoy_of(morph)):
+            row = _device(device, height, period, sc, progress)
+            row["morphology"] = name
+            row["kind"] = "morphology" if device is morph else "heaving buoy"
+            rows.append(row)
+            if progress is not None:
+                progress()
+    for i in range(0, len(rows), 2):  # a morphology against the heaving buoy of its float
+        morph_row, buoy_row = rows[i], rows[i + 1]
+        for key in ("common", "per_generator"):
+            p_m, p_b = morph_row[key]["mean_absorbed_power_W"], buoy_row[key]["mean_absorbed_power_W"]
+            morph_row[key]["ratio_to_heaving_buoy"] = p_m / p_b if p_b > 0 else math.nan
+            morph_row[key]["ratio_flags"] = sorted(set(morph_row[key]["flags"]) | set(buoy_row[key]["flags"]))
+        if "scatter" in morph_row:
+            e_m, e_b = morph_row["scatter"]["annual_energy_Wh"], buoy_row["scatter"]["annual_energy_Wh"]
+            morph_row["scatter"]["ratio_to_heaving_buoy"] = e_m / e_b if e_b > 0 else math.nan
+    best = {key: best_unflagged(rows, key) for key in ("common", "per_generator")}
+    return {
+        "hydro": hydro,
+        "sea": {"height_m": height, "period_s": period, "scatter": None if scatter is None else str(scatter)},
+        "devices": rows,
+        "best_unflagged": {k: (None if v is None else v["device"]) for k, v in best.items()},
+    }
