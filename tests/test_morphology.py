@@ -631,10 +631,11 @@ def test_ranking_never_calls_a_flagged_result_the_best():
     assert "above_budal_bound" in rows[0]["common"]["flags"] and "above_budal_bound" in rows[1]["common"]["flags"]
     for key in ("common", "per_generator"):
         best = best_unflagged(rows, key)
-        assert best is not None and not best[key]["flags"] and best["morphology"] == "two_tether"
+        assert best is not None and not best[key]["ratio_flags"] and best["device"] == "two_tether"
         assert r["best_unflagged"][key] == best["device"]
         ratio = rows[2][key]["mean_absorbed_power_W"] / rows[3][key]["mean_absorbed_power_W"]
         assert math.isclose(rows[2][key]["ratio_to_heaving_buoy"], ratio, rel_tol=1e-12)
+        assert rows[0][key]["ratio_flags"]  # the X-frame's ratio is flagged (both above Budal): not ranked
     for row in rows:
         sc = row["scatter"]
         assert math.isclose(
@@ -642,8 +643,8 @@ def test_ranking_never_calls_a_flagged_result_the_best():
         )
         assert sc["annual_energy_Wh"] > 0 and len(sc["bins"]) > 10
     assert rows[0]["scatter"]["annual_energy_from_flagged_bins_Wh"] > 0  # the thesis float leaves the water
-    # every result flagged → no best at all
-    assert best_unflagged(rows[:2], "common") is None
+    # every result flagged → no best at all, and a heaving buoy is never "the best morphology"
+    assert best_unflagged(rows[:2], "common") is None and best_unflagged(rows[1::2], "common") is None
 
 
 def test_cli_rank_morphologies(tmp_path, capsys):
@@ -655,3 +656,59 @@ def test_cli_rank_morphologies(tmp_path, capsys):
     data = json.loads((tmp_path / "ranking.json").read_text())
     assert len(data["devices"]) == 10 and (tmp_path / "ranking.png").stat().st_size > 10_000
     assert main(["rank-morphologies", "--height", "-1", "--hydro", "thesis", "--scatter", "none"]) == 2
+
+
+def test_morphology_keys_can_be_set_and_varied(capsys):
+    """Node coordinates, member settings and hull sizes are keys a study can vary (--set, --vary)."""
+    from wavegrity.cli import main
+    from wavegrity.mechanism.morphology.description import override
+
+    base = load_morphology("two_tether")
+    over = {"nodes.tip_fore.x": 1.2, "nodes.tip_aft.x": -1.2, "members.fore.damping": 5e4, "bodies.buoy.mass": 9000.0}
+    moved = load_morphology("two_tether", over)
+    assert moved.nodes["tip_fore"].at[0] == 1.2 and base.nodes["tip_fore"].at[0] == 1.5
+    assert moved.member("fore").damping == 5e4 and moved.bodies["buoy"].mass == 9000.0
+    # the prestress is solved again for the changed morphology: the drawn pose is still its equilibrium
+    assert np.max(np.abs(still_water_equilibrium(moved).q)) < 1e-9
+    with pytest.raises(InputError, match="members.T9.damping: unknown member 'T9'"):
+        override({"members": [{"name": "T1"}]}, "members.T9.damping", 1.0)
+    assert (
+        main(
+            [
+                "morphology",
+                "three_tether",
+                "--height",
+                "0.6",
+                "--period",
+                "6",
+                "--vary",
+                "members.T1.damping=1e4:4e4:3",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    powers = [r["mean_absorbed_power_W"] for r in rows]
+    assert len(rows) == 3 and powers[0] < powers[1] < powers[2]  # below the optimum (~1e5 N·s/m) power grows
+    # a value that cannot stand is reported in its row, and the others still run
+    assert (
+        main(
+            [
+                "morphology",
+                "three_tether",
+                "--height",
+                "0.6",
+                "--period",
+                "6",
+                "--vary",
+                "bodies.buoy.hull.draft=0.6:1.0:2",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert "no stable equilibrium" in rows[0]["error"] and rows[1]["mean_absorbed_power_W"] > 0
+    assert main(["morphology", "three_tether", "--set", "nodes.nope.x=1"]) == 2
+    assert "nodes.nope.x: unknown node 'nope'" in capsys.readouterr().err

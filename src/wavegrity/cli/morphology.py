@@ -34,8 +34,23 @@ from ._common import emit, json_option
 @click.option(
     "--optimal", is_flag=True, help="Also find the optimal resistive PTO (one damping, and one per generator)."
 )
+@click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="PATH=VALUE",
+    help="Set a morphology key: members.T1.damping=3e4, nodes.tip1.z=-1.2, bodies.buoy.hull.draft=0.8, "
+    "water.depth=40 (repeatable).",
+)
+@click.option(
+    "--vary",
+    "vary",
+    default=None,
+    metavar="PATH=START:STOP:N",
+    help="Analyse N values of one morphology key in turn (linear response; needs --height and --period).",
+)
 @json_option
-def morphology(source, height, period, heading, duration, optimal, figure, as_json):
+def morphology(source, height, period, heading, duration, optimal, figure, overrides, vary, as_json):
     """Analyse a morphology: SOURCE is a TOML file with a [morphology] table, or a shipped one
     (xframe, three_tether, prism3, float_and_plate, two_tether).
 
@@ -44,6 +59,7 @@ def morphology(source, height, period, heading, duration, optimal, figure, as_js
     each generator absorbs, with its bounds and flags.
     """
     # imported when the command runs: `wavegrity --help` loads no numpy (cli/__init__.py)
+    from ..cases import parse_override
     from ..dynamics.morphology import load_morphology
     from ..errors import InputError
     from ..harvest.morphology import analyse
@@ -54,7 +70,13 @@ def morphology(source, height, period, heading, duration, optimal, figure, as_js
     if not math.isfinite(heading):
         raise InputError(f"--heading must be finite [deg], got {heading}")
     fig_path = check_output_file(figure, option="--figure", figure=True)
-    morph = load_morphology(source)
+    sets = dict(parse_override(o) for o in overrides)
+    if vary is not None:
+        if height is None or duration is not None or fig_path is not None:
+            raise InputError("--vary needs --height and --period, and takes neither --run nor --figure")
+        _vary(source, sets, vary, height, period, math.radians(heading), optimal, as_json)
+        return
+    morph = load_morphology(source, sets)
     res = analyse(morph, height=height, period=period, heading=math.radians(heading), optimal=optimal)
     out = res.as_dict()
     if duration is not None:
@@ -73,6 +95,54 @@ def morphology(source, height, period, heading, duration, optimal, figure, as_js
         emit(out, True)
         return
     _print(res, out)
+
+
+#: The most values one --vary may ask for (each is a full linear analysis).
+MAX_VARY_VALUES = 1000
+
+
+def _vary(source, sets, vary, height, period, heading, optimal, as_json):
+    """One analysis per value of the varied key: powers and flags, a row each."""
+    from ..dynamics.morphology import load_morphology
+    from ..errors import InputError, WavegrityError
+    from ..harvest.morphology import analyse
+    from ..studies.sweep import parse_vary
+
+    path, values = parse_vary(vary)
+    if values.size > MAX_VARY_VALUES:
+        raise InputError(f"--vary {path}: {values.size} values, more than {MAX_VARY_VALUES}")
+    rows = []
+    for v in values:
+        try:
+            res = analyse(
+                load_morphology(source, {**sets, path: float(v)}),
+                height=height,
+                period=period,
+                heading=heading,
+                optimal=optimal,
+            )
+        except WavegrityError as exc:  # this value cannot stand or be held: say why, go on
+            rows.append({path: float(v), "error": str(exc)})
+            continue
+        row = {path: float(v), "mean_absorbed_power_W": float(res.response.absorbed_power[0]), "flags": res.flags}
+        if optimal:
+            row["optimal_resistive_pto"] = res.optimal
+        rows.append(row)
+    if as_json:
+        emit({"vary": path, "rows": rows}, True)
+        return
+    click.echo(f"{path}   mean absorbed power [W]   flags")
+    for r in rows:
+        if "error" in r:
+            click.echo(f"  {r[path]:<14.6g} {'-':>16}   refused: {r['error']}")
+            continue
+        codes = ", ".join(f["code"] for f in r["flags"]) or "none"
+        extra = ""
+        if optimal:
+            o = r["optimal_resistive_pto"]["common"]
+            ocodes = ", ".join(f["code"] for f in o["flags"]) or "no flags"
+            extra = f"   optimal (one damping) {o['mean_absorbed_power_W']:.5g} W [{ocodes}]"
+        click.echo(f"  {r[path]:<14.6g} {r['mean_absorbed_power_W']:16.5g}   {codes}{extra}")
 
 
 def _print(res, out):
@@ -201,12 +271,17 @@ def rank_morphologies_cmd(hydro, height, period, scatter, out_dir, as_json):
     click.echo(head)
     for r in result["devices"]:
         c, g = r["common"], r["per_generator"]
-        ratio = f"{g['ratio_to_heaving_buoy']:.3f}" if "ratio_to_heaving_buoy" in g else ""
+        ratio = f"{c['ratio_to_heaving_buoy']:.3f}" if "ratio_to_heaving_buoy" in c else ""
         sc = r.get("scatter")
         aep = f"{sc['annual_energy_Wh'] / 1e6:.2f} ({sc['annual_energy_from_flagged_bins_Wh'] / 1e6:.2f})" if sc else ""
         flags = ", ".join(sorted(set(c["flags"]) | set(g["flags"]))) or "none"
         click.echo(
             f"  {r['device']:<40} {c['mean_absorbed_power_W']:16.1f} {g['mean_absorbed_power_W']:18.1f} {ratio:>8} {aep:>10}  {flags}"
         )
-    best = result["best_unflagged"]["per_generator"]
-    click.echo(f"best unflagged (one damping per generator): {best if best else 'none: every result is flagged'}")
+    for key, label in (("common", "one damping"), ("per_generator", "one damping per generator")):
+        best = result["best_unflagged"][key]
+        click.echo(
+            f"best unflagged gain over its float's heaving buoy ({label}): {best if best else 'none: every ratio is flagged'}"
+        )
+    if hydro == "capytaine":
+        click.echo("(inviscid BEM: no drag damping; sway, roll and yaw have no coefficients, flagged where they move)")

@@ -10,22 +10,23 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 __all__ = ["ranking_figure"]
 
 
-def ranking_figure(result: dict, key: str = "per_generator") -> Figure:
-    """Grouped bars of ``result["devices"]`` at ``key`` ("per_generator" or "common")."""
+def ranking_figure(result: dict, key: str = "common") -> Figure:
+    """Grouped bars of ``result["devices"]`` at ``key`` ("common" or "per_generator"), on a log
+    scale (the floats differ by two orders of magnitude in power), and each morphology's ratio
+    to its float's heaving buoy."""
     rows = result["devices"]
     pairs = [(rows[i], rows[i + 1]) for i in range(0, len(rows), 2)]
-    fig = Figure(figsize=(9, 5))
-    ax = fig.add_subplot(111)
+    fig = Figure(figsize=(11, 5))
+    ax, ax2 = fig.add_subplot(121), fig.add_subplot(122)
     x = np.arange(len(pairs))
     width = 0.38
-    for offset, which, color, label in (
-        (-0.5, 0, "tab:blue", "morphology"),
-        (0.5, 1, "tab:orange", "heaving buoy of its float"),
-    ):
+    for offset, which, color in ((-0.5, 0, "tab:blue"), (0.5, 1, "tab:orange")):
         for i, pair in enumerate(pairs):
             r = pair[which]
             p = r[key]["mean_absorbed_power_W"] / 1e3
@@ -37,7 +38,6 @@ def ranking_figure(result: dict, key: str = "per_generator") -> Figure:
                 color=color,
                 hatch="///" if flagged else None,
                 edgecolor="black" if flagged else color,
-                label=label if i == 0 else None,
             )
             if flagged:
                 ax.text(
@@ -57,16 +57,38 @@ def ranking_figure(result: dict, key: str = "per_generator") -> Figure:
                 [b / 1e3, b / 1e3],
                 color="black",
                 lw=2,
-                label="Budal's bound" if i == 0 else None,
             )
-    ax.set_xticks(x, [p[0]["morphology"] for p in pairs])
+    ax.set_xticks(x, [p[0]["morphology"] for p in pairs], rotation=20)
     ax.set_ylabel("mean absorbed power [kW]")
+    ax.set_yscale("log")
+    for i, pair in enumerate(pairs):
+        r = pair[0][key]
+        flagged = bool(r["ratio_flags"])
+        ax2.bar(
+            x[i],
+            r["ratio_to_heaving_buoy"],
+            0.6,
+            color="tab:green",
+            hatch="///" if flagged else None,
+            edgecolor="black" if flagged else "tab:green",
+        )
+    ax2.axhline(1.0, color="black", lw=1)
+    ax2.set_xticks(x, [p[0]["morphology"] for p in pairs], rotation=20)
+    ax2.set_ylabel("power / heaving buoy of the same float [-]")
+    ax2.set_title("gain over the heaving buoy (hatched: either result flagged)", fontsize=9)
+    ax2.grid(True, axis="y", lw=0.3)
     sea = result["sea"]
-    ax.set_title(
-        f"optimal resistive PTO ({key.replace('_', ' ')}), H = {sea['height_m']:g} m, T = {sea['period_s']:g} s, "
-        f"{result['hydro']} hydrodynamics (hatched: flagged)",
-        fontsize=9,
+    ax.set_title(f"optimal resistive PTO, {'one damping' if key == 'common' else 'one per generator'}", fontsize=9)
+    fig.suptitle(
+        f"Which morphology? H = {sea['height_m']:g} m, T = {sea['period_s']:g} s, {result['hydro']} hydrodynamics (linear)",
+        fontsize=10,
     )
-    ax.legend(fontsize=8, loc="upper left")
+    handles = [
+        Patch(color="tab:blue", label="morphology"),
+        Patch(color="tab:orange", label="heaving buoy of its float"),
+        Patch(facecolor="white", edgecolor="black", hatch="///", label="flagged"),
+        Line2D([], [], color="black", lw=2, label="Budal's bound"),
+    ]
+    ax.legend(handles=handles, fontsize=8, loc="upper left")
     ax.grid(True, axis="y", lw=0.3)
     return fig

@@ -11,8 +11,11 @@ the seabed, the study finds with the linearised model (docs/morphologies.md):
   (L3) with one damping optimised per bin, the annual energy, and the part of it from bins where
   the float's significant relative heave exceeds its draft (outside linear theory).
 
-A device is ranked by its unflagged power only: a flagged result is listed with its flags and is
-never the best. The orchestration is here; the physics is in :mod:`wavegrity.harvest.morphology`.
+Floats differ in size, so a morphology is ranked by its power over that of the heaving buoy of its
+own float, and only where neither result carries a flag: a flagged result is listed with its flags
+and is never the best. The BEM is inviscid: no drag damping is added (the thesis model's
+``viscous_damping`` override belongs to its formulas and is dropped), which favours resonant
+devices. The orchestration is here; the physics is in :mod:`wavegrity.harvest.morphology`.
 """
 
 from __future__ import annotations
@@ -147,10 +150,15 @@ def _device(morph: Morphology, height: float, period: float, scatter, progress) 
 
 
 def best_unflagged(rows: list, key: str = "per_generator") -> dict | None:
-    """The device with the most power at ``key`` ("common" or "per_generator") among those whose
-    result carries no flag; None when every one is flagged."""
-    clean = [r for r in rows if not r[key]["flags"]]
-    return max(clean, key=lambda r: r[key]["mean_absorbed_power_W"]) if clean else None
+    """The morphology that gains most over the heaving buoy of its own float at ``key`` ("common"
+    or "per_generator"), among those whose result and whose buoy's carry no flag (floats differ in
+    size, so powers are compared through that ratio); None when none qualifies."""
+    clean = [
+        r
+        for r in rows
+        if r.get("kind") == "morphology" and "ratio_to_heaving_buoy" in r[key] and not r[key]["ratio_flags"]
+    ]
+    return max(clean, key=lambda r: r[key]["ratio_to_heaving_buoy"]) if clean else None
 
 
 def rank_morphologies(

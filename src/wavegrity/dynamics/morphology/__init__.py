@@ -35,11 +35,12 @@ __all__ = [
 ]
 
 
-def load_morphology(source, *, prestress: bool = True) -> Morphology:
+def load_morphology(source, overrides: dict | None = None, *, prestress: bool = True) -> Morphology:
     """A morphology ready for analysis: read (a TOML file, a shipped name such as ``"prism3"``, or
-    a dict) and, with ``prestress`` and a ``prestress`` table, its rest lengths solved under
+    a dict; ``overrides`` ``{path: value}`` as :func:`wavegrity.mechanism.morphology.description.override`
+    takes them) and, with ``prestress`` and a ``prestress`` table, its rest lengths solved under
     buoyancy, weight and hydrostatics at the drawn pose (:func:`.statics.apply_prestress`)."""
-    morph = read_morphology(source)
+    morph = read_morphology(source, overrides)
     if not (prestress and morph.prestress):
         return morph
     return apply_prestress(morph, loads=water_system(morph, None))

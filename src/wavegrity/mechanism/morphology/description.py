@@ -44,6 +44,8 @@ __all__ = [
     "Morphology",
     "morphology_from_dict",
     "read_morphology",
+    "read_table",
+    "override",
 ]
 
 #: The six rigid-body dofs, in the order of every 6-vector (Capytaine's names, lower case).
@@ -560,15 +562,58 @@ def _check_geometry(morph: Morphology) -> None:
             raise InputError(f"bodies.{b.name}: a moving body with no member attached and no hydrostatics")
 
 
-def read_morphology(source) -> Morphology:
-    """A morphology as described: from a TOML file (its ``[morphology]`` table), a shipped
-    example's name (``"prism3"``), or an already-parsed table.
+def override(table: dict, path: str, value) -> dict:
+    """A copy of a ``[morphology]`` table with one key set (the keys a study varies).
 
-    The description's ``prestress`` table is kept, not solved: it needs the water's loads
-    (buoyancy, hydrostatics), which :func:`wavegrity.dynamics.morphology.load_morphology` adds.
+    ``path``: ``water.depth``; ``bodies.<body>.<key>`` (``bodies.buoy.mass``,
+    ``bodies.buoy.hull.draft``); ``nodes.<node>.at`` or one of its coordinates
+    ``nodes.<node>.x|y|z`` [m]; ``members.<member>.<key>`` (``members.T1.damping``);
+    ``prestress.<member>``. An unknown body, node or member is refused in one line; the value is
+    checked when the morphology is built.
     """
+    import copy
+
+    out = copy.deepcopy(table)
+    parts = path.split(".")
+    head = parts[0]
+    if head == "water" and len(parts) == 2:
+        out.setdefault("water", {})[parts[1]] = value
+        return out
+    if head == "prestress" and len(parts) == 2:
+        out.setdefault("prestress", {})[parts[1]] = value
+        return out
+    if head in ("bodies", "nodes") and len(parts) >= 3:
+        group = out.get(head, {})
+        if parts[1] not in group:
+            raise InputError(
+                f"{path}: unknown {head[:-1] if head == 'nodes' else 'body'} {parts[1]!r} (known: {', '.join(group)})"
+            )
+        item = group[parts[1]]
+        if head == "nodes" and len(parts) == 3 and parts[2] in ("x", "y", "z"):
+            at = list(item.get("at", [0.0, 0.0, 0.0]))
+            at["xyz".index(parts[2])] = value
+            item["at"] = at
+            return out
+        for key in parts[2:-1]:
+            item = item.setdefault(key, {})
+        item[parts[-1]] = value
+        return out
+    if head == "members" and len(parts) == 3:
+        for m in out.get("members", []):
+            if m.get("name") == parts[1]:
+                m[parts[2]] = value
+                return out
+        names = ", ".join(str(m.get("name")) for m in out.get("members", []))
+        raise InputError(f"{path}: unknown member {parts[1]!r} (members: {names})")
+    raise InputError(
+        f"{path}: not a morphology key (water.KEY, bodies.BODY.KEY, nodes.NODE.at|x|y|z, members.MEMBER.KEY, prestress.MEMBER)"
+    )
+
+
+def read_table(source) -> tuple[dict, str]:
+    """The ``[morphology]`` table of ``source`` (a TOML file, a shipped name, or a dict) and its name."""
     if isinstance(source, dict):
-        return morphology_from_dict(source.get("morphology", source))
+        return source.get("morphology", source), str(source.get("name", "morphology"))
     path = Path(source)
     if not path.exists() and path.suffix in ("", ".toml") and path.parent == Path("."):
         shipped = EXAMPLES / (path.name if path.suffix else f"{path.name}.toml")
@@ -586,4 +631,18 @@ def read_morphology(source) -> Morphology:
         raise InputError(f"{path} is not valid TOML: {exc}") from None
     if "morphology" not in doc:
         raise InputError(f"{path} has no [morphology] table")
-    return morphology_from_dict(doc["morphology"], name=path.stem)
+    return doc["morphology"], path.stem
+
+
+def read_morphology(source, overrides: dict | None = None) -> Morphology:
+    """A morphology as described: from a TOML file (its ``[morphology]`` table), a shipped
+    example's name (``"prism3"``), or an already-parsed table.
+
+    ``overrides``: ``{path: value}`` set first (:func:`override`). The description's
+    ``prestress`` table is kept, not solved: it needs the water's loads (buoyancy, hydrostatics),
+    which :func:`wavegrity.dynamics.morphology.load_morphology` adds.
+    """
+    table, name = read_table(source)
+    for path, value in (overrides or {}).items():
+        table = override(table, path, value)
+    return morphology_from_dict(table, name=name)
