@@ -15,9 +15,9 @@ from wavegrity.dynamics.morphology import (
     natural_modes,
     still_water_equilibrium,
     water_system,
-    xframe_from_case,
 )
 from wavegrity.dynamics.morphology.timedomain import reference_run, right_hand_side
+from wavegrity.dynamics.morphology.xframe_case import xframe_from_case
 from wavegrity.errors import InputError, SolutionError, WavegrityError
 from wavegrity.harvest.morphology import analyse
 from wavegrity.mechanism.morphology import (

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from wavegrity.cases import load_case
-from wavegrity.dynamics.morphology import linear_response, still_water_equilibrium, water_system, xframe_from_case
+from wavegrity.dynamics.morphology import linear_response, still_water_equilibrium, water_system
 from wavegrity.dynamics.morphology.timedomain import reference_run
+from wavegrity.dynamics.morphology.xframe_case import xframe_from_case
 from wavegrity.mechanism.morphology import general_coordinates, member_geometry, thesis_coordinates
 from wavegrity.mechanism.morphology.members import generalized_member_forces, member_forces, rest_lengths
 

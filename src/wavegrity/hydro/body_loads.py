@@ -32,7 +32,7 @@ import numpy as np
 from ..errors import InputError
 from ..memo import CACHE
 from .added_mass_coefficients import heave_added_mass_coefficient, pitch_added_inertia_coefficient
-from .dataset import interpolate_omega, thesis_dataset
+from .dataset import interpolate_omega, thesis_arrays
 from .rectangular_float import pitch_restoring_constant
 
 __all__ = ["BodyMatrices", "body_matrices", "bem_resolution", "BEM_OMEGA", "skew"]
@@ -110,7 +110,7 @@ def body_matrices(body, water, omega: float, heading: float = 0.0) -> BodyMatric
     ki = h.ki if h.ki is not None else float(pitch_added_inertia_coefficient(h.length / h.draft))
     depth = water.depth if np.isfinite(water.depth) else 1e4  # the thesis formulas take a depth
     iy = float(body.inertia[1])
-    ds = thesis_dataset(
+    _, a3, b3, x3, c3, _ = thesis_arrays(
         h.length,
         h.beam,
         h.height,
@@ -123,18 +123,18 @@ def body_matrices(body, water, omega: float, heading: float = 0.0) -> BodyMatric
         g,
         restoring_pitch=float(pitch_restoring_constant(iy, h.draft, g)),
     )
-    # the dataset is in Capytaine's dofs, which are ours (pitch about +y)
+    # the arrays are in Capytaine's dofs, which are ours (pitch about +y)
     idx = np.ix_(_THESIS_DOFS, _THESIS_DOFS)
     a = np.zeros((6, 6))
     b = np.zeros((6, 6))
     c = np.zeros((6, 6))
-    a[idx] = ds["added_mass"].values[0].T  # [radiating, influenced] → [influenced, radiating]
-    b[idx] = ds["radiation_damping"].values[0].T
-    c[idx] = ds["hydrostatic_stiffness"].values
+    a[idx] = a3[0].T  # [radiating, influenced] → [influenced, radiating]
+    b[idx] = b3[0].T
+    c[idx] = c3
     zg = float(body.cog[2]) if np.any(body.cog) else 0.5 * h.height - h.draft
     c[3, 3] = rho * g * (h.length * h.beam**3 / 12.0 + h.volume * (-0.5 * h.draft)) - body.mass * g * zg
     x = np.zeros(6, complex)
-    x[list(_THESIS_DOFS)] = ds["excitation_force"].values[0, 0]
+    x[list(_THESIS_DOFS)] = x3[0]
     m = _rigid_mass(body.mass, body.inertia, np.zeros(3))  # the thesis's diag(m, m, I_y) about p (3-37)
     missing = tuple(f"{DOF_NAMES[d]} hydrodynamics" for d in body.dofs if d not in _THESIS_DOFS)
     return BodyMatrices(m, a, b, np.diag(body.damping), c, static, x, missing)

@@ -60,6 +60,7 @@ __all__ = [
     "hydro_dataset",
     "check_hydro_dataset",
     "thesis_dataset",
+    "thesis_arrays",
     "box_hydrostatics",
     "read_hydro_file",
     "ModelMatrices",
@@ -276,6 +277,44 @@ def box_hydrostatics(
 # ---------------------------------------------------------------- the thesis producer
 
 
+def thesis_arrays(
+    length: float,
+    beam: float,
+    height: float,
+    draft: float,
+    omega,
+    depth: float,
+    km: float,
+    ki: float,
+    rho: float = 1030.0,
+    g: float = 9.8,
+    restoring_pitch: float | None = None,
+):
+    """The numbers of :func:`thesis_dataset` as numpy arrays (no xarray: the fast path of a
+    morphology's per-frequency loads): ``(omega, a, b, x, c, m)`` with a, b (n, 3, 3)
+    [radiating, influenced], x (n, 3) complex, c and m (3, 3), in Capytaine's dofs (SI)."""
+    omega = np.atleast_1d(np.asarray(omega, float))
+    n = omega.size
+    lam = 2 * np.pi / wavenumber(omega, depth, g)
+    m = float(float_mass(length, beam, draft, rho))
+    iy = float(pitch_inertia(m, length, height))
+    a = np.zeros((n, 3, 3))
+    a[:, 0, 0] = surge_added_mass(beam, draft, rho)
+    a[:, 1, 1] = heave_added_mass(length, beam, km, rho)
+    a[:, 2, 2] = pitch_added_inertia(length, beam, ki, rho)
+    b = np.zeros((n, 3, 3))
+    b[:, 1, 1] = radiation_damping_heave(omega, length, beam, draft, rho, g)
+    b[:, 2, 2] = radiation_damping_pitch(omega, length, beam, draft, rho, g)
+    x = np.zeros((n, 3), complex)
+    x[:, 1] = heave_excitation_amplitude(2.0, lam, length, beam, draft, rho, g) / 1.0  # (2-63), per metre of amplitude
+    x[:, 2] = -1j * pitch_excitation_amplitude(2.0, lam, length, beam, draft, rho, g)  # (2-65), θ = −Pitch
+    c = np.zeros((3, 3))
+    c[1, 1] = heave_restoring_constant(length, beam, rho, g)
+    c[2, 2] = pitch_restoring_constant(iy, draft, g) if restoring_pitch is None else restoring_pitch
+    mm = np.diag([m, m, iy])
+    return omega, a, b, x, c, mm
+
+
 def thesis_dataset(
     length: float,
     beam: float,
@@ -303,25 +342,7 @@ def thesis_dataset(
 
     ``omega`` [rad/s] may be a scalar or a grid; ``depth`` [m]; ``km``, ``ki`` [-].
     """
-    omega = np.atleast_1d(np.asarray(omega, float))
-    n = omega.size
-    lam = 2 * np.pi / wavenumber(omega, depth, g)
-    m = float(float_mass(length, beam, draft, rho))
-    iy = float(pitch_inertia(m, length, height))
-    a = np.zeros((n, 3, 3))
-    a[:, 0, 0] = surge_added_mass(beam, draft, rho)
-    a[:, 1, 1] = heave_added_mass(length, beam, km, rho)
-    a[:, 2, 2] = pitch_added_inertia(length, beam, ki, rho)
-    b = np.zeros((n, 3, 3))
-    b[:, 1, 1] = radiation_damping_heave(omega, length, beam, draft, rho, g)
-    b[:, 2, 2] = radiation_damping_pitch(omega, length, beam, draft, rho, g)
-    x = np.zeros((n, 3), complex)
-    x[:, 1] = heave_excitation_amplitude(2.0, lam, length, beam, draft, rho, g) / 1.0  # (2-63), per metre of amplitude
-    x[:, 2] = -1j * pitch_excitation_amplitude(2.0, lam, length, beam, draft, rho, g)  # (2-65), θ = −Pitch
-    c = np.zeros((3, 3))
-    c[1, 1] = heave_restoring_constant(length, beam, rho, g)
-    c[2, 2] = pitch_restoring_constant(iy, draft, g) if restoring_pitch is None else restoring_pitch
-    mm = np.diag([m, m, iy])
+    omega, a, b, x, c, mm = thesis_arrays(length, beam, height, draft, omega, depth, km, ki, rho, g, restoring_pitch)
     return hydro_dataset(
         omega,
         a,

@@ -16,7 +16,9 @@ from ...mechanism.morphology.description import Morphology, read_morphology
 from ...mechanism.morphology.statics import Equilibrium, apply_prestress, equilibrium
 from .linear import LinearResponse, Modes, WaterSystem, linear_response, member_damping, natural_modes, water_system
 from .timedomain import ReferenceRun, reference_run, right_hand_side
-from .xframe_case import xframe_from_case
+
+# .xframe_case (the bridge to a tensegrity case) is imported from its module: it loads the compiled
+# kernel's parameters (numba), 0.3 s that an analysis of a morphology does not need.
 
 __all__ = [
     "load_morphology",
@@ -31,7 +33,6 @@ __all__ = [
     "ReferenceRun",
     "reference_run",
     "right_hand_side",
-    "xframe_from_case",
 ]
 
 
