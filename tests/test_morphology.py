@@ -4,6 +4,7 @@ point of the dynamics), time domain against frequency domain, symmetry, and the 
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -333,6 +334,9 @@ def test_xframe_in_six_dof_gives_the_planar_run():
     from wavegrity.mechanism.morphology.description import EXAMPLES
 
     doc = tomllib.loads((EXAMPLES / "xframe.toml").read_text())["morphology"]
+    for m in doc["members"]:
+        if m["kind"] == "generator":
+            m["damping"] = 3000.0  # a PTO, so that the runs absorb
     planar = load_morphology(doc)
     doc["bodies"]["float"]["dof"] = "free"
     spatial = load_morphology(doc)
@@ -343,7 +347,8 @@ def test_xframe_in_six_dof_gives_the_planar_run():
     r6 = reference_run(spatial, q0=e6.q, **kw)
     inplane = [r6.coordinates.index(f"float.{d}") for d in ("surge", "heave", "pitch")]
     np.testing.assert_allclose(r6.q[:, inplane], r2.q, atol=1e-9)
-    assert math.isclose(r6.mean_absorbed_power + 1.0, r2.mean_absorbed_power + 1.0, rel_tol=1e-9)
+    assert r2.mean_absorbed_power > 100.0
+    assert math.isclose(r6.mean_absorbed_power, r2.mean_absorbed_power, rel_tol=1e-9)
     np.testing.assert_allclose(r6.tension, r2.tension, rtol=1e-8, atol=1e-6)
 
 
@@ -446,7 +451,15 @@ def _doc(**changes):
             {"bodies__buoy__hull": {"length": 2, "beam": 2, "height": 1, "draft": 1.5}},
             "bodies.buoy.hull.draft must be <",
         ),
-        ({"members__0__stroke": [2, 1]}, "members.t: unknown key|members.t.stroke"),
+        (
+            {"members__0__kind": "generator", "members__0__stroke": [2, 1]},
+            r"members.t.stroke must be \[l_min, l_max\].*got \[2.0, 1.0\]",
+        ),
+        ({"members__0__stroke": [2, 3]}, "members.t: unknown key 'stroke'|members.t.stroke: unknown key"),
+        ({"bodies__buoy__position": [0, 0, -5]}, "bodies.buoy.position: a float's reference point is on still water"),
+        ({"water": {"depth": 0.1}}, r"bodies.buoy.hull.draft 0.5 m must be < water.depth = 0.1 m"),
+        ({"water": {"depth": 5.0}}, "nodes.a: at z = -10 m, below the seabed"),
+        ({"prestress": {"nope": "solve"}}, "prestress.nope: unknown member 'nope'"),
         ({"members__0__pretension": 1e9}, "pretension"),
     ],
 )
@@ -475,7 +488,10 @@ def test_cli_morphology(tmp_path, capsys):
     assert fig.stat().st_size > 10_000
     assert main(["morphology", "two_tether", "--height", "0.6", "--period", "6"]) == 0
     text = capsys.readouterr().out
-    assert "mean absorbed power" in text and "point-absorber limit" in text and "flags: none" in text
+    assert "mean absorbed power" in text and "point-absorber limit" in text
+    assert (
+        "incomplete_hydrodynamics: no coefficients for buoy: surge excitation" in text
+    )  # the thesis model's gap, said
     bad = tmp_path / "bad.toml"
     bad.write_text(
         '[morphology]\n[morphology.bodies.g]\nkind = "ground"\n[morphology.bodies.b]\nkind = "point"\nmass = 1.0\n'
@@ -523,8 +539,9 @@ def test_optimal_damping_of_a_heaving_float_is_its_intrinsic_impedance():
 
 
 def test_bodies_are_excited_with_their_relative_phases():
-    """Two equal floats half a wavelength apart, each on its own generator: their excitations
-    are opposite (the incident wave's phase e^{ikx} at each reference point)."""
+    """Two equal floats a quarter wavelength apart, each on its own generator: the second's
+    excitation is the first's times e^{ikλ/4} = i (the incident wave Re(A e^{i(kx − ωt)}) arrives
+    a quarter period later), and so is its motion."""
     from wavegrity.waves.dispersion import wavelength
 
     lam = float(wavelength(6.0, 30.0, 9.8))
@@ -534,11 +551,11 @@ def test_bodies_are_excited_with_their_relative_phases():
         "bodies": {
             "seabed": {"kind": "ground"},
             "one": {"kind": "float", "dof": ["heave"], "hull": hull},
-            "two": {"kind": "float", "dof": ["heave"], "hull": hull, "position": [lam / 2, 0.0, 0.0]},
+            "two": {"kind": "float", "dof": ["heave"], "hull": hull, "position": [lam / 4, 0.0, 0.0]},
         },
         "nodes": {
             "a1": {"body": "seabed", "at": [0, 0, -30.0]},
-            "a2": {"body": "seabed", "at": [lam / 2, 0, -30.0]},
+            "a2": {"body": "seabed", "at": [lam / 4, 0, -30.0]},
             "b1": {"body": "one", "at": [0, 0, -0.25]},
             "b2": {"body": "two", "at": [0, 0, -0.25]},
         },
@@ -549,9 +566,11 @@ def test_bodies_are_excited_with_their_relative_phases():
     }
     morph = load_morphology(doc)
     ws = water_system(morph, 2 * math.pi / 6.0)
-    assert abs(ws.excitation[1] + ws.excitation[0]) < 1e-9 * abs(ws.excitation[0])
+    assert abs(ws.excitation[1] - 1j * ws.excitation[0]) < 1e-9 * abs(ws.excitation[0])
     lin = linear_response(morph, still_water_equilibrium(morph), [2 * math.pi / 6.0], 0.3)
-    assert abs(lin.rao[0, 0] + lin.rao[0, 1]) < 1e-9 * abs(lin.rao[0, 0])  # the same motion, opposite phase
+    assert abs(lin.rao[0, 1] - 1j * lin.rao[0, 0]) < 1e-9 * abs(
+        lin.rao[0, 0]
+    )  # the same motion, a quarter period later
 
 
 def test_bem_float_in_a_morphology_is_the_bem_closed_form():
@@ -624,27 +643,33 @@ def test_spectral_power_of_one_component_is_the_regular_power():
 def test_ranking_never_calls_a_flagged_result_the_best():
     from wavegrity.studies.morphology_ranking import best_unflagged, rank_morphologies
 
+    # the shipped ones on the thesis's formulas: every ratio flagged (no surge force; the X-frame
+    # and its buoy above Budal's bound), so none is the best
     r = rank_morphologies(["xframe", "two_tether"], hydro="thesis", scatter="isla_fuerte")
     rows = r["devices"]
     assert [x["kind"] for x in rows] == ["morphology", "heaving buoy"] * 2
-    # the thesis's formulas put the X-frame and its buoy above Budal's bound: flagged, not best
     assert "above_budal_bound" in rows[0]["common"]["flags"] and "above_budal_bound" in rows[1]["common"]["flags"]
-    for key in ("common", "per_generator"):
-        best = best_unflagged(rows, key)
-        assert best is not None and not best[key]["ratio_flags"] and best["device"] == "two_tether"
-        assert r["best_unflagged"][key] == best["device"]
-        ratio = rows[2][key]["mean_absorbed_power_W"] / rows[3][key]["mean_absorbed_power_W"]
-        assert math.isclose(rows[2][key]["ratio_to_heaving_buoy"], ratio, rel_tol=1e-12)
-        assert rows[0][key]["ratio_flags"]  # the X-frame's ratio is flagged (both above Budal): not ranked
+    assert r["best_unflagged"] == {"common": None, "per_generator": None}
     for row in rows:
         sc = row["scatter"]
         assert math.isclose(
             sc["annual_energy_unflagged_Wh"] + sc["annual_energy_from_flagged_bins_Wh"], sc["annual_energy_Wh"]
         )
         assert sc["annual_energy_Wh"] > 0 and len(sc["bins"]) > 10
-    assert rows[0]["scatter"]["annual_energy_from_flagged_bins_Wh"] > 0  # the thesis float leaves the water
-    # every result flagged → no best at all, and a heaving buoy is never "the best morphology"
-    assert best_unflagged(rows[:2], "common") is None and best_unflagged(rows[1::2], "common") is None
+        assert all(set(b["flags"]) <= set(sc["flags"]) for b in sc["bins"])
+    assert "leaves_water" in rows[0]["scatter"]["flags"]  # the thesis float leaves the water in some bins
+    # two heave-only harvesters (complete on the thesis model) in a small wave: ranked by their gain
+    free = _heaving_float(damping=1000.0)
+    free = replace(free, name="free")
+    sprung = replace(_heaving_float(damping=1000.0, stiffness=8000.0), name="sprung")
+    r = rank_morphologies([free, sprung], height=0.2, period=6.0)
+    rows = r["devices"]
+    assert math.isclose(rows[0]["common"]["ratio_to_heaving_buoy"], 1.0, rel_tol=1e-6)  # it is its own buoy
+    assert rows[2]["common"]["ratio_to_heaving_buoy"] < 1.0  # a spring detunes it further from T = 6 s
+    for key in ("common", "per_generator"):
+        best = best_unflagged(rows, key)
+        assert best is not None and best["device"] == "free" and not best[key]["ratio_flags"]
+    assert best_unflagged(rows[1::2], "common") is None  # a heaving buoy is never the best morphology
 
 
 def test_cli_rank_morphologies(tmp_path, capsys):

@@ -88,7 +88,9 @@ eq = still_water_equilibrium(morph)
 print(f"equilibrium offset from the drawn pose: max {np.max(np.abs(eq.q)):.2e} (m or rad); stable: {eq.stable}")
 # (surge and sway differ although the buoy is square: the thesis hydro model gives added mass in
 # surge, heave and pitch only. In head seas the buoy, symmetric about the x-z plane, does not sway,
-# roll or yaw, so its wave response below is complete; in oblique seas it would not be.)
+# roll or yaw; but the thesis model has no surge force or surge radiation damping either, so the
+# wave results below carry the flag incomplete_hydrodynamics. "hydro": "capytaine" in the buoy's
+# table gives it BEM coefficients in surge, heave and pitch: a few minutes the first time.)
 modes = natural_modes(morph, eq)
 for t, d in zip(modes.period, modes.dominant):
     note = "  (without added mass: no coefficients)" if d.split(".")[1] in ("sway", "roll", "yaw") else ""

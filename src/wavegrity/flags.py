@@ -63,6 +63,10 @@ CODES: dict[str, tuple[int, str]] = {
         4096,
         "a body moves in a dof for which the hydro model gives no coefficients (no added mass, damping or excitation there)",
     ),
+    "draft_mismatch": (
+        8192,
+        "a float's still-water equilibrium lies more than 10 % of its draft from the draft it is described at: its hydrodynamics do not hold there",
+    ),
 }
 
 #: The codes a run or a configuration of a batch can carry (``optimum_at_search_bound`` is an

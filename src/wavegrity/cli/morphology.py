@@ -83,7 +83,13 @@ def morphology(source, height, period, heading, duration, optimal, figure, overr
         from ..dynamics.morphology.timedomain import reference_run
 
         run = reference_run(
-            morph, height=height, period=period, duration=duration, heading=math.radians(heading), q0=res.equilibrium.q
+            morph,
+            height=height,
+            period=period,
+            duration=duration,
+            heading=math.radians(heading),
+            q0=res.equilibrium.q,
+            ramp=2 * period,  # a smooth start, as the compiled kernel's runs
         )
         out["time_domain"] = run.as_dict()
     if fig_path is not None:
@@ -190,9 +196,10 @@ def _print(res, out):
         click.echo("reference time-domain run")
         click.echo(f"  mean absorbed power      {td['mean_absorbed_power_W']:.5g} W")
         click.echo(f"  energy-balance residual  {td['energy_balance_relative_residual']:.2g} of the wave work")
-        for key in ("slack", "end_stop", "broken"):
-            if td[key]:
-                click.echo(f"  {key}: {', '.join(td[key])}")
+        for f in td["flags"]:
+            click.echo(f"  {f['code']}: {f['message']}")
+        if not td["flags"]:
+            click.echo("  flags: none")
     if res.flags:
         click.echo("flags")
         for f in res.flags:
@@ -271,13 +278,16 @@ def rank_morphologies_cmd(hydro, height, period, scatter, out_dir, as_json):
     click.echo(head)
     for r in result["devices"]:
         c, g = r["common"], r["per_generator"]
-        ratio = f"{c['ratio_to_heaving_buoy']:.3f}" if "ratio_to_heaving_buoy" in c else ""
+        ratio = ""
+        if "ratio_to_heaving_buoy" in c:
+            ratio = f"{c['ratio_to_heaving_buoy']:.3f}" + ("*" if c["ratio_flags"] else " ")
         sc = r.get("scatter")
         aep = f"{sc['annual_energy_Wh'] / 1e6:.2f} ({sc['annual_energy_from_flagged_bins_Wh'] / 1e6:.2f})" if sc else ""
         flags = ", ".join(sorted(set(c["flags"]) | set(g["flags"]))) or "none"
         click.echo(
             f"  {r['device']:<40} {c['mean_absorbed_power_W']:16.1f} {g['mean_absorbed_power_W']:18.1f} {ratio:>8} {aep:>10}  {flags}"
         )
+    click.echo("  (*: the ratio is flagged: the morphology's or its buoy's one-damping result carries a flag)")
     for key, label in (("common", "one damping"), ("per_generator", "one damping per generator")):
         best = result["best_unflagged"][key]
         click.echo(

@@ -41,6 +41,7 @@ __all__ = [
     "optimal_damping",
     "SpectralModel",
     "sea_amplitudes_squared",
+    "hydrodynamic_gaps",
 ]
 
 
@@ -110,7 +111,36 @@ def _wave_bounds(morph: Morphology, height: float, period: float, modes_present:
     return out
 
 
-def _hydrodynamic_gaps(morph: Morphology, missing, motion, coords) -> list:
+#: The largest heave offset of a float's equilibrium from its drawn draft, as a fraction of the draft.
+DRAFT_TOLERANCE = 0.1
+
+
+def _equilibrium_flags(morph: Morphology, eq) -> list:
+    """Slack strings at rest, and floats whose equilibrium is not at the draft they are described at."""
+    flags = []
+    if eq.slack:
+        flags.append(_flags.flag("slack_tie", f"slack at the equilibrium: {', '.join(eq.slack)}"))
+    coords = list(eq.coordinates)
+    for b in morph.moving_bodies:
+        if b.kind != "float" or 2 not in b.dofs:
+            continue
+        dz = float(eq.q[coords.index(f"{b.name}.heave")])
+        h = b.hull
+        if abs(dz) > DRAFT_TOLERANCE * h.draft:
+            flags.append(
+                _flags.flag(
+                    "draft_mismatch",
+                    f"float {b.name}: at rest {abs(dz):.3g} m {'above' if dz > 0 else 'below'} its described draft of {h.draft:g} m",
+                )
+            )
+        if dz > h.draft:
+            flags.append(_flags.flag("leaves_water", f"float {b.name}: out of the water at rest (heave {dz:.3g} m)"))
+        if -dz > h.height - h.draft:
+            flags.append(_flags.flag("submerged", f"float {b.name}: under water at rest (heave {dz:.3g} m)"))
+    return flags
+
+
+def hydrodynamic_gaps(morph: Morphology, missing, motion, coords) -> list:
     """The entries of ``missing`` that matter for this response: a float's dof without coefficients
     counts only if it moves (a morphology symmetric about the x-z plane in head seas keeps its
     sway, roll and yaw at rest, and the result is then complete); any other gap always counts."""
@@ -118,7 +148,7 @@ def _hydrodynamic_gaps(morph: Morphology, missing, motion, coords) -> list:
     out = []
     for entry in missing:
         body, _, what = entry.partition(": ")
-        dof = what.removesuffix(" hydrodynamics")
+        dof = what.split(" ")[0]
         name = f"{body}.{dof}"
         if dof in DOF_NAMES and name in coords and abs(motion[coords.index(name)]) <= 1e-9 * scale:
             continue
@@ -143,9 +173,7 @@ def analyse(
         raise InputError("give both height and period for a wave, or neither")
     eq = equilibrium(morph, loads=water_system(morph, None, matrices=matrices))
     modes = natural_modes(morph, eq, heading=heading, matrices=matrices)
-    flags = []
-    if eq.slack:
-        flags.append(_flags.flag("slack_tie", f"slack at the equilibrium: {', '.join(eq.slack)}"))
+    flags = _equilibrium_flags(morph, eq)
     if height is None:
         return MorphologyAnalysis(morph, eq, modes, flags=flags)
     for name, value in (("height", height), ("period", period)):
@@ -229,7 +257,7 @@ def analyse(
         )
     if "budal_bound" in bounds and p > bounds["budal_bound"]:
         flags.append(_flags.flag("above_budal_bound", f"{p:.4g} W above Budal's bound {bounds['budal_bound']:.4g} W"))
-    gaps = _hydrodynamic_gaps(morph, resp.missing, motion, list(eq.coordinates))
+    gaps = hydrodynamic_gaps(morph, resp.missing, motion, list(eq.coordinates))
     if gaps:
         flags.append(_flags.flag("incomplete_hydrodynamics", "no coefficients for " + "; ".join(gaps)))
     wave = {"height_m": float(height), "period_s": float(period), "heading_rad": float(heading)}

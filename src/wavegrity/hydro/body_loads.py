@@ -2,21 +2,24 @@
 
 Per body, about its reference point, in (surge, sway, heave, roll, pitch, yaw) (SI):
 
-- ``mass``: the rigid-body mass matrix [[m I, −m S(c)], [m S(c), I_c − m S(c)²]] (c the centre of
-  gravity from the reference point; a float with the thesis model uses the thesis's diag(m, m, I_y)
-  in surge, heave and pitch, 3-37);
+- ``mass``: the rigid-body mass matrix about the reference point,
+  [[m I, −m S(c)], [m S(c), I_c − m S(c)²]], c the centre of gravity from the reference point and
+  I_c the inertia about it (a float's c defaults to the box's centre, (0, 0, Z/2 − d)). The
+  thesis model keeps the thesis's diag(m, m, I_y) about p (3-37), without the offset;
 - ``added_mass``, ``radiation_damping``: a float's from its hydro model at ω (``"thesis"``: the
   formulas of §2.6 and §3.4; ``"capytaine"``: a BEM solution of its box hull in surge, heave and
   pitch on a frequency grid, :func:`wavegrity.hydro.bem.bem_dataset`, cached on disk, interpolated
   in ω); a rigid body's or point mass's as stated (frequency-independent);
 - ``viscous_damping``: linear damping as stated (e.g. the thesis's b_vx, b_vz);
-- ``stiffness``: hydrostatics about the drawn pose. A box float: C33 = ρ g A_wp (2-53), C55 by
-  the hydro model (the thesis's C = g I_y/d, 3-44), C44 = ρ g (L B³/12 + V z_B) − m g z_G
-  (Newman 1977 §6.16; the thesis has no roll). Submerged bodies and point masses: none;
+- ``stiffness``: hydrostatics about the drawn pose. A box float: C33 = ρ g A_wp (2-53); in pitch
+  and roll the thesis model's C = g I_y/d (3-44), applied about x as g I_x/d for roll (the thesis
+  has no roll), the BEM model's Newman (1977 §6.16) C55 = ρ g (B L³/12 + V z_B) − m g z_G and
+  C44 = ρ g (L B³/12 + V z_B) − m g z_G. Submerged bodies and point masses: none;
 - ``static_force``: buoyancy minus weight at the drawn pose, (0, 0, ρ g V − m g, 0, 0, 0) [N];
-- ``excitation``: a float's wave force per metre of wave amplitude, Re(X A e^{−iωt}) (the thesis
-  model gives surge, heave and pitch in head seas, heading 0 only). Rigid bodies and point
-  masses: none (a deep plate's excitation is neglected; stated in docs/morphologies.md).
+- ``excitation``: a float's wave force per metre of wave amplitude, Re(X A e^{−iωt}) (head seas,
+  heading 0 only; the thesis model has no surge force and no surge radiation damping). Rigid
+  bodies and point masses: none (a deep plate's excitation is neglected; stated in
+  docs/morphologies.md).
 
 Bodies do not interact hydrodynamically (no coupled radiation between two floats: that needs
 multi-body BEM data, not available yet); :attr:`BodyMatrices.missing` names the dofs whose
@@ -87,7 +90,7 @@ def body_matrices(body, water, omega: float, heading: float = 0.0) -> BodyMatric
     static[2] = rho * g * body.volume - body.mass * g
     if body.kind in ("rigid", "point"):
         return BodyMatrices(
-            _rigid_mass(body.mass, body.inertia, np.zeros(3)),
+            _rigid_mass(body.mass, body.inertia, np.zeros(3) if body.cog is None else body.cog),
             np.diag(body.added_mass),
             zero.copy(),
             np.diag(body.damping),
@@ -109,6 +112,10 @@ def body_matrices(body, water, omega: float, heading: float = 0.0) -> BodyMatric
     km = h.km if h.km is not None else float(heave_added_mass_coefficient(h.beam / h.draft))
     ki = h.ki if h.ki is not None else float(pitch_added_inertia_coefficient(h.length / h.draft))
     depth = water.depth if np.isfinite(water.depth) else 1e4  # the thesis formulas take a depth
+    if body.cog is not None:
+        raise InputError(
+            f"bodies.{body.name}.cog: the thesis hydro model has no centre of gravity offset (3-37); use hydro = 'capytaine'"
+        )
     iy = float(body.inertia[1])
     _, a3, b3, x3, c3, _ = thesis_arrays(
         h.length,
@@ -131,12 +138,13 @@ def body_matrices(body, water, omega: float, heading: float = 0.0) -> BodyMatric
     a[idx] = a3[0].T  # [radiating, influenced] → [influenced, radiating]
     b[idx] = b3[0].T
     c[idx] = c3
-    zg = float(body.cog[2]) if np.any(body.cog) else 0.5 * h.height - h.draft
-    c[3, 3] = rho * g * (h.length * h.beam**3 / 12.0 + h.volume * (-0.5 * h.draft)) - body.mass * g * zg
+    c[3, 3] = float(pitch_restoring_constant(float(body.inertia[0]), h.draft, g))  # (3-44) about x
     x = np.zeros(6, complex)
     x[list(_THESIS_DOFS)] = x3[0]
     m = _rigid_mass(body.mass, body.inertia, np.zeros(3))  # the thesis's diag(m, m, I_y) about p (3-37)
     missing = tuple(f"{DOF_NAMES[d]} hydrodynamics" for d in body.dofs if d not in _THESIS_DOFS)
+    if 0 in body.dofs:
+        missing += ("surge excitation and radiation damping (the thesis model has none)",)
     return BodyMatrices(m, a, b, np.diag(body.damping), c, static, x, missing)
 
 
@@ -176,10 +184,18 @@ def _bem_grid(body, water) -> "object":
             rho=water.rho,
             g=water.g,
             mass=float(body.mass),
+            cog_z=_cog(body)[2],
             pitch_inertia_cog=float(body.inertia[1]),
             resolution=resolution,
         ),
     )
+
+
+def _cog(body) -> np.ndarray:
+    """A float's centre of gravity from its reference point [m]: as given, or the box's centre."""
+    if body.cog is not None:
+        return np.asarray(body.cog, float)
+    return np.array([0.0, 0.0, 0.5 * body.hull.height - body.hull.draft])
 
 
 def _bem_matrices(body, water, omega: float) -> BodyMatrices:
@@ -189,15 +205,14 @@ def _bem_matrices(body, water, omega: float) -> BodyMatrices:
     a = np.zeros((6, 6))
     b = np.zeros((6, 6))
     c = np.zeros((6, 6))
-    m = _rigid_mass(body.mass, body.inertia, np.zeros(3))
+    cog = _cog(body)
+    m = _rigid_mass(body.mass, body.inertia, cog)  # about the waterline point, the centre of gravity below it
     a[idx] = np.asarray(interpolate_omega(ds, "added_mass", float(omega), "capytaine")).T
     b[idx] = np.asarray(interpolate_omega(ds, "radiation_damping", float(omega), "capytaine")).T
     c[idx] = ds["hydrostatic_stiffness"].values  # C33, C35, C55 (Newman, with the weight's −m g z_G)
-    m[idx] = ds["inertia_matrix"].values  # about the waterline point, with the centre of gravity below it
     h = body.hull
-    zg = float(body.cog[2]) if np.any(body.cog) else 0.5 * h.height - h.draft
     c[3, 3] = (
-        water.rho * water.g * (h.length * h.beam**3 / 12.0 + h.volume * (-0.5 * h.draft)) - body.mass * water.g * zg
+        water.rho * water.g * (h.length * h.beam**3 / 12.0 + h.volume * (-0.5 * h.draft)) - body.mass * water.g * cog[2]
     )
     x = np.zeros(6, complex)
     x[list(_THESIS_DOFS)] = np.asarray(interpolate_omega(ds, "excitation_force", float(omega), "capytaine"))[0]

@@ -28,9 +28,9 @@ import numpy as np
 
 from ..dynamics.morphology import load_morphology, still_water_equilibrium
 from ..errors import InputError
-from ..harvest.morphology import SpectralModel, analyse, sea_amplitudes_squared
-from ..mechanism.morphology.description import EXAMPLES, Body, Member, Morphology, Node
-from ..waves.dispersion import wavenumber
+from ..harvest.morphology import SpectralModel, analyse, hydrodynamic_gaps, sea_amplitudes_squared
+from ..mechanism.morphology.description import DOF_NAMES, EXAMPLES, Body, Member, Morphology, Node
+from ..waves.dispersion import group_velocity_factor, wavenumber
 from .power_matrix import HOURS_PER_YEAR, read_scatter
 
 __all__ = ["SHIPPED_MORPHOLOGIES", "morphology_with_hydro", "heaving_buoy_of", "rank_morphologies", "best_unflagged"]
@@ -54,14 +54,19 @@ def morphology_with_hydro(name: str, hydro: str) -> Morphology:
 
 
 def heaving_buoy_of(morph: Morphology) -> Morphology:
-    """The first float of ``morph`` alone, heaving on one vertical damper from the seabed below it."""
+    """The first float of ``morph`` alone, heaving on one vertical damper from the seabed below it,
+    at the same draft: with the mass it displaces (a tethered float may be lighter; alone it would
+    rise), its inertia scaled with it."""
     floats = [b for b in morph.bodies.values() if b.kind == "float"]
     if not floats:
         raise InputError(f"morphology {morph.name!r} has no float")
     f = floats[0]
     depth = morph.water.depth if math.isfinite(morph.water.depth) else 100.0
     ground = Body("seabed", "ground", (), np.zeros(3))
-    buoy = replace(f, dofs=(2,), name="buoy")
+    # floating at its draft on a damper that carries nothing at rest: the mass it displaces
+    m = morph.water.rho * f.hull.volume
+    scale = m / f.mass
+    buoy = replace(f, dofs=(2,), name="buoy", mass=m, inertia=np.asarray(f.inertia) * scale)
     nodes = {
         "anchor": Node("anchor", "seabed", np.array([f.position[0], f.position[1], -depth])),
         "keel": Node("keel", "buoy", np.array([0.0, 0.0, -f.hull.draft])),
@@ -83,11 +88,20 @@ def _codes(flags) -> list:
 
 
 def _annual(morph: Morphology, eq, scatter, progress=None) -> dict:
-    """Annual energy over ``scatter`` with one damping optimised per bin (L3)."""
+    """Annual energy over ``scatter`` with one damping optimised per bin (L3), each bin with its
+    flags: ``leaves_water`` (a float's significant relative heave 2σ above its draft),
+    ``above_point_absorber_limit`` (above Σ_k J_k/k_k, times 3 for a float that also surges and
+    pitches: the limit of (L3)'s components, J_k = ½ ρ g a_k² c_g,k), ``optimum_at_search_bound``,
+    and ``incomplete_hydrodynamics`` where a dof without coefficients moves."""
     model = SpectralModel(morph, eq, SEA_OMEGA)
     floats = [b for b in morph.moving_bodies if b.kind == "float" and 2 in b.dofs]
     coords = list(eq.coordinates)
-    k = np.array([float(wavenumber(w, morph.water.depth, morph.water.g)) for w in SEA_OMEGA])
+    w = morph.water
+    k = np.array([float(wavenumber(om, w.depth, w.g)) for om in SEA_OMEGA])
+    depth = w.depth if math.isfinite(w.depth) else 1e4
+    cg = SEA_OMEGA / k * group_velocity_factor(k * depth)
+    modes = {DOF_NAMES[d] for b in morph.moving_bodies if b.kind == "float" for d in b.dofs}
+    factor = 1.0 if modes <= {"heave"} else 3.0
     energy = flagged = 0.0
     bins = []
     for i, hm0 in enumerate(scatter.hm0.values):
@@ -98,23 +112,31 @@ def _annual(morph: Morphology, eq, scatter, progress=None) -> dict:
             a2 = sea_amplitudes_squared(SEA_OMEGA, float(hm0), float(te))
             c, power, edge = model.optimal_common(a2)
             xi = model.unit_response(np.full(len(model.generators), c))
-            out = False
+            codes = set()
             for b in floats:  # significant relative heave 2σ, σ² = Σ ½ a_k² |ξ̂_z − e^{ikx}|²
                 z = xi[:, coords.index(f"{b.name}.heave")]
                 rel = z - np.exp(1j * k * b.position[0])
-                sig = 2.0 * math.sqrt(float(np.sum(0.5 * a2 * np.abs(rel) ** 2)))
-                out |= sig > b.hull.draft
+                if 2.0 * math.sqrt(float(np.sum(0.5 * a2 * np.abs(rel) ** 2))) > b.hull.draft:
+                    codes.add("leaves_water")
+            limit = factor * float(np.sum(0.5 * w.rho * w.g * a2 * cg / k))
+            if power > limit:
+                codes.add("above_point_absorber_limit")
+            if edge:
+                codes.add("optimum_at_search_bound")
+            rms = np.sqrt(np.sum(0.5 * a2[:, None] * np.abs(xi) ** 2, axis=0))
+            if hydrodynamic_gaps(morph, model.missing, rms, coords):
+                codes.add("incomplete_hydrodynamics")
             e = power * p_ij * HOURS_PER_YEAR
             energy += e
-            flagged += e if out else 0.0
+            flagged += e if codes else 0.0
             bins.append(
                 {
                     "hm0_m": float(hm0),
                     "te_s": float(te),
                     "damping_N_s_per_m": c,
                     "power_W": power,
-                    "leaves_water": out,
-                    "at_bound": edge,
+                    "point_absorber_limit_W": limit,
+                    "flags": sorted(codes),
                 }
             )
             if progress is not None:
@@ -123,8 +145,8 @@ def _annual(morph: Morphology, eq, scatter, progress=None) -> dict:
         "annual_energy_Wh": energy,
         "annual_energy_from_flagged_bins_Wh": flagged,
         "annual_energy_unflagged_Wh": energy - flagged,
+        "flags": sorted({c for b in bins for c in b["flags"]}),
         "bins": bins,
-        "incomplete_hydrodynamics": list(model.missing),
     }
 
 
@@ -170,7 +192,8 @@ def rank_morphologies(
     scatter=None,
     progress=None,
 ) -> dict:
-    """Rank ``names`` against the heaving buoys of their floats (module docstring).
+    """Rank ``names`` (shipped names, whose floats get ``hydro``, or :class:`Morphology` objects
+    taken as they are) against the heaving buoys of their floats (module docstring).
 
     ``scatter``: a path to a scatter CSV, or None for none (``"isla_fuerte"``: the bundled one).
     ``progress()``: called once per device and per scatter bin. Returns ``{"devices": [...],
@@ -186,7 +209,8 @@ def rank_morphologies(
     sc = read_scatter(scatter) if scatter is not None else None
     rows = []
     for name in names:
-        morph = morphology_with_hydro(name, hydro)
+        morph = name if isinstance(name, Morphology) else morphology_with_hydro(name, hydro)
+        name = morph.name
         for device in (morph, heaving_buoy_of(morph)):
             row = _device(device, height, period, sc, progress)
             row["morphology"] = name
@@ -201,8 +225,10 @@ def rank_morphologies(
             morph_row[key]["ratio_to_heaving_buoy"] = p_m / p_b if p_b > 0 else math.nan
             morph_row[key]["ratio_flags"] = sorted(set(morph_row[key]["flags"]) | set(buoy_row[key]["flags"]))
         if "scatter" in morph_row:
-            e_m, e_b = morph_row["scatter"]["annual_energy_Wh"], buoy_row["scatter"]["annual_energy_Wh"]
-            morph_row["scatter"]["ratio_to_heaving_buoy"] = e_m / e_b if e_b > 0 else math.nan
+            sm, sb = morph_row["scatter"], buoy_row["scatter"]
+            e_m, e_b = sm["annual_energy_Wh"], sb["annual_energy_Wh"]
+            sm["ratio_to_heaving_buoy"] = e_m / e_b if e_b > 0 else math.nan
+            sm["ratio_flags"] = sorted(set(sm["flags"]) | set(sb["flags"]))
     best = {key: best_unflagged(rows, key) for key in ("common", "per_generator")}
     return {
         "hydro": hydro,

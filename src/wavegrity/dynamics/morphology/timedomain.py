@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ... import flags as _flags
 from ...errors import InputError, SolutionError
 from ...mechanism.morphology.description import Morphology
 from ...mechanism.morphology.kinematics import coordinate_names, coordinate_units, member_geometry
@@ -77,7 +78,10 @@ class ReferenceRun:
     """A reference run: ``time`` [s], ``q`` (t, n) [m, rad], ``tension`` and ``length`` (t, members)
     [N, m], mean powers over the last ``periods`` wave periods [W], the energy-balance
     ``residual`` of (T2) [J] and its ``relative_residual`` (of the wave work), and the events seen:
-    ``slack`` (strings that went slack), ``end_stop`` (generators that met a stop), ``broken``."""
+    ``slack`` (strings that went slack), ``end_stop`` (generators that met a stop), ``broken``;
+    ``flags`` (``{"code", "message"}``): ``not_settled`` when the mean absorbed power of the last
+    window differs from the window before by more than 1 % (or the run is too short to hold two),
+    ``slack_tie``, ``end_stop_contact``, ``tie_breaking_load``."""
 
     time: np.ndarray
     q: np.ndarray
@@ -95,6 +99,7 @@ class ReferenceRun:
     coordinates: tuple
     units: tuple
     members: tuple
+    flags: list = ()
 
     def as_dict(self) -> dict:
         """The scalars, for JSON (SI)."""
@@ -107,6 +112,7 @@ class ReferenceRun:
             "slack": list(self.slack),
             "end_stop": list(self.end_stop),
             "broken": list(self.broken),
+            "flags": list(self.flags),
         }
 
 
@@ -163,8 +169,12 @@ def reference_run(
     y0 = np.zeros(2 * n + _N_ENERGY)
     if q0 is not None:
         y0[:n] = np.asarray(q0, float)
+    window = periods * period
     if times is None:
         t_eval = np.linspace(0.0, duration, int(round(duration / period * samples_per_period)) + 1)
+        # the two averaging windows start exactly on a sample: whole periods
+        extra = [t for t in (duration - window, duration - 2 * window) if t > 0]
+        t_eval = np.unique(np.concatenate([t_eval, extra]))
     else:
         t_eval = np.asarray(times, float)
         if (
@@ -201,11 +211,29 @@ def reference_run(
     residual = float(w_wave - e_abs - e_diss - e_rad - (stored1 - stored0))
     scale = max(abs(w_wave), 1e-300)
     # mean powers from the energy integrals over the last whole periods
-    t_avg = periods * period
-    j = int(np.searchsorted(sol.t, duration - t_avg - 1e-9))
+    j = int(np.searchsorted(sol.t, duration - window - 1e-9 * duration))
     span = sol.t[-1] - sol.t[j]
     p_abs = float((e[-1, 1] - e[j, 1]) / span)
     p_exc = float((e[-1, 0] - e[j, 0]) / span)
+    flags = []
+    if duration >= 2 * window:
+        i0 = int(np.searchsorted(sol.t, duration - 2 * window - 1e-9 * duration))
+        before = float((e[j, 1] - e[i0, 1]) / (sol.t[j] - sol.t[i0]))
+        change = abs(p_abs - before) / max(abs(p_abs), 1e-300)
+        if change > 0.01:
+            flags.append(
+                _flags.flag(
+                    "not_settled",
+                    f"the mean absorbed power of the last {periods} periods differs by {100 * change:.2g} % from the "
+                    f"{periods} before: run longer",
+                )
+            )
+    else:
+        flags.append(
+            _flags.flag(
+                "not_settled", f"the run holds fewer than two windows of {periods} periods: settling not checked"
+            )
+        )
     by_member = {}
     for k in morph.of_kind("generator"):
         by_member[morph.members[k].name] = float(np.trapezoid(absorbed[j:, k], sol.t[j:]) / span)
@@ -232,4 +260,16 @@ def reference_run(
         tuple(coordinate_names(morph)),
         tuple(coordinate_units(morph)),
         morph.member_names,
+        flags + _event_flags(slack, stop, broken),
     )
+
+
+def _event_flags(slack, stop, broken) -> list:
+    out = []
+    if slack:
+        out.append(_flags.flag("slack_tie", f"went slack: {', '.join(sorted(slack))}"))
+    if stop:
+        out.append(_flags.flag("end_stop_contact", f"met an end stop: {', '.join(sorted(stop))}"))
+    if broken:
+        out.append(_flags.flag("tie_breaking_load", f"above the breaking load: {', '.join(sorted(broken))}"))
+    return out

@@ -159,8 +159,9 @@ class Hull:
 @dataclass(frozen=True)
 class Body:
     """One body: its kind, its dofs (indices into :data:`DOF_NAMES`), its reference point at rest
-    (world frame, [m]), its mass [kg] and inertia about the reference point (Ixx, Iyy, Izz)
-    [kg·m²], and what the water does to it.
+    (world frame, [m]), its mass [kg], its inertia (Ixx, Iyy, Izz) about its centre of gravity
+    [kg·m²] and that centre ``cog`` from the reference point [m] (None: a float's box centre, a
+    rigid body's or point's reference point), and what the water does to it.
 
     ``volume`` [m³] is the displaced volume (buoyancy ρ g V up); ``added_mass`` and ``damping``
     (6 numbers, diagonal, SI per dof) are the stated hydrodynamics of ``rigid`` and ``point``
@@ -181,7 +182,7 @@ class Body:
     damping: np.ndarray = field(default_factory=lambda: np.zeros(6))
     hull: Hull | None = None
     hydro: str = "thesis"
-    cog: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    cog: np.ndarray | None = None
     bem_omega: tuple | None = None
     bem_resolution: float | None = None
 
@@ -454,7 +455,9 @@ def _member(i: int, table, nodes: dict) -> Member:
     if "stroke" in table:
         s = _vector(context, "stroke", table["stroke"], 2, "m")
         if not 0 <= s[0] < s[1]:
-            raise InputError(f"{context}.stroke must be [l_min, l_max] with 0 <= l_min < l_max m, got {list(s)}")
+            raise InputError(
+                f"{context}.stroke must be [l_min, l_max] with 0 <= l_min < l_max m, got {[float(v) for v in s]}"
+            )
         kw["stroke"] = (float(s[0]), float(s[1]))
     for key in ("end_stop_stiffness", "end_stop_damping"):
         if key in table:
@@ -510,6 +513,20 @@ def morphology_from_dict(table: dict, *, name: str = "morphology") -> Morphology
             raise InputError(f"members.{m}: two members have this name")
     if not any(b.dofs for b in bodies.values()):
         raise InputError("morphology: no body moves (every body is fixed or ground)")
+    for b in bodies.values():
+        if b.kind == "float":
+            if b.position[2] != 0.0:
+                raise InputError(
+                    f"bodies.{b.name}.position: a float's reference point is on still water (z = 0), got z = {b.position[2]:g} m"
+                )
+            if not b.hull.draft < water.depth:
+                raise InputError(
+                    f"bodies.{b.name}.hull.draft {b.hull.draft:g} m must be < water.depth = {water.depth:g} m"
+                )
+    for n in nodes.values():
+        z = bodies[n.body].position[2] + n.at[2]
+        if z < -water.depth * (1 + 1e-12):
+            raise InputError(f"nodes.{n.name}: at z = {z:g} m, below the seabed (water.depth = {water.depth:g} m)")
     prestress = table.get("prestress", {})
     if not isinstance(prestress, dict):
         raise InputError(f"morphology.prestress must be a table of member = tension [N], got {prestress!r}")
@@ -525,6 +542,8 @@ def morphology_from_dict(table: dict, *, name: str = "morphology") -> Morphology
     )
     checked = {}
     for key, value in prestress.items():
+        if key not in morph.member_names:
+            raise InputError(f"prestress.{key}: unknown member {key!r} (members: {', '.join(morph.member_names)})")
         m = morph.member(key)
         if m.stiffness <= 0:
             raise InputError(f"prestress.{key}: a member without stiffness cannot be prestressed (stiffness = 0)")
