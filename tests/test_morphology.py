@@ -389,8 +389,8 @@ def test_modes_of_a_heaving_float_are_the_closed_form():
 def test_analysis_carries_bounds_and_flags():
     res = analyse(load_morphology("prism3"), height=0.6, period=6.0)
     d = res.as_dict()
-    assert d["mean_absorbed_power_W"] > 0
-    assert math.isclose(sum(d["mean_absorbed_power_by_member_W"].values()), d["mean_absorbed_power_W"], rel_tol=1e-12)
+    assert d["mean_absorbed_power"] > 0
+    assert math.isclose(sum(d["mean_absorbed_power_by_member"].values()), d["mean_absorbed_power"], rel_tol=1e-12)
     assert {"point_absorber_limit", "budal_bound"} <= set(d["bounds_W"])
     codes = [f["code"] for f in d["flags"]]
     assert "incomplete_hydrodynamics" in codes  # no sway/roll/yaw coefficients in the thesis model
@@ -483,7 +483,7 @@ def test_cli_morphology(tmp_path, capsys):
     fig = tmp_path / "prism.png"
     assert main(["morphology", "prism3", "--height", "0.6", "--period", "6", "--json", "--figure", str(fig)]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["mean_absorbed_power_W"] > 0 and out["equilibrium"]["stable"] is True
+    assert out["mean_absorbed_power"] > 0 and out["equilibrium"]["stable"] is True
     assert any(f["code"] == "incomplete_hydrodynamics" for f in out["flags"])
     assert fig.stat().st_size > 10_000
     assert main(["morphology", "two_tether", "--height", "0.6", "--period", "6"]) == 0
@@ -714,7 +714,7 @@ def test_morphology_keys_can_be_set_and_varied(capsys):
         == 0
     )
     rows = json.loads(capsys.readouterr().out)["rows"]
-    powers = [r["mean_absorbed_power_W"] for r in rows]
+    powers = [r["mean_absorbed_power"] for r in rows]
     assert len(rows) == 3 and powers[0] < powers[1] < powers[2]  # below the optimum (~1e5 N·s/m) power grows
     # a value that cannot stand is reported in its row, and the others still run
     assert (
@@ -734,6 +734,6 @@ def test_morphology_keys_can_be_set_and_varied(capsys):
         == 0
     )
     rows = json.loads(capsys.readouterr().out)["rows"]
-    assert "no stable equilibrium" in rows[0]["error"] and rows[1]["mean_absorbed_power_W"] > 0
+    assert "no stable equilibrium" in rows[0]["error"] and rows[1]["mean_absorbed_power"] > 0
     assert main(["morphology", "three_tether", "--set", "nodes.nope.x=1"]) == 2
     assert "nodes.nope.x: unknown node 'nope'" in capsys.readouterr().err

@@ -130,7 +130,7 @@ def _vary(source, sets, vary, height, period, heading, optimal, as_json):
         except WavegrityError as exc:  # this value cannot stand or be held: say why, go on
             rows.append({path: float(v), "error": str(exc)})
             continue
-        row = {path: float(v), "mean_absorbed_power_W": float(res.response.absorbed_power[0]), "flags": res.flags}
+        row = {path: float(v), "mean_absorbed_power": float(res.response.absorbed_power[0]), "flags": res.flags}
         if optimal:
             row["optimal_resistive_pto"] = res.optimal
         rows.append(row)
@@ -147,8 +147,8 @@ def _vary(source, sets, vary, height, period, heading, optimal, as_json):
         if optimal:
             o = r["optimal_resistive_pto"]["common"]
             ocodes = ", ".join(f["code"] for f in o["flags"]) or "no flags"
-            extra = f"   optimal (one damping) {o['mean_absorbed_power_W']:.5g} W [{ocodes}]"
-        click.echo(f"  {r[path]:<14.6g} {r['mean_absorbed_power_W']:16.5g}   {codes}{extra}")
+            extra = f"   optimal (one damping) {o['mean_absorbed_power']:.5g} W [{ocodes}]"
+        click.echo(f"  {r[path]:<14.6g} {r['mean_absorbed_power']:16.5g}   {codes}{extra}")
 
 
 def _print(res, out):
@@ -179,7 +179,7 @@ def _print(res, out):
     if res.response is not None:
         b = res.bounds
         click.echo(f"regular wave H = {res.wave['height_m']:g} m, T = {res.wave['period_s']:g} s (linear response)")
-        click.echo(f"  mean absorbed power      {out['mean_absorbed_power_W']:.5g} W")
+        click.echo(f"  mean absorbed power      {out['mean_absorbed_power']:.5g} W")
         for name, p in res.absorbed_by_member.items():
             click.echo(f"    {name:<22} {p:.5g} W (length amplitude {res.member_amplitude[name]:.4g} m)")
         click.echo(f"  point-absorber limit     {b['point_absorber_limit']:.5g} W ({b['point_absorber_modes']})")
@@ -189,12 +189,12 @@ def _print(res, out):
         damping = ", ".join(f"{k} {v:.4g}" for k, v in o["damping_N_s_per_m"].items())
         codes = ", ".join(f["code"] for f in o["flags"]) or "no flags"
         click.echo(
-            f"  optimal resistive PTO ({label.replace('_', ' ')}): {o['mean_absorbed_power_W']:.5g} W at {damping} N·s/m [{codes}]"
+            f"  optimal resistive PTO ({label.replace('_', ' ')}): {o['mean_absorbed_power']:.5g} W at {damping} N·s/m [{codes}]"
         )
     if "time_domain" in out:
         td = out["time_domain"]
         click.echo("reference time-domain run")
-        click.echo(f"  mean absorbed power      {td['mean_absorbed_power_W']:.5g} W")
+        click.echo(f"  mean absorbed power      {td['mean_absorbed_power']:.5g} W")
         click.echo(f"  energy-balance residual  {td['energy_balance_relative_residual']:.2g} of the wave work")
         for f in td["flags"]:
             click.echo(f"  {f['code']}: {f['message']}")
@@ -285,7 +285,7 @@ def rank_morphologies_cmd(hydro, height, period, scatter, out_dir, as_json):
         aep = f"{sc['annual_energy_Wh'] / 1e6:.2f} ({sc['annual_energy_from_flagged_bins_Wh'] / 1e6:.2f})" if sc else ""
         flags = ", ".join(sorted(set(c["flags"]) | set(g["flags"]))) or "none"
         click.echo(
-            f"  {r['device']:<40} {c['mean_absorbed_power_W']:16.1f} {g['mean_absorbed_power_W']:18.1f} {ratio:>8} {aep:>10}  {flags}"
+            f"  {r['device']:<40} {c['mean_absorbed_power']:16.1f} {g['mean_absorbed_power']:18.1f} {ratio:>8} {aep:>10}  {flags}"
         )
     click.echo("  (*: the ratio is flagged: the morphology's or its buoy's one-damping result carries a flag)")
     for key, label in (("common", "one damping"), ("per_generator", "one damping per generator")):

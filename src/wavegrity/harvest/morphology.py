@@ -76,9 +76,9 @@ class MorphologyAnalysis:
             out.update(
                 {
                     "wave": self.wave,
-                    "mean_absorbed_power_W": float(self.response.absorbed_power[0]),
-                    "mean_absorbed_power_by_member_W": self.absorbed_by_member,
-                    "mean_excitation_power_W": float(self.response.excitation_power[0]),
+                    "mean_absorbed_power": float(self.response.absorbed_power[0]),
+                    "mean_absorbed_power_by_member": self.absorbed_by_member,
+                    "mean_excitation_power": float(self.response.excitation_power[0]),
                     "bounds_W": self.bounds,
                     "motion_amplitude": {
                         c: float(abs(a))
@@ -90,6 +90,12 @@ class MorphologyAnalysis:
             )
         if self.optimal:
             out["optimal_resistive_pto"] = self.optimal
+        out["units"] = {
+            "mean_absorbed_power": "W",
+            "mean_absorbed_power_by_member": "W",
+            "mean_excitation_power": "W",
+            "motion_amplitude": "m (translations), rad (rotations)",
+        }
         return out
 
 
@@ -275,7 +281,7 @@ def analyse(
                         f"the damping of {', '.join(o.at_bound)} lies at the search bound {o.bounds} N·s/m",
                     )
                 )
-            best[label] = {"damping_N_s_per_m": o.damping, "mean_absorbed_power_W": o.absorbed_power, "flags": fl}
+            best[label] = {"damping_N_s_per_m": o.damping, "mean_absorbed_power": o.absorbed_power, "flags": fl}
     return MorphologyAnalysis(morph, eq, modes, resp, wave, bounds, amp_l, amp_t, by_member, flags, best)
 
 

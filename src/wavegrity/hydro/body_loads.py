@@ -169,8 +169,9 @@ def _bem_grid(body, water) -> "object":
     resolution = getattr(body, "bem_resolution", None) or bem_resolution(h.length, h.beam)
     depth = water.depth
     omega = np.linspace(lo, hi, int(n))
-    key = (h.length, h.beam, h.height, h.draft, float(body.mass), float(body.inertia[1]), depth, water.rho, water.g)
-    key += (lo, hi, int(n), resolution)
+    # the radiation and diffraction do not depend on the mass: solved once per hull at its floating
+    # mass, whatever the body weighs (its hydrostatics and inertia are formed in _bem_matrices)
+    key = (h.length, h.beam, h.height, h.draft, depth, water.rho, water.g, lo, hi, int(n), resolution)
     return CACHE.get(
         "morphology_bem",
         key,
@@ -183,9 +184,6 @@ def _bem_grid(body, water) -> "object":
             depth,
             rho=water.rho,
             g=water.g,
-            mass=float(body.mass),
-            cog_z=_cog(body)[2],
-            pitch_inertia_cog=float(body.inertia[1]),
             resolution=resolution,
         ),
     )
@@ -209,11 +207,12 @@ def _bem_matrices(body, water, omega: float) -> BodyMatrices:
     m = _rigid_mass(body.mass, body.inertia, cog)  # about the waterline point, the centre of gravity below it
     a[idx] = np.asarray(interpolate_omega(ds, "added_mass", float(omega), "capytaine")).T
     b[idx] = np.asarray(interpolate_omega(ds, "radiation_damping", float(omega), "capytaine")).T
-    c[idx] = ds["hydrostatic_stiffness"].values  # C33, C35, C55 (Newman, with the weight's −m g z_G)
     h = body.hull
-    c[3, 3] = (
-        water.rho * water.g * (h.length * h.beam**3 / 12.0 + h.volume * (-0.5 * h.draft)) - body.mass * water.g * cog[2]
-    )
+    rho_g = water.rho * water.g
+    c[2, 2] = rho_g * h.waterplane_area  # (2-53)
+    # Newman (1977) §6.16 about the waterplane centre, with the weight's −m g z_G
+    c[3, 3] = rho_g * (h.length * h.beam**3 / 12.0 + h.volume * (-0.5 * h.draft)) - body.mass * water.g * cog[2]
+    c[4, 4] = rho_g * (h.beam * h.length**3 / 12.0 + h.volume * (-0.5 * h.draft)) - body.mass * water.g * cog[2]
     x = np.zeros(6, complex)
     x[list(_THESIS_DOFS)] = np.asarray(interpolate_omega(ds, "excitation_force", float(omega), "capytaine"))[0]
     static = np.zeros(6)

@@ -29,7 +29,7 @@ def ranking_figure(result: dict, key: str = "common") -> Figure:
     for offset, which, color in ((-0.5, 0, "tab:blue"), (0.5, 1, "tab:orange")):
         for i, pair in enumerate(pairs):
             r = pair[which]
-            p = r[key]["mean_absorbed_power_W"] / 1e3
+            p = r[key]["mean_absorbed_power"] / 1e3
             flagged = bool(r[key]["flags"])
             ax.bar(
                 x[i] + offset * width,

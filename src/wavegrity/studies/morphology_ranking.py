@@ -162,7 +162,7 @@ def _device(morph: Morphology, height: float, period: float, scatter, progress) 
     }
     for label, o in res.optimal.items():
         row[label] = {
-            "mean_absorbed_power_W": o["mean_absorbed_power_W"],
+            "mean_absorbed_power": o["mean_absorbed_power"],
             "damping_N_s_per_m": o["damping_N_s_per_m"],
             "flags": _codes(o["flags"]),
         }
@@ -221,7 +221,7 @@ def rank_morphologies(
     for i in range(0, len(rows), 2):  # a morphology against the heaving buoy of its float
         morph_row, buoy_row = rows[i], rows[i + 1]
         for key in ("common", "per_generator"):
-            p_m, p_b = morph_row[key]["mean_absorbed_power_W"], buoy_row[key]["mean_absorbed_power_W"]
+            p_m, p_b = morph_row[key]["mean_absorbed_power"], buoy_row[key]["mean_absorbed_power"]
             morph_row[key]["ratio_to_heaving_buoy"] = p_m / p_b if p_b > 0 else math.nan
             morph_row[key]["ratio_flags"] = sorted(set(morph_row[key]["flags"]) | set(buoy_row[key]["flags"]))
         if "scatter" in morph_row:
@@ -235,4 +235,5 @@ def rank_morphologies(
         "sea": {"height_m": height, "period_s": period, "scatter": None if scatter is None else str(scatter)},
         "devices": rows,
         "best_unflagged": {k: (None if v is None else v["device"]) for k, v in best.items()},
+        "units": {"mean_absorbed_power": "W", "damping_N_s_per_m": "N*s/m", "ratio_to_heaving_buoy": "1"},
     }

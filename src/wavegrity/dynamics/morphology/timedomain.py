@@ -104,15 +104,20 @@ class ReferenceRun:
     def as_dict(self) -> dict:
         """The scalars, for JSON (SI)."""
         return {
-            "mean_absorbed_power_W": self.mean_absorbed_power,
-            "mean_absorbed_power_by_member_W": self.mean_absorbed_power_by_member,
-            "mean_excitation_power_W": self.mean_excitation_power,
+            "mean_absorbed_power": self.mean_absorbed_power,
+            "mean_absorbed_power_by_member": self.mean_absorbed_power_by_member,
+            "mean_excitation_power": self.mean_excitation_power,
             "energy_balance_residual_J": self.residual,
             "energy_balance_relative_residual": self.relative_residual,
             "slack": list(self.slack),
             "end_stop": list(self.end_stop),
             "broken": list(self.broken),
             "flags": list(self.flags),
+            "units": {
+                "mean_absorbed_power": "W",
+                "mean_absorbed_power_by_member": "W",
+                "mean_excitation_power": "W",
+            },
         }
 
 
