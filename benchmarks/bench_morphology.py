@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 from _machine import describe
+from bench_mechanism import best_of
 
 from wavegrity.dynamics.morphology import load_morphology, still_water_equilibrium, water_system
 from wavegrity.dynamics.morphology.timedomain import reference_run, right_hand_side
@@ -24,15 +25,6 @@ from wavegrity.mechanism.morphology.members import rest_lengths
 
 SHIPPED = ["xframe", "three_tether", "prism3", "float_and_plate", "two_tether"]
 WAVEGRITY = str(Path(sys.executable).with_name("wavegrity"))
-
-
-def best_of(fn, repeat=5):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def main():

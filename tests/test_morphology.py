@@ -697,43 +697,17 @@ def test_morphology_keys_can_be_set_and_varied(capsys):
     assert np.max(np.abs(still_water_equilibrium(moved).q)) < 1e-9
     with pytest.raises(InputError, match="members.T9.damping: unknown member 'T9'"):
         override({"members": [{"name": "T1"}]}, "members.T9.damping", 1.0)
-    assert (
-        main(
-            [
-                "morphology",
-                "three_tether",
-                "--height",
-                "0.6",
-                "--period",
-                "6",
-                "--vary",
-                "members.T1.damping=1e4:4e4:3",
-                "--json",
-            ]
-        )
-        == 0
-    )
-    rows = json.loads(capsys.readouterr().out)["rows"]
+
+    def vary(spec):
+        args = ["morphology", "three_tether", "--height", "0.6", "--period", "6", "--vary", spec, "--json"]
+        assert main(args) == 0
+        return json.loads(capsys.readouterr().out)["rows"]
+
+    rows = vary("members.T1.damping=1e4:4e4:3")
     powers = [r["mean_absorbed_power"] for r in rows]
     assert len(rows) == 3 and powers[0] < powers[1] < powers[2]  # below the optimum (~1e5 N·s/m) power grows
     # a value that cannot stand is reported in its row, and the others still run
-    assert (
-        main(
-            [
-                "morphology",
-                "three_tether",
-                "--height",
-                "0.6",
-                "--period",
-                "6",
-                "--vary",
-                "bodies.buoy.hull.draft=0.6:1.0:2",
-                "--json",
-            ]
-        )
-        == 0
-    )
-    rows = json.loads(capsys.readouterr().out)["rows"]
+    rows = vary("bodies.buoy.hull.draft=0.6:1.0:2")
     assert "no stable equilibrium" in rows[0]["error"] and rows[1]["mean_absorbed_power"] > 0
     assert main(["morphology", "three_tether", "--set", "nodes.nope.x=1"]) == 2
     assert "nodes.nope.x: unknown node 'nope'" in capsys.readouterr().err
