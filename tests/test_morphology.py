@@ -485,6 +485,7 @@ def test_cli_morphology(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["mean_absorbed_power"] > 0 and out["equilibrium"]["stable"] is True
     assert any(f["code"] == "incomplete_hydrodynamics" for f in out["flags"])
+    assert any("roll" in m for m in out["natural_periods_without_added_mass"])
     assert fig.stat().st_size > 10_000
     assert main(["morphology", "two_tether", "--height", "0.6", "--period", "6"]) == 0
     text = capsys.readouterr().out

@@ -172,9 +172,9 @@ def _print(res, out):
             f"  {m.name:<10} {m.kind:<9} length {eq.length[m.name]:9.4f} m  tension {eq.tension[m.name]:12.5g} N{state}"
         )
     click.echo("natural periods (undamped, with added mass)")
+    bare = set(out.get("natural_periods_without_added_mass", ()))
     for label, t in out["natural_periods_s"].items():
-        bare = label.split("(")[-1].rstrip(")").split(".")[-1] in ("sway", "roll", "yaw")
-        note = "  (without added mass: the hydro model has none in this dof)" if bare else ""
+        note = "  (without added mass: the hydro model has none in this dof)" if label in bare else ""
         click.echo(f"  {label:<24} {t:8.4g} s{note}")
     if res.response is not None:
         b = res.bounds

@@ -72,6 +72,14 @@ class MorphologyAnalysis:
             ),
             "flags": self.flags,
         }
+        # the modes whose dominant dof has no added mass in the hydro model (sway, roll, yaw)
+        bare = [
+            f"mode {i + 1} ({d})"
+            for i, d in enumerate(self.modes.dominant)
+            if d.split(".")[1] in ("sway", "roll", "yaw")
+        ]
+        if bare:
+            out["natural_periods_without_added_mass"] = bare
         if self.response is not None:
             out.update(
                 {
