@@ -560,9 +560,9 @@ def morphology_from_dict(table: dict, *, name: str = "morphology") -> Morphology
 
 def _check_geometry(morph: Morphology) -> None:
     """Zero-length members, and moving bodies that nothing holds."""
-    from .kinematics import member_lengths  # kinematics imports this module: a cycle at the top
-
-    lengths = member_lengths(morph, np.zeros(morph.n_coordinates))
+    # at the drawn pose a node is at its body's position plus its offset (K1 with t = 0, R = I)
+    at = {n.name: morph.bodies[n.body].position + n.at for n in morph.nodes.values()}
+    lengths = [float(np.linalg.norm(at[m.nodes[1]] - at[m.nodes[0]])) for m in morph.members]
     held = set()
     for m, length in zip(morph.members, lengths):
         if not length > 1e-9:
