@@ -712,3 +712,38 @@ def test_morphology_keys_can_be_set_and_varied(capsys):
     assert "no stable equilibrium" in rows[0]["error"] and rows[1]["mean_absorbed_power"] > 0
     assert main(["morphology", "three_tether", "--set", "nodes.nope.x=1"]) == 2
     assert "nodes.nope.x: unknown node 'nope'" in capsys.readouterr().err
+
+
+def test_a_run_is_written_and_animated(tmp_path, capsys):
+    from PIL import Image
+
+    from wavegrity.cli import main
+    from wavegrity.io import read_netcdf
+    from wavegrity.plots.morphologies import write_run_animation
+
+    out = tmp_path / "run.nc"
+    assert (
+        main(
+            ["morphology", "two_tether", "--height", "0.6", "--period", "6", "--run", "12", "--out", str(out), "--json"]
+        )
+        == 0
+    )
+    printed = json.loads(capsys.readouterr().out)["time_domain"]
+    ds = read_netcdf(out)
+    assert (
+        list(ds.coordinate.values) == ["buoy.surge", "buoy.heave", "buoy.pitch"]
+        and ds.attrs["Conventions"] == "CF-1.10"
+    )
+    assert math.isclose(ds.attrs["mean_absorbed_power_W"], printed["mean_absorbed_power"], rel_tol=1e-12)
+    assert "not_settled" in ds.attrs["flag_codes"]  # 12 s holds one window of 2 periods: said, in the file too
+    morph = load_morphology("two_tether")
+    run = reference_run(
+        morph, height=0.6, period=6.0, duration=12.0, q0=still_water_equilibrium(morph).q, ramp=12.0, periods=2
+    )
+    np.testing.assert_allclose(ds.position.values, run.q, rtol=1e-12, atol=1e-12)  # the file holds the run
+    gif = tmp_path / "run.gif"
+    gif.write_bytes(b"old")
+    write_run_animation(morph, run, gif, max_frames=4)
+    assert Image.open(gif).n_frames == 4
+    assert main(["morphology", "two_tether", "--animate", str(tmp_path / "x.gif")]) == 2
+    assert "give --run DURATION" in capsys.readouterr().err

@@ -49,8 +49,24 @@ from ._common import emit, json_option
     metavar="PATH=START:STOP:N",
     help="Analyse N values of one morphology key in turn (linear response; needs --height and --period).",
 )
+@click.option(
+    "--out",
+    "out_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="With --run: write the run here (NetCDF, .nc).",
+)
+@click.option(
+    "--animate",
+    "animate_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="With --run: an animation of the run (GIF, .gif).",
+)
 @json_option
-def morphology(source, height, period, heading, duration, optimal, figure, overrides, vary, as_json):
+def morphology(
+    source, height, period, heading, duration, optimal, figure, overrides, vary, out_path, animate_path, as_json
+):
     """Analyse a morphology: SOURCE is a TOML file with a [morphology] table, or a shipped one
     (xframe, three_tether, prism3, float_and_plate, two_tether).
 
@@ -63,13 +79,17 @@ def morphology(source, height, period, heading, duration, optimal, figure, overr
     from ..dynamics.morphology import load_morphology
     from ..errors import InputError
     from ..harvest.morphology import analyse
-    from ..io import check_output_file, write_figure
+    from ..io import check_output_file, write_figure, write_netcdf
 
     if (duration is not None or optimal) and height is None:
         raise InputError("--run and --optimal need the wave: give --height and --period")
     if not math.isfinite(heading):
         raise InputError(f"--heading must be finite [deg], got {heading}")
     fig_path = check_output_file(figure, option="--figure", figure=True)
+    if (out_path or animate_path) and duration is None:
+        raise InputError("--out and --animate write a run: give --run DURATION")
+    out_path = check_output_file(out_path, (".nc",))
+    animate_path = check_output_file(animate_path, (".gif",), option="--animate")
     sets = dict(parse_override(o) for o in overrides)
     if vary is not None:
         if height is None or duration is not None or fig_path is not None:
@@ -90,8 +110,15 @@ def morphology(source, height, period, heading, duration, optimal, figure, overr
             heading=math.radians(heading),
             q0=res.equilibrium.q,
             ramp=2 * period,  # a smooth start, as the compiled kernel's runs
+            periods=max(1, min(5, int(duration // period))),  # averaged over up to 5 whole periods
         )
         out["time_domain"] = run.as_dict()
+        if out_path is not None:
+            write_netcdf(run.to_dataset(), out_path)
+        if animate_path is not None:
+            from ..plots.morphologies import write_run_animation  # matplotlib: only for the animation
+
+            write_run_animation(morph, run, animate_path)
     if fig_path is not None:
         from ..mechanism.morphology.drawing import draw_morphology
 

@@ -13,7 +13,9 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-__all__ = ["ranking_figure"]
+from ..errors import InputError
+
+__all__ = ["ranking_figure", "write_run_animation"]
 
 
 def ranking_figure(result: dict, key: str = "common") -> Figure:
@@ -92,3 +94,36 @@ def ranking_figure(result: dict, key: str = "common") -> Figure:
     ax.legend(handles=handles, fontsize=8, loc="upper left")
     ax.grid(True, axis="y", lw=0.3)
     return fig
+
+
+def write_run_animation(morph, run, path, *, fps: int = 10, max_frames: int = 150, dpi: int = 80):
+    """A GIF of a reference run (:class:`wavegrity.dynamics.morphology.ReferenceRun`) at ``path``:
+    the morphology drawn at each frame, strings coloured by tension, at most ``max_frames`` frames
+    shown ``fps`` a second (its time is marked in each frame's title [s]). Written atomically: an
+    existing file is replaced only when the new one is complete."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from PIL import Image  # Pillow comes with matplotlib
+
+    from ..io import atomic_write
+    from ..mechanism.morphology.drawing import draw_morphology
+
+    if not (1 <= int(fps) <= 50):
+        raise InputError(f"fps must be 1..50 frames per second, got {fps!r}")
+    n = len(run.time)
+    idx = np.unique(np.linspace(0, n - 1, min(n, int(max_frames))).round().astype(int))
+    frames = []
+    spatial = not morph.planar
+    for i in idx:
+        fig = Figure(figsize=(6, 5) if spatial else (7, 4.5), dpi=dpi)
+        FigureCanvasAgg(fig)
+        ax = fig.add_subplot(111, projection="3d") if spatial else fig.add_subplot(111)
+        draw_morphology(morph, run.q[i], ax=ax, title=f"{morph.name}, t = {run.time[i]:6.2f} s")
+        fig.canvas.draw()
+        frames.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())).convert("P", palette=Image.ADAPTIVE))
+    duration = int(round(1000 / int(fps)))
+    return atomic_write(
+        path,
+        lambda tmp: frames[0].save(
+            tmp, format="GIF", save_all=True, append_images=frames[1:], duration=duration, loop=0
+        ),
+    )

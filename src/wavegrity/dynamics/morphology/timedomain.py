@@ -101,6 +101,42 @@ class ReferenceRun:
     members: tuple
     flags: list = ()
 
+    def to_dataset(self):
+        """The run as a labelled ``xarray.Dataset`` (dims ``time``, ``coordinate``, ``member``;
+        SI units on every variable; the scalars and flags in the attributes)."""
+        import xarray as xr  # xarray: heavy, only when a run is written
+
+        units = "; ".join(f"{c} [{u}]" for c, u in zip(self.coordinates, self.units))
+        return xr.Dataset(
+            {
+                "position": (
+                    ("time", "coordinate"),
+                    self.q,
+                    {"long_name": "generalized coordinates, offset from the drawn pose", "units": units},
+                ),
+                "tension": (
+                    ("time", "member"),
+                    self.tension,
+                    {"long_name": "member tension (negative: pushes)", "units": "N"},
+                ),
+                "length": (("time", "member"), self.length, {"long_name": "member length", "units": "m"}),
+            },
+            coords={
+                "time": ("time", self.time, {"units": "s", "standard_name": "time"}),
+                "coordinate": list(self.coordinates),
+                "member": list(self.members),
+            },
+            attrs={
+                "Conventions": "CF-1.10",
+                "title": "wavegrity morphology reference run (scipy DOP853)",
+                "mean_absorbed_power_W": self.mean_absorbed_power,
+                "mean_excitation_power_W": self.mean_excitation_power,
+                "energy_balance_relative_residual": self.relative_residual,
+                "flag_codes": " ".join(f["code"] for f in self.flags),
+                "flag_messages": " | ".join(f["message"] for f in self.flags),
+            },
+        )
+
     def as_dict(self) -> dict:
         """The scalars, for JSON (SI)."""
         return {
