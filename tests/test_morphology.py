@@ -682,6 +682,10 @@ def test_cli_rank_morphologies(tmp_path, capsys):
     data = json.loads((tmp_path / "ranking.json").read_text())
     assert len(data["devices"]) == 10 and (tmp_path / "ranking.png").stat().st_size > 10_000
     assert main(["rank-morphologies", "--height", "-1", "--hydro", "thesis", "--scatter", "none"]) == 2
+    # the default scatter (the bundled one), read once by the command and handed on
+    assert main(["rank-morphologies", "--hydro", "thesis", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["sea"]["scatter"].endswith("isla_fuerte_scatter.csv") and "scatter" in data["devices"][0]
 
 
 def test_morphology_keys_can_be_set_and_varied(capsys):

@@ -63,9 +63,26 @@ from ._common import emit, json_option
     default=None,
     help="With --run: an animation of the run (GIF, .gif).",
 )
+@click.option(
+    "--allow-breaking",
+    is_flag=True,
+    help="Accept a wave past the breaking limits (H/λ > 1/7, H > 0.78 h), with a warning.",
+)
 @json_option
 def morphology(
-    source, height, period, heading, duration, optimal, figure, overrides, vary, out_path, animate_path, as_json
+    source,
+    height,
+    period,
+    heading,
+    duration,
+    optimal,
+    figure,
+    overrides,
+    vary,
+    out_path,
+    animate_path,
+    allow_breaking,
+    as_json,
 ):
     """Analyse a morphology: SOURCE is a TOML file with a [morphology] table, or a shipped one
     (xframe, three_tether, prism3, float_and_plate, two_tether).
@@ -94,10 +111,17 @@ def morphology(
     if vary is not None:
         if height is None or duration is not None or fig_path is not None:
             raise InputError("--vary needs --height and --period, and takes neither --run nor --figure")
-        _vary(source, sets, vary, height, period, math.radians(heading), optimal, as_json)
+        _vary(source, sets, vary, height, period, math.radians(heading), optimal, allow_breaking, as_json)
         return
     morph = load_morphology(source, sets)
-    res = analyse(morph, height=height, period=period, heading=math.radians(heading), optimal=optimal)
+    res = analyse(
+        morph,
+        height=height,
+        period=period,
+        heading=math.radians(heading),
+        optimal=optimal,
+        allow_breaking=allow_breaking,
+    )
     out = res.as_dict()
     if duration is not None:
         from ..dynamics.morphology.timedomain import reference_run
@@ -134,7 +158,7 @@ def morphology(
 MAX_VARY_VALUES = 1000
 
 
-def _vary(source, sets, vary, height, period, heading, optimal, as_json):
+def _vary(source, sets, vary, height, period, heading, optimal, allow_breaking, as_json):
     """One analysis per value of the varied key: powers and flags, a row each."""
     from ..dynamics.morphology import load_morphology
     from ..errors import InputError, WavegrityError
@@ -153,6 +177,7 @@ def _vary(source, sets, vary, height, period, heading, optimal, as_json):
                 period=period,
                 heading=heading,
                 optimal=optimal,
+                allow_breaking=allow_breaking,
             )
         except WavegrityError as exc:  # this value cannot stand or be held: say why, go on
             rows.append({path: float(v), "error": str(exc)})
@@ -277,8 +302,8 @@ def rank_morphologies_cmd(hydro, height, period, scatter, out_dir, as_json):
     if scatter is not None:
         from ..mechanism.morphology.description import EXAMPLES
 
-        path = EXAMPLES / "isla_fuerte_scatter.csv" if scatter == "isla_fuerte" else scatter
-        n_bins = int((read_scatter(path).values > 0).sum())
+        scatter = read_scatter(EXAMPLES / "isla_fuerte_scatter.csv" if scatter == "isla_fuerte" else scatter)
+        n_bins = int((scatter.values > 0).sum())
     bar = tqdm(
         total=2 * len(SHIPPED_MORPHOLOGIES) * (1 + n_bins),
         desc="rank morphologies",

@@ -24,13 +24,15 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .. import flags as _flags
-from ..dynamics.morphology import LinearResponse, Modes, linear_response, natural_modes, water_system
+from ..dynamics.morphology import LinearResponse, Modes, linear_response, member_damping, natural_modes, water_system
+from ..dynamics.morphology.linear import impedance
 from ..errors import InputError
 from ..mechanism.morphology.description import DOF_NAMES, Morphology
 from ..mechanism.morphology.kinematics import member_geometry
 from ..mechanism.morphology.statics import Equilibrium, equilibrium
 from ..waves.dispersion import wavelength, wavenumber
 from ..waves.energy import wave_power
+from ..waves.regular import check_breaking
 from ..waves.spectra import jonswap, peak_period_from_energy_period
 from .bounds import budal_upper_bound, point_absorber_limit
 
@@ -178,11 +180,13 @@ def analyse(
     heading: float = 0.0,
     matrices=None,
     optimal: bool = False,
+    allow_breaking: bool = False,
 ) -> MorphologyAnalysis:
     """Equilibrium, stability, modes and (with ``height`` H [m] and ``period`` T [s]) the linear
     response in a regular wave from ``heading`` [rad], with bounds and flags. With ``optimal``,
     also the optimal resistive PTO (:func:`.linear.optimal_damping`), one damping for all
-    generators and one per generator, each with its own flags (bounds, search bound)."""
+    generators and one per generator, each with its own flags (bounds, search bound). A wave past
+    a breaking limit is refused unless ``allow_breaking`` (:func:`wavegrity.waves.regular.check_breaking`)."""
     if (height is None) != (period is None):
         raise InputError("give both height and period for a wave, or neither")
     eq = equilibrium(morph, loads=water_system(morph, None, matrices=matrices))
@@ -193,6 +197,8 @@ def analyse(
     for name, value in (("height", height), ("period", period)):
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
             raise InputError(f"{name} must be > 0, got {value!r}")
+    depth = morph.water.depth if math.isfinite(morph.water.depth) else 1e4
+    check_breaking(float(height), float(wavelength(period, depth, morph.water.g)), morph.water.depth, allow_breaking)
     omega = 2 * math.pi / period
     amp = 0.5 * height
     resp = linear_response(morph, eq, [omega], amp, heading=heading, matrices=matrices)
@@ -281,7 +287,9 @@ def analyse(
             o = optimal_damping(morph, eq, omega, amp, common=common, heading=heading, matrices=matrices)
             tuned = morph.with_members(**{k: replace(morph.member(k), damping=v) for k, v in o.damping.items()})
             # the optimum's own motion flags (leaves the water, slack strings, strokes, bounds)
-            fl = analyse(tuned, height=height, period=period, heading=heading, matrices=matrices).flags
+            fl = analyse(
+                tuned, height=height, period=period, heading=heading, matrices=matrices, allow_breaking=allow_breaking
+            ).flags
             if o.at_bound:
                 fl.append(
                     _flags.flag(
@@ -333,24 +341,13 @@ def optimal_damping(
     gens = list(morph.of_kind("generator"))
     if not gens:
         raise InputError(f"morphology {morph.name!r} has no generator to optimise")
-    q = equilibrium.q
-    geo = member_geometry(morph, q)
-    ws = water_system(morph, float(omega), heading, matrices)
-    others = np.array(
-        [0.0 if (i in gens or m.name in equilibrium.slack) else m.damping for i, m in enumerate(morph.members)]
-    )
-    base = (
-        -(omega**2) * (ws.mass + ws.added_mass)
-        - 1j * omega * (ws.radiation_damping + ws.viscous_damping + geo.jacobian.T @ (others[:, None] * geo.jacobian))
-        + equilibrium.stiffness
-    )
-    jg = geo.jacobian[gens]
-    force = amplitude * ws.excitation
+    # one frequency, one component: (L3) is (L2) of this wave
+    model = SpectralModel(morph, equilibrium, [float(omega)], heading=heading, matrices=matrices)
+    a2 = np.array([float(amplitude) ** 2])
+    scale = max(1.0, float(np.max(np.abs(amplitude * model.excitation))))
 
     def power(c):
-        z = base - 1j * omega * jg.T @ (c[:, None] * jg)
-        xi = np.linalg.solve(z, force)
-        return 0.5 * omega**2 * float(np.sum(c * np.abs(jg @ xi) ** 2))
+        return model.power(c, a2)
 
     n = 1 if common else len(gens)
 
@@ -361,9 +358,7 @@ def optimal_damping(
     box = [(math.log10(lo), math.log10(hi))] * n
     best = None
     for start in np.linspace(math.log10(lo) + 0.5, math.log10(hi) - 0.5, 5):
-        res = minimize(
-            lambda x: -power(expand(x)) / max(1.0, abs(force).max()), np.full(n, start), bounds=box, method="L-BFGS-B"
-        )
+        res = minimize(lambda x: -power(expand(x)) / scale, np.full(n, start), bounds=box, method="L-BFGS-B")
         if best is None or res.fun < best.fun:
             best = res
     c = expand(best.x)
@@ -398,10 +393,7 @@ class SpectralModel:
             raise InputError(f"morphology {morph.name!r} has no generator")
         self.generators = tuple(morph.members[g].name for g in gens)
         self.rows = geo.jacobian[gens]
-        others = np.array(
-            [0.0 if (i in gens or m.name in equilibrium.slack) else m.damping for i, m in enumerate(morph.members)]
-        )
-        b_members = geo.jacobian.T @ (others[:, None] * geo.jacobian)
+        b_members = member_damping(morph, equilibrium.q, equilibrium.slack, generators=False)
         n = morph.n_coordinates
         self.base = np.empty((self.omega.size, n, n), complex)
         self.excitation = np.empty((self.omega.size, n), complex)
@@ -409,11 +401,7 @@ class SpectralModel:
         for k, w in enumerate(self.omega):
             ws = water_system(morph, float(w), heading, matrices)
             missing.update(ws.missing)
-            self.base[k] = (
-                -(w**2) * (ws.mass + ws.added_mass)
-                - 1j * w * (ws.radiation_damping + ws.viscous_damping + b_members)
-                + equilibrium.stiffness
-            )
+            self.base[k] = impedance(ws, float(w), equilibrium.stiffness, b_members)
             self.excitation[k] = ws.excitation
         self.missing = tuple(sorted(missing))
 

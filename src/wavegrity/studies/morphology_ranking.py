@@ -25,8 +25,9 @@ import tomllib
 from dataclasses import replace
 
 import numpy as np
+import xarray as xr
 
-from ..dynamics.morphology import load_morphology, still_water_equilibrium
+from ..dynamics.morphology import load_morphology
 from ..errors import InputError
 from ..harvest.morphology import SpectralModel, analyse, hydrodynamic_gaps, sea_amplitudes_squared
 from ..mechanism.morphology.description import DOF_NAMES, EXAMPLES, Body, Member, Morphology, Node
@@ -151,7 +152,6 @@ def _annual(morph: Morphology, eq, scatter, progress=None) -> dict:
 
 
 def _device(morph: Morphology, height: float, period: float, scatter, progress) -> dict:
-    eq = still_water_equilibrium(morph)
     res = analyse(morph, height=height, period=period, optimal=True)
     row = {
         "device": morph.name,
@@ -167,7 +167,7 @@ def _device(morph: Morphology, height: float, period: float, scatter, progress) 
             "flags": _codes(o["flags"]),
         }
     if scatter is not None:
-        row["scatter"] = _annual(morph, eq, scatter, progress)
+        row["scatter"] = _annual(morph, res.equilibrium, scatter, progress)
     return row
 
 
@@ -195,7 +195,8 @@ def rank_morphologies(
     """Rank ``names`` (shipped names, whose floats get ``hydro``, or :class:`Morphology` objects
     taken as they are) against the heaving buoys of their floats (module docstring).
 
-    ``scatter``: a path to a scatter CSV, or None for none (``"isla_fuerte"``: the bundled one).
+    ``scatter``: a path to a scatter CSV (``"isla_fuerte"``: the bundled one), the probabilities
+    :func:`wavegrity.studies.power_matrix.read_scatter` gives, or None for none.
     ``progress()``: called once per device and per scatter bin. Returns ``{"devices": [...],
     "best": {...}, "hydro", "sea"}`` with every number's flags; SI units in the keys.
     """
@@ -204,9 +205,9 @@ def rank_morphologies(
     for name, value in (("height", height), ("period", period)):
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
             raise InputError(f"{name} must be > 0, got {value!r}")
-    if scatter == "isla_fuerte":
+    if isinstance(scatter, str) and scatter == "isla_fuerte":
         scatter = EXAMPLES / "isla_fuerte_scatter.csv"
-    sc = read_scatter(scatter) if scatter is not None else None
+    sc = scatter if scatter is None or isinstance(scatter, xr.DataArray) else read_scatter(scatter)
     rows = []
     for name in names:
         morph = name if isinstance(name, Morphology) else morphology_with_hydro(name, hydro)
@@ -232,7 +233,11 @@ def rank_morphologies(
     best = {key: best_unflagged(rows, key) for key in ("common", "per_generator")}
     return {
         "hydro": hydro,
-        "sea": {"height_m": height, "period_s": period, "scatter": None if scatter is None else str(scatter)},
+        "sea": {
+            "height_m": height,
+            "period_s": period,
+            "scatter": None if sc is None else sc.attrs.get("source", "given"),
+        },
         "devices": rows,
         "best_unflagged": {k: (None if v is None else v["device"]) for k, v in best.items()},
         "units": {"mean_absorbed_power": "W", "damping_N_s_per_m": "N*s/m", "ratio_to_heaving_buoy": "1"},

@@ -36,6 +36,7 @@ __all__ = [
     "LinearResponse",
     "linear_response",
     "member_damping",
+    "impedance",
 ]
 
 
@@ -167,11 +168,25 @@ class LinearResponse:
     missing: tuple
 
 
-def member_damping(morph: Morphology, q, slack=()) -> np.ndarray:
-    """B_m of (L1): Σ_m c_m ∂l_mᵀ/∂q ∂l_m/∂q over generators and taut damped strings and struts."""
+def member_damping(morph: Morphology, q, slack=(), *, generators: bool = True) -> np.ndarray:
+    """B_m of (L1): Σ_m c_m ∂l_mᵀ/∂q ∂l_m/∂q over the generators (unless ``generators`` is False:
+    then only the strings and struts, for a search over the generators' dampers) and the taut
+    damped strings and struts (``slack``: the names of the slack ones)."""
     geo = member_geometry(morph, q)
-    c = np.array([0.0 if m.name in slack else m.damping for m in morph.members])
+    c = np.array(
+        [0.0 if m.name in slack or (m.kind == "generator" and not generators) else m.damping for m in morph.members]
+    )
     return geo.jacobian.T @ (c[:, None] * geo.jacobian)
+
+
+def impedance(ws: WaterSystem, omega: float, stiffness, b_members) -> np.ndarray:
+    """Z(ω) = −ω² (M + A(ω)) − iω (B(ω) + B_v + B_m) + K of (L1), with ``ws`` at ω [rad/s],
+    ``stiffness`` K and ``b_members`` B_m over the coordinates (SI)."""
+    return (
+        -(omega**2) * (ws.mass + ws.added_mass)
+        - 1j * omega * (ws.radiation_damping + ws.viscous_damping + b_members)
+        + stiffness
+    )
 
 
 def linear_response(morph: Morphology, equilibrium, omega, amplitude: float, *, heading: float = 0.0, matrices=None):
@@ -200,7 +215,7 @@ def linear_response(morph: Morphology, equilibrium, omega, amplitude: float, *, 
     for i, w in enumerate(om):
         ws = water_system(morph, float(w), heading, matrices)
         missing = ws.missing
-        z = -(w**2) * (ws.mass + ws.added_mass) - 1j * w * (ws.radiation_damping + ws.viscous_damping + bm) + k
+        z = impedance(ws, w, k, bm)
         try:
             xi = np.linalg.solve(z, ws.excitation)
         except np.linalg.LinAlgError:

@@ -32,7 +32,11 @@ from ...mechanism.morphology.kinematics import coordinate_names, coordinate_unit
 from ...mechanism.morphology.members import elastic_energy, member_forces, rest_lengths
 from .linear import WaterSystem, water_system
 
-__all__ = ["ReferenceRun", "reference_run", "right_hand_side"]
+__all__ = ["ReferenceRun", "reference_run", "right_hand_side", "MAX_PERIODS"]
+
+#: The longest reference run, in wave periods (at about 0.04 s of a core per simulated second,
+#: 2000 periods of 6 s take some 8 minutes): longer runs are refused before any work.
+MAX_PERIODS = 2000
 
 _N_ENERGY = 4  # wave work, absorbed, dissipated, radiated
 
@@ -189,6 +193,13 @@ def reference_run(
     if not (math.isfinite(ramp) and ramp >= 0):
         raise InputError(f"ramp must be >= 0 s, got {ramp!r}")
     omega = 2 * math.pi / period
+    if duration > MAX_PERIODS * period:
+        raise InputError(
+            f"duration = {duration:g} s is {duration / period:.4g} wave periods, more than the reference run's "
+            f"{MAX_PERIODS} (a Python integrator, meant as a check)"
+        )
+    if not (isinstance(samples_per_period, int) and 1 <= samples_per_period <= 1000):
+        raise InputError(f"samples_per_period must be a whole number in 1..1000, got {samples_per_period!r}")
     if duration < periods * period:
         raise InputError(
             f"duration = {duration:g} s is shorter than the {periods} periods averaged ({periods * period:g} s)"

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import InputError
+from ...io import read_text
 
 __all__ = [
     "DOF_NAMES",
@@ -638,12 +639,7 @@ def read_table(source) -> tuple[dict, str]:
         shipped = EXAMPLES / (path.name if path.suffix else f"{path.name}.toml")
         if shipped.is_file():
             path = shipped
-    if not path.exists():
-        raise InputError(f"morphology file not found: {source}")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read morphology file {path}: {exc}") from None
+    text = read_text(path, "morphology file")  # one line if missing, a directory, or not UTF-8
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
